@@ -1,0 +1,42 @@
+cmake_minimum_required(VERSION 3.25)
+project(spt VERSION 0.1.0 LANGUAGES CXX)
+
+# spt: semi-procedural textures (PPTBF structure + GPU pyramid synthesis) on Vulkan compute.
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)          # -std=c++20, not gnu++20: no implicit FMA contraction
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(SPT_WERROR "Treat warnings as errors" OFF)
+option(SPT_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(SPT_BUILD_VIEWER "Build the GLFW + Dear ImGui viewer" OFF)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers)
+if(SPT_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(SPT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Vulkan REQUIRED)
+find_package(OpenImageIO REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(glm REQUIRED)
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+
+add_subdirectory(shaders)
+add_subdirectory(engine)
+add_subdirectory(estimator)
+add_subdirectory(app)
+
+include(CTest)
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

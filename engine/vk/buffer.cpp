@@ -1,0 +1,135 @@
+#include "engine/vk/buffer.h"
+
+#include <cstring>
+#include <utility>
+
+#include "engine/vk/check.h"
+#include "engine/vk/context.h"
+
+namespace spt::vk {
+
+Buffer::Buffer(Context& ctx, VkDeviceSize bytes, MemoryUse use, VkBufferUsageFlags extraUsage)
+    : device_(ctx.device()), size_(bytes), use_(use) {
+  if (bytes == 0) bytes = 4;  // Vulkan forbids zero-sized buffers; keep size_() honest
+  VkBufferCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  ci.size = bytes;
+  ci.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+             VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | extraUsage;
+  ci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+  check(vkCreateBuffer(device_, &ci, nullptr, &buffer_), "vkCreateBuffer");
+
+  VkMemoryRequirements req;
+  vkGetBufferMemoryRequirements(device_, buffer_, &req);
+  VkMemoryPropertyFlags want = 0, avoid = 0;
+  switch (use) {
+    case MemoryUse::Device: want = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT; break;
+    case MemoryUse::Upload:
+      want = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+      break;
+    case MemoryUse::Readback:
+      want = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+      avoid = 0;
+      break;
+  }
+  uint32_t type = 0;
+  try {
+    type = ctx.findMemoryType(req.memoryTypeBits, want, avoid);
+  } catch (...) {
+    release();
+    throw;
+  }
+  VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  ai.allocationSize = req.size;
+  ai.memoryTypeIndex = type;
+  VkResult r = vkAllocateMemory(device_, &ai, nullptr, &memory_);
+  if (r != VK_SUCCESS) {
+    release();
+    check(r, "vkAllocateMemory");
+  }
+  check(vkBindBufferMemory(device_, buffer_, memory_, 0), "vkBindBufferMemory");
+  if (use != MemoryUse::Device)
+    check(vkMapMemory(device_, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_), "vkMapMemory");
+}
+
+Buffer::~Buffer() { release(); }
+
+void Buffer::release() {
+  if (!device_) return;
+  if (mapped_) vkUnmapMemory(device_, memory_);
+  if (buffer_) vkDestroyBuffer(device_, buffer_, nullptr);
+  if (memory_) vkFreeMemory(device_, memory_, nullptr);
+  mapped_ = nullptr;
+  buffer_ = VK_NULL_HANDLE;
+  memory_ = VK_NULL_HANDLE;
+}
+
+Buffer::Buffer(Buffer&& o) noexcept { *this = std::move(o); }
+
+Buffer& Buffer::operator=(Buffer&& o) noexcept {
+  if (this != &o) {
+    release();
+    device_ = std::exchange(o.device_, VK_NULL_HANDLE);
+    buffer_ = std::exchange(o.buffer_, VK_NULL_HANDLE);
+    memory_ = std::exchange(o.memory_, VK_NULL_HANDLE);
+    size_ = std::exchange(o.size_, 0);
+    use_ = o.use_;
+    mapped_ = std::exchange(o.mapped_, nullptr);
+  }
+  return *this;
+}
+
+void recordCopy(VkCommandBuffer cmd, const Buffer& src, const Buffer& dst, size_t bytes,
+                size_t srcOffset, size_t dstOffset) {
+  VkBufferCopy region{srcOffset, dstOffset, bytes};
+  vkCmdCopyBuffer(cmd, src.handle(), dst.handle(), 1, &region);
+}
+
+void upload(Context& ctx, Buffer& dst, const void* src, size_t bytes, size_t dstOffset) {
+  if (bytes == 0) return;
+  if (dst.mapped()) {
+    std::memcpy(static_cast<char*>(dst.mapped()) + dstOffset, src, bytes);
+    return;
+  }
+  Buffer staging(ctx, bytes, MemoryUse::Upload);
+  std::memcpy(staging.mapped(), src, bytes);
+  ctx.submit([&](VkCommandBuffer cmd) { recordCopy(cmd, staging, dst, bytes, 0, dstOffset); });
+}
+
+void download(Context& ctx, const Buffer& src, void* dst, size_t bytes, size_t srcOffset) {
+  if (bytes == 0) return;
+  if (src.mapped()) {
+    std::memcpy(dst, static_cast<const char*>(src.mapped()) + srcOffset, bytes);
+    return;
+  }
+  Buffer staging(ctx, bytes, MemoryUse::Readback);
+  ctx.submit([&](VkCommandBuffer cmd) {
+    computeBarrier(cmd);  // earlier submissions' shader writes -> this copy
+    recordCopy(cmd, src, staging, bytes, srcOffset, 0);
+    transferBarrier(cmd);
+  });
+  std::memcpy(dst, staging.mapped(), bytes);
+}
+
+void computeBarrier(VkCommandBuffer cmd) {
+  VkMemoryBarrier b{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  b.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+  b.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT |
+                    VK_ACCESS_TRANSFER_READ_BIT;
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                       VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1,
+                       &b, 0, nullptr, 0, nullptr);
+}
+
+void transferBarrier(VkCommandBuffer cmd) {
+  VkMemoryBarrier b{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  b.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_SHADER_WRITE_BIT;
+  b.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT |
+                    VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT |
+                    VK_ACCESS_HOST_READ_BIT;
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                       VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT |
+                           VK_PIPELINE_STAGE_HOST_BIT,
+                       0, 1, &b, 0, nullptr, 0, nullptr);
+}
+
+}  // namespace spt::vk

@@ -1,0 +1,145 @@
+#include "engine/vk/pipeline.h"
+
+#include <chrono>
+#include <stdexcept>
+
+#include "engine/vk/buffer.h"
+#include "engine/vk/check.h"
+#include "engine/vk/context.h"
+#include "shaders/spirv_registry.h"
+
+namespace spt::vk {
+namespace {
+constexpr uint32_t kSetsPerPool = 32;
+}
+
+ComputePipeline::ComputePipeline(Context& ctx, std::string_view shaderName,
+                                 std::vector<VkDescriptorType> bindings,
+                                 uint32_t pushConstantBytes, std::vector<uint32_t> specConstants)
+    : device_(ctx.device()), name_(shaderName), bindings_(std::move(bindings)),
+      pushBytes_(pushConstantBytes) {
+  try {
+    const auto words = shaders::spirv(shaderName);
+    VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    mi.codeSize = words.size() * sizeof(uint32_t);
+    mi.pCode = words.data();
+    check(vkCreateShaderModule(device_, &mi, nullptr, &module_), "vkCreateShaderModule");
+
+    std::vector<VkDescriptorSetLayoutBinding> lb(bindings_.size());
+    for (size_t i = 0; i < bindings_.size(); ++i) {
+      lb[i].binding = uint32_t(i);
+      lb[i].descriptorType = bindings_[i];
+      lb[i].descriptorCount = 1;
+      lb[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+    }
+    VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    li.bindingCount = uint32_t(lb.size());
+    li.pBindings = lb.data();
+    check(vkCreateDescriptorSetLayout(device_, &li, nullptr, &setLayout_),
+          "vkCreateDescriptorSetLayout");
+
+    VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes_};
+    VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    pl.setLayoutCount = 1;
+    pl.pSetLayouts = &setLayout_;
+    pl.pushConstantRangeCount = pushBytes_ ? 1 : 0;
+    pl.pPushConstantRanges = &range;
+    check(vkCreatePipelineLayout(device_, &pl, nullptr, &layout_), "vkCreatePipelineLayout");
+
+    std::vector<VkSpecializationMapEntry> entries(specConstants.size());
+    for (size_t i = 0; i < entries.size(); ++i)
+      entries[i] = {uint32_t(i), uint32_t(i * sizeof(uint32_t)), sizeof(uint32_t)};
+    VkSpecializationInfo spec{uint32_t(entries.size()), entries.data(),
+                              specConstants.size() * sizeof(uint32_t), specConstants.data()};
+
+    VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+    ci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+    ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+    ci.stage.module = module_;
+    ci.stage.pName = "main";
+    ci.stage.pSpecializationInfo = specConstants.empty() ? nullptr : &spec;
+    ci.layout = layout_;
+    const auto t0 = std::chrono::steady_clock::now();
+    check(vkCreateComputePipelines(device_, ctx.pipelineCache(), 1, &ci, nullptr, &pipeline_),
+          ("vkCreateComputePipelines(" + name_ + ")").c_str());
+    createMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  } catch (...) {
+    destroy();
+    throw;
+  }
+}
+
+ComputePipeline::~ComputePipeline() { destroy(); }
+
+void ComputePipeline::destroy() {
+  for (VkDescriptorPool p : pools_) vkDestroyDescriptorPool(device_, p, nullptr);
+  pools_.clear();
+  if (pipeline_) vkDestroyPipeline(device_, pipeline_, nullptr);
+  if (layout_) vkDestroyPipelineLayout(device_, layout_, nullptr);
+  if (setLayout_) vkDestroyDescriptorSetLayout(device_, setLayout_, nullptr);
+  if (module_) vkDestroyShaderModule(device_, module_, nullptr);
+  pipeline_ = VK_NULL_HANDLE;
+  layout_ = VK_NULL_HANDLE;
+  setLayout_ = VK_NULL_HANDLE;
+  module_ = VK_NULL_HANDLE;
+}
+
+VkDescriptorSet ComputePipeline::makeSet(const std::vector<const Buffer*>& buffers) {
+  if (pools_.empty() || setsInPool_ == kSetsPerPool) {
+    uint32_t storage = 0, uniform = 0;
+    for (VkDescriptorType t : bindings_)
+      (t == VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER ? uniform : storage)++;
+    std::vector<VkDescriptorPoolSize> sizes;
+    if (storage) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, storage * kSetsPerPool});
+    if (uniform) sizes.push_back({VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, uniform * kSetsPerPool});
+    if (sizes.empty()) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1});
+    VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    pi.maxSets = kSetsPerPool;
+    pi.poolSizeCount = uint32_t(sizes.size());
+    pi.pPoolSizes = sizes.data();
+    VkDescriptorPool pool;
+    check(vkCreateDescriptorPool(device_, &pi, nullptr, &pool), "vkCreateDescriptorPool");
+    pools_.push_back(pool);
+    setsInPool_ = 0;
+  }
+  VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  ai.descriptorPool = pools_.back();
+  ai.descriptorSetCount = 1;
+  ai.pSetLayouts = &setLayout_;
+  VkDescriptorSet set;
+  check(vkAllocateDescriptorSets(device_, &ai, &set), "vkAllocateDescriptorSets");
+  ++setsInPool_;
+  updateSet(set, buffers);
+  return set;
+}
+
+void ComputePipeline::updateSet(VkDescriptorSet set, const std::vector<const Buffer*>& buffers) {
+  if (buffers.size() != bindings_.size())
+    throw std::logic_error(name_ + ": descriptor set needs " + std::to_string(bindings_.size()) +
+                           " buffers, got " + std::to_string(buffers.size()));
+  std::vector<VkDescriptorBufferInfo> infos(buffers.size());
+  std::vector<VkWriteDescriptorSet> writes(buffers.size());
+  for (size_t i = 0; i < buffers.size(); ++i) {
+    if (!buffers[i] || !buffers[i]->valid())
+      throw std::logic_error(name_ + ": binding " + std::to_string(i) + " has no buffer");
+    infos[i] = {buffers[i]->handle(), 0, VK_WHOLE_SIZE};
+    writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    writes[i].dstSet = set;
+    writes[i].dstBinding = uint32_t(i);
+    writes[i].descriptorCount = 1;
+    writes[i].descriptorType = bindings_[i];
+    writes[i].pBufferInfo = &infos[i];
+  }
+  vkUpdateDescriptorSets(device_, uint32_t(writes.size()), writes.data(), 0, nullptr);
+}
+
+void ComputePipeline::dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push,
+                               uint32_t gx, uint32_t gy, uint32_t gz) const {
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set, 0, nullptr);
+  if (pushBytes_ && push)
+    vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes_, push);
+  vkCmdDispatch(cmd, gx, gy, gz);
+}
+
+}  // namespace spt::vk

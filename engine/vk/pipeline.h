@@ -1,0 +1,58 @@
+#pragma once
+// ComputePipeline: one embedded SPIR-V compute shader with its descriptor-set layout (set 0,
+// binding i = bindings[i]), push-constant range and specialization constants. It owns a
+// descriptor pool; sets made with makeSet() live as long as the pipeline.
+#include <vulkan/vulkan.h>
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace spt::vk {
+
+class Context;
+class Buffer;
+
+class ComputePipeline {
+ public:
+  // specConstants[i] is the 4-byte value of constant_id = i (int, uint or float bits).
+  ComputePipeline(Context& ctx, std::string_view shaderName,
+                  std::vector<VkDescriptorType> bindings, uint32_t pushConstantBytes = 0,
+                  std::vector<uint32_t> specConstants = {});
+  ~ComputePipeline();
+  ComputePipeline(const ComputePipeline&) = delete;
+  ComputePipeline& operator=(const ComputePipeline&) = delete;
+
+  // A descriptor set with binding i -> buffers[i] (whole buffer).
+  VkDescriptorSet makeSet(const std::vector<const Buffer*>& buffers);
+  // Points an existing set's bindings at other buffers (not while a submission uses it).
+  void updateSet(VkDescriptorSet set, const std::vector<const Buffer*>& buffers);
+
+  // Binds the pipeline and set, pushes `push` (pushConstantBytes of it) and dispatches.
+  void dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t groupsX,
+                uint32_t groupsY = 1, uint32_t groupsZ = 1) const;
+
+  VkPipeline handle() const { return pipeline_; }
+  VkPipelineLayout layout() const { return layout_; }
+  const std::string& name() const { return name_; }
+  double createMs() const { return createMs_; }  // time vkCreateComputePipelines took
+
+ private:
+  void destroy();
+  VkDevice device_;
+  std::string name_;
+  std::vector<VkDescriptorType> bindings_;
+  uint32_t pushBytes_;
+  VkShaderModule module_ = VK_NULL_HANDLE;
+  VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
+  VkPipelineLayout layout_ = VK_NULL_HANDLE;
+  VkPipeline pipeline_ = VK_NULL_HANDLE;
+  std::vector<VkDescriptorPool> pools_;
+  uint32_t setsInPool_ = 0;
+  double createMs_ = 0;
+};
+
+// Group count covering n items with groups of `local` items.
+inline uint32_t groupsFor(uint32_t n, uint32_t local) { return (n + local - 1) / local; }
+
+}  // namespace spt::vk

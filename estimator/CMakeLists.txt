@@ -1,0 +1,1 @@
+# Parameter estimator (sampler, database, descriptors, FLANN index, query, refinement): later issues.

@@ -1,0 +1,22 @@
+# One executable per tests/*_test.cpp (one process = one Vulkan context shared by its tests),
+# run by CTest with the validation layer on. Helpers shared by tests live in tests/support/.
+file(GLOB SPT_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+add_library(spt_test_support STATIC ${SPT_TEST_SUPPORT})
+target_include_directories(spt_test_support PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(spt_test_support PUBLIC GTest::gtest spt_synthesis spt_structure spt_pptbf spt_io spt_vk)
+target_compile_definitions(spt_test_support PUBLIC
+  SPT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  SPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SPT_CLI_PATH="$<TARGET_FILE:spt>")
+
+file(GLOB SPT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(src IN LISTS SPT_TEST_SOURCES)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE spt_test_support GTest::gtest_main)
+  add_dependencies(${name} spt)
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES
+    ENVIRONMENT "SPT_VALIDATION=1;SPT_PIPELINE_CACHE_DIR=${CMAKE_BINARY_DIR}/pipeline-cache"
+    TIMEOUT 1800)
+endforeach()

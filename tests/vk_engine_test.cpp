@@ -1,0 +1,111 @@
+// Engine smoke tests: device choice, buffers, a compute dispatch with push and specialization
+// constants, timestamps, pipeline cache persistence, all under the validation layer.
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cstdlib>
+#include <filesystem>
+#include <vector>
+
+#include "engine/vk/buffer.h"
+#include "engine/vk/pipeline.h"
+#include "engine/vk/timestamps.h"
+#include "support/gpu_env.h"
+
+using namespace spt;
+
+TEST(VkEngine, DispatchScalesBufferWithPushAndSpecConstants) {
+  vk::Context& ctx = test::gpu();
+  const uint32_t n = 1000;
+  std::vector<float> host(n);
+  for (uint32_t i = 0; i < n; ++i) host[i] = float(i);
+  vk::Buffer data(ctx, n * sizeof(float));
+  vk::upload(ctx, data, host.data(), n * sizeof(float));
+
+  vk::ComputePipeline pipe(ctx, "scale_buffer", {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER}, 8,
+                           {std::bit_cast<uint32_t>(0.5f)});
+  VkDescriptorSet set = pipe.makeSet({&data});
+  struct { uint32_t count; float factor; } push{n, 3.0f};
+  vk::Timestamps ts(ctx, 2);
+  ctx.submit([&](VkCommandBuffer cmd) {
+    ts.reset(cmd);
+    ts.write(cmd, 0);
+    pipe.dispatch(cmd, set, &push, vk::groupsFor(n, 64));
+    vk::computeBarrier(cmd);
+    ts.write(cmd, 1);
+  });
+  std::vector<float> out(n);
+  vk::download(ctx, data, out.data(), n * sizeof(float));
+  for (uint32_t i = 0; i < n; ++i) ASSERT_EQ(out[i], float(i) * 3.0f + 0.5f) << i;
+  if (ts.supported()) {
+    EXPECT_GE(ts.elapsedMs(0, 1), 0.0);
+  }
+  test::expectNoValidationErrors();
+}
+
+TEST(VkEngine, HostVisibleBuffersAreMapped) {
+  vk::Context& ctx = test::gpu();
+  vk::Buffer up(ctx, 64, vk::MemoryUse::Upload);
+  vk::Buffer down(ctx, 64, vk::MemoryUse::Readback);
+  ASSERT_NE(up.mapped(), nullptr);
+  ASSERT_NE(down.mapped(), nullptr);
+  auto v = up.view<uint32_t>();
+  for (size_t i = 0; i < v.size(); ++i) v[i] = uint32_t(i * 7);
+  ctx.submit([&](VkCommandBuffer cmd) { vk::recordCopy(cmd, up, down, 64); vk::transferBarrier(cmd); });
+  auto w = down.view<uint32_t>();
+  for (size_t i = 0; i < w.size(); ++i) EXPECT_EQ(w[i], i * 7);
+  test::expectNoValidationErrors();
+}
+
+TEST(VkEngine, DeviceFilterThatMatchesNothingIsAClearError) {
+  vk::ContextOptions o;
+  o.device = "no-such-device-xyz";
+  o.pipelineCacheDir = "none";
+  try {
+    vk::Context c(o);
+    FAIL() << "expected an error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("no-such-device-xyz"), std::string::npos) << e.what();
+  }
+}
+
+TEST(VkEngine, PipelineCacheIsWrittenAndReloaded) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("spt-cache-test-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  {
+    vk::ContextOptions o;
+    o.pipelineCacheDir = dir.string();
+    vk::Context c(o);
+    vk::ComputePipeline p(c, "scale_buffer", {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER}, 8);
+  }
+  ASSERT_TRUE(fs::exists(dir));
+  size_t files = 0;
+  for (auto& e : fs::directory_iterator(dir)) {
+    ++files;
+    EXPECT_EQ(e.path().extension(), ".bin");
+  }
+  EXPECT_EQ(files, 1u);
+  {
+    vk::ContextOptions o;
+    o.pipelineCacheDir = dir.string();
+    vk::Context c(o);  // loads the file; a bad blob would throw here
+    vk::ComputePipeline p(c, "scale_buffer", {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER}, 8);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(VkEngine, ValidationLayerReportsMisuse) {
+  // Its own context, so the deliberate error does not count against the shared one.
+  vk::ContextOptions o;
+  o.validation = true;
+  o.pipelineCacheDir = "none";
+  vk::Context c(o);
+  VkBufferCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  ci.size = 0;  // invalid: VUID-VkBufferCreateInfo-size-00912
+  ci.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+  VkBuffer b = VK_NULL_HANDLE;
+  VkResult r = vkCreateBuffer(c.device(), &ci, nullptr, &b);
+  if (r == VK_SUCCESS && b) vkDestroyBuffer(c.device(), b, nullptr);
+  EXPECT_GE(c.validationErrorCount(), 1u) << "the validation layer did not report a zero-sized buffer";
+}
