@@ -24,7 +24,10 @@ if(SPT_SANITIZE)
 endif()
 
 find_package(Vulkan REQUIRED)
-find_package(OpenImageIO REQUIRED)
+# OpenImageIO through pkg-config: Debian 12's CMake config names /usr/include/opencv4 even
+# when OpenCV is not installed, which breaks the generate step.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(glm REQUIRED)

@@ -17,7 +17,16 @@ function(spt_engine_room name dir)
 endfunction()
 
 spt_engine_room(spt_vk vk Vulkan::Vulkan spt_shaders)
-spt_engine_room(spt_io io OpenImageIO::OpenImageIO)
+spt_engine_room(spt_io io PkgConfig::OIIO)
+# The published PPTBF library (presets/) is compiled into spt_io.
+file(GLOB_RECURSE SPT_PRESET_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/presets/*_pptbf_params.txt)
+set(SPT_PRESETS_CPP ${CMAKE_CURRENT_BINARY_DIR}/presets_data.cpp)
+add_custom_command(OUTPUT ${SPT_PRESETS_CPP}
+  COMMAND ${CMAKE_COMMAND} -DPRESET_DIR=${PROJECT_SOURCE_DIR}/presets -DOUT=${SPT_PRESETS_CPP}
+          -P ${PROJECT_SOURCE_DIR}/cmake/EmbedPresets.cmake
+  DEPENDS ${SPT_PRESET_FILES} ${PROJECT_SOURCE_DIR}/cmake/EmbedPresets.cmake
+  COMMENT "Embedding ${CMAKE_CURRENT_LIST_DIR}/../presets")
+target_sources(spt_io PRIVATE ${SPT_PRESETS_CPP})
 spt_engine_room(spt_pptbf pptbf spt_vk spt_io glm::glm)
 spt_engine_room(spt_structure structure spt_pptbf spt_vk spt_io)
 spt_engine_room(spt_synthesis synthesis spt_structure spt_pptbf spt_vk spt_io)

@@ -1,0 +1,16 @@
+#pragma once
+// Subcommand registration: each cmd_*.cpp adds one subcommand to the CLI11 app.
+#include <CLI/CLI.hpp>
+
+#include <string>
+
+#include "app/spt/cli_common.h"
+
+namespace spt::cli {
+
+void addPresetsCommand(CLI::App& app, Globals& globals);
+void addRenderCommand(CLI::App& app, Globals& globals);
+
+std::string unknownPresetMessage(const std::string& name);
+
+}  // namespace spt::cli
