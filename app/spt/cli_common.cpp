@@ -84,6 +84,11 @@ void Progress::advance(uint64_t n) {
   draw();
 }
 
+void Progress::set(uint64_t done) {
+  done_ = done > total_ ? total_ : done;
+  draw();
+}
+
 void Progress::draw() {
   if (!enabled_) return;
   const int percent = int(100 * done_ / total_);

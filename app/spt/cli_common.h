@@ -46,6 +46,7 @@ class Progress {
   Progress(std::string label, uint64_t total, bool quiet);
   ~Progress();
   void advance(uint64_t n = 1);
+  void set(uint64_t done);
   void finish();
 
  private:

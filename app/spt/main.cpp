@@ -5,6 +5,7 @@
 #include "app/spt/cli_common.h"
 #include "app/spt/commands.h"
 #include "engine/io/atomic_file.h"
+#include "engine/pptbf/params.h"
 #include "engine/vk/check.h"
 
 int main(int argc, char** argv) {
@@ -32,6 +33,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "spt: error: %s (see --help)\n", e.what());
     return 2;
   } catch (const InputError& e) {
+    std::fprintf(stderr, "spt: error: %s\n", e.what());
+    return 2;
+  } catch (const spt::pptbf::ParamsError& e) {
     std::fprintf(stderr, "spt: error: %s\n", e.what());
     return 2;
   } catch (const spt::io::IoError& e) {

@@ -1,0 +1,33 @@
+#pragma once
+// GuidancePass: distance code, label and χ per pixel (shaders/guidance.comp; definitions in
+// guidance_reference.h). Created once for a size; owns its pipeline and its output buffer of
+// GuidancePixel (16 bytes per pixel: code, χ, label, reserved). Changing χ, ε (the band) or
+// the threshold only re-records this pass (and threshold + jump flood for a new threshold); the
+// PPTBF is not re-evaluated. record() never reads back and ends with a compute barrier.
+#include "engine/structure/guidance_reference.h"
+#include "engine/vk/buffer.h"
+#include "engine/vk/pipeline.h"
+
+namespace spt::structure {
+
+class GuidancePass {
+ public:
+  // field: raw PPTBF values, ell: the PPTBF's ℓ, distance: JumpFloodPass::distance(); each
+  // width·height floats.
+  GuidancePass(vk::Context& ctx, const vk::Buffer& field, const vk::Buffer& ell,
+               const vk::Buffer& distance, int width, int height);
+
+  void record(VkCommandBuffer cmd, const GuidanceParams& params) const;
+
+  const vk::Buffer& guidance() const { return guidance_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+
+ private:
+  int width_, height_;
+  vk::Buffer guidance_;
+  vk::ComputePipeline pipeline_;
+  VkDescriptorSet set_;
+};
+
+}  // namespace spt::structure

@@ -1,0 +1,33 @@
+#pragma once
+// ThresholdPass: binary structure = field > threshold (shaders/threshold.comp), on the GPU.
+// Created once for a size; owns its pipeline and its output buffer (u32 per pixel, 0/1).
+// record() never reads back and ends with a compute barrier (its output is then visible to
+// later compute shaders and transfers).
+#include <cstdint>
+#include <optional>
+
+#include "engine/vk/buffer.h"
+#include "engine/vk/pipeline.h"
+
+namespace spt::structure {
+
+class ThresholdPass {
+ public:
+  // `field`: width·height floats (row-major, j = 0 bottom), e.g. the PPTBF pass's output.
+  ThresholdPass(vk::Context& ctx, const vk::Buffer& field, int width, int height);
+
+  // The raw threshold value: thresholdValue() of guidance_reference.h, or rawThreshold() for REF.
+  void record(VkCommandBuffer cmd, float threshold) const;
+
+  const vk::Buffer& binary() const { return binary_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+
+ private:
+  int width_, height_;
+  vk::Buffer binary_;
+  vk::ComputePipeline pipeline_;
+  VkDescriptorSet set_;
+};
+
+}  // namespace spt::structure

@@ -1,0 +1,110 @@
+// The spt command line as a user meets it: help, presets, and bad input → one clear line on
+// stderr, exit code 2, and no output file.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "support/run_cli.h"
+
+using spt::test::lineCount;
+using spt::test::runSpt;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path tempDir() {
+  static fs::path dir = [] {
+    fs::path d = fs::temp_directory_path() / ("spt-cli-test-" + std::to_string(::getpid()));
+    fs::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+fs::path writeFile(const std::string& name, const std::string& content) {
+  fs::path p = tempDir() / name;
+  std::ofstream(p, std::ios::binary) << content;
+  return p;
+}
+
+// Asserts the run failed as bad input: exit 2, exactly one line on stderr mentioning `needle`.
+void expectInputError(const std::vector<std::string>& args, const std::string& needle) {
+  auto r = runSpt(args);
+  EXPECT_EQ(r.exitCode, 2) << r.err;
+  EXPECT_EQ(lineCount(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << "stderr: " << r.err;
+}
+
+const char* kValid =
+    "0.892735\r\n5 1 55 0.359 0.850971 0.034 0.872 0.547 1 10 0 2 0 0.812 0.01 0 2 0 5 1 1 0.855 0.855 1 1 0.0844974 1 0\r\n";
+
+}  // namespace
+
+TEST(Cli, HelpListsSubcommands) {
+  auto r = runSpt({"--help"});
+  EXPECT_EQ(r.exitCode, 0);
+  EXPECT_NE(r.out.find("render"), std::string::npos);
+  EXPECT_NE(r.out.find("presets"), std::string::npos);
+  auto rr = runSpt({"render", "--help"});
+  EXPECT_EQ(rr.exitCode, 0);
+  EXPECT_NE(rr.out.find("--origin"), std::string::npos);
+}
+
+TEST(Cli, NoSubcommandIsAnError) {
+  auto r = runSpt({});
+  EXPECT_EQ(r.exitCode, 2);
+}
+
+TEST(Cli, PresetsListHasThe147PublishedFiles) {
+  auto r = runSpt({"presets", "list"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(lineCount(r.out), 147);
+  EXPECT_NE(r.out.find("cells/stones_seg_scrop\n"), std::string::npos);
+  auto c = runSpt({"presets", "list", "--class", "dots"});
+  ASSERT_EQ(c.exitCode, 0);
+  EXPECT_GT(lineCount(c.out), 0);
+  EXPECT_LT(lineCount(c.out), 147);
+}
+
+TEST(Cli, PresetsShowPrintsTheFileByteForByte) {
+  auto r = runSpt({"presets", "show", "cells/stones_seg_scrop"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::ifstream in(std::string(SPT_SOURCE_DIR) + "/presets/cells/stones_seg_scrop_pptbf_params.txt",
+                   std::ios::binary);
+  std::string file((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(r.out, file);
+}
+
+TEST(Cli, UnknownPresetSuggestsClosest) {
+  expectInputError({"presets", "show", "cells/stone_seg_scrop"}, "cells/stones_seg_scrop");
+  expectInputError({"render", "--preset", "nope", "--binary", (tempDir() / "x.png").string()}, "no such preset");
+}
+
+TEST(Cli, RenderRejectsBadInputWithoutWritingAnything) {
+  const fs::path out = tempDir() / "never.png";
+  const std::string o = out.string();
+  const fs::path good = writeFile("good.txt", kValid);
+  expectInputError({"render", "--binary", o}, "--params");
+  expectInputError({"render", "--params", (tempDir() / "missing.txt").string(), "--binary", o}, "missing.txt");
+  expectInputError({"render", "--params", tempDir().string(), "--binary", o}, "directory");
+  expectInputError({"render", "--params", writeFile("empty.txt", "").string(), "--binary", o}, "empty.txt");
+  expectInputError({"render", "--params", writeFile("short.txt", "0.5\n1 2 3\n").string(), "--binary", o}, "short.txt");
+  expectInputError({"render", "--params", writeFile("nan.txt", "0.5\n5 1 55 nan 0.85 0.03 0.87 0.54 1 10 0 2 0 0.81 0.01 0 2 0 5 1 1 0.85 0.85 1 1 0.08 1 0\n").string(), "--binary", o}, "nan.txt");
+  expectInputError({"render", "--params", writeFile("frac.txt", "0.5\n5 1 55 0.3 0.85 0.03 0.87 0.54 1.5 10 0 2 0 0.81 0.01 0 2 0 5 1 1 0.85 0.85 1 1 0.08 1 0\n").string(), "--binary", o}, "window shape");
+  expectInputError({"render", "--params", good.string(), "--size", "100000x100000", "--binary", o}, "--size");
+  expectInputError({"render", "--params", good.string(), "--size", "60000x60000", "--binary", o}, "GiB");
+  expectInputError({"render", "--params", good.string(), "--size", "0x10", "--binary", o}, "--size");
+  expectInputError({"render", "--params", good.string(), "--scale", "0", "--binary", o}, "--scale");
+  expectInputError({"render", "--params", good.string(), "--scale", "-2", "--binary", o}, "--scale");
+  expectInputError({"render", "--params", good.string(), "--origin", "1,inf", "--binary", o}, "--origin");
+  expectInputError({"render", "--params", good.string(), "--threshold", "1.5", "--binary", o}, "--threshold");
+  expectInputError({"render", "--params", good.string(), "--binary", (tempDir() / "no/such/dir/b.png").string()}, "does not exist");
+  expectInputError({"render", "--params", good.string(), "--binary", good.string()}, "input");
+  expectInputError({"render", "--params", good.string()}, "nothing to write");
+  expectInputError({"render", "--params", good.string(), "--labels", o}, "--labels-count");
+  EXPECT_FALSE(fs::exists(out));
+  // The input was not touched.
+  std::ifstream in(good, std::ios::binary);
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(in)), {}), kValid);
+}
