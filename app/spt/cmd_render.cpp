@@ -22,7 +22,7 @@ struct RenderArgs {
   ParamsSource source;
   std::string size = "400x400", origin = "0,0", scale = "1";
   std::string statsOrigin = "0,0", statsSize = "400x400", statsScale = "1";
-  std::string threshold, percentile = "reference";
+  std::string threshold, percentile = "reference", negativeKeys = "periodic";
   std::string binary, field, labels;
   int labelsCount = 0;
 };
@@ -54,6 +54,10 @@ void runRender(const RenderArgs& a, const Globals& g) {
   if (a.percentile == "reference") mode = pptbf::PercentileMode::Reference;
   else if (a.percentile == "exact") mode = pptbf::PercentileMode::Exact;
   else throw InputError("--percentile '" + a.percentile + "': must be reference or exact");
+  pptbf::NegativeKeys keys;
+  if (a.negativeKeys == "periodic") keys = pptbf::NegativeKeys::Periodic;
+  else if (a.negativeKeys == "reference") keys = pptbf::NegativeKeys::Reference;
+  else throw InputError("--negative-keys '" + a.negativeKeys + "': must be periodic or reference");
   if (a.binary.empty() && a.field.empty() && a.labels.empty())
     throw InputError("nothing to write: give at least one of --binary, --field, --labels");
   if (!a.labels.empty() && (a.labelsCount < 1 || a.labelsCount > 256))
@@ -75,7 +79,7 @@ void runRender(const RenderArgs& a, const Globals& g) {
   pptbf::FieldRenderer renderer(ctx);
   Progress bar("render", pixels, g.quiet || pixels < 1024 * 1024);
   pptbf::FieldImage img = renderer.render(params, window, !a.labels.empty(),
-                                          [&](uint64_t done, uint64_t) { bar.set(done); });
+                                          [&](uint64_t done, uint64_t) { bar.set(done); }, keys);
   bar.finish();
 
   // The threshold value comes from the statistics window, so every window thresholds alike.
@@ -83,7 +87,7 @@ void runRender(const RenderArgs& a, const Globals& g) {
   if (sameWindow(window, stats)) {
     st = pptbf::computeThresholdStats(img.value, params.threshold, mode);
   } else {
-    pptbf::FieldImage s = renderer.render(params, stats, false);
+    pptbf::FieldImage s = renderer.render(params, stats, false, {}, keys);
     st = pptbf::computeThresholdStats(s.value, params.threshold, mode);
   }
 
@@ -136,6 +140,10 @@ void addRenderCommand(CLI::App& app, Globals& g) {
   cmd->add_option("--threshold", a->threshold, "Override the file's threshold (foreground fraction in [0,1])");
   cmd->add_option("--percentile", a->percentile,
                   "Percentile rule: reference (the published files' semantics) or exact")
+      ->capture_default_str();
+  cmd->add_option("--negative-keys", a->negativeKeys,
+                  "Seed keys of negative model coordinates: periodic (defined, seamless) or reference "
+                  "(reproduces the reference's undefined conversion, for compatibility)")
       ->capture_default_str();
   cmd->add_option("--stats-origin", a->statsOrigin, "Statistics window origin (threshold value is computed there)")
       ->capture_default_str();

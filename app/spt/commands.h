@@ -10,6 +10,10 @@ namespace spt::cli {
 
 void addPresetsCommand(CLI::App& app, Globals& globals);
 void addRenderCommand(CLI::App& app, Globals& globals);
+void addStructureCommand(CLI::App& app, Globals& globals);
+void addBenchStructure(CLI::App& bench, Globals& globals);
+void addBenchCommand(CLI::App& app, Globals& globals);
+void addBenchPptbf(CLI::App& bench, Globals& globals);
 
 std::string unknownPresetMessage(const std::string& name);
 

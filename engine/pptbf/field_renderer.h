@@ -6,6 +6,7 @@
 
 #include "engine/pptbf/params.h"
 #include "engine/pptbf/plane.h"
+#include "engine/pptbf/reference.h"
 #include "engine/vk/context.h"
 
 namespace spt::pptbf {
@@ -23,7 +24,7 @@ class FieldRenderer {
   // Progress callback: (pixels done, pixels total).
   using Progress = std::function<void(uint64_t, uint64_t)>;
   FieldImage render(const Params& params, const Window& window, bool withLabels,
-                    const Progress& progress = {});
+                    const Progress& progress = {}, NegativeKeys keys = NegativeKeys::Periodic);
   double lastDeviceMs() const { return deviceMs_; }
 
  private:

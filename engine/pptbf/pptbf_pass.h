@@ -1,0 +1,44 @@
+#pragma once
+// PptbfPass: the PPTBF of a window of the plane on the GPU (shaders/pptbf.comp). Created once
+// for a maximum window size; owns its pipeline, the parameter uniform buffer, the tables and
+// the persistent output buffers. record() dispatches the window in tiles (no single dispatch
+// runs long enough for a GPU watchdog), never reads back, and ends with a compute barrier.
+#include <cstdint>
+
+#include "engine/pptbf/params.h"
+#include "engine/pptbf/plane.h"
+#include "engine/pptbf/reference.h"
+#include "engine/vk/buffer.h"
+#include "engine/vk/pipeline.h"
+
+namespace spt::pptbf {
+
+class PptbfPass {
+ public:
+  PptbfPass(vk::Context& ctx, int maxWidth, int maxHeight);
+  ~PptbfPass();
+
+  // Uploads the parameters (host → uniform buffer); call before record() when they change.
+  // `keys` = NegativeKeys::Reference reproduces REF's undefined negative-key conversion.
+  void setParams(const Params& params, NegativeKeys keys = NegativeKeys::Periodic);
+  // Fills field() and label() for `window` (width ≤ maxWidth, height ≤ maxHeight):
+  // index i + j·window.width, j = 0 the bottom row. Only rows [rowBegin, rowEnd) are computed
+  // (rowEnd < 0: to the top), so a caller can split a large window over several submissions.
+  void record(VkCommandBuffer cmd, const Window& window, int rowBegin = 0, int rowEnd = -1);
+
+  const vk::Buffer& field() const;  // f32: the PPTBF value vv
+  const vk::Buffer& label() const;  // f32: ℓ in [0, 1], the random value of the nearest cell
+  int maxWidth() const;
+  int maxHeight() const;
+  // Pixels per dispatch for the current parameters (relaxation tilings get smaller tiles).
+  int tilePixels() const;
+  // Forces the dispatch tile size (0, 0 = automatic); tiles never change the pixels.
+  void setTileSize(int width, int height);
+  double pipelineCreateMs() const;  // vkCreateComputePipelines time (the JIT on lavapipe)
+
+ private:
+  struct Impl;
+  Impl* impl_;
+};
+
+}  // namespace spt::pptbf

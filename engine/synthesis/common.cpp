@@ -1,0 +1,53 @@
+#include "engine/synthesis/common.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace spt::synthesis {
+
+Rect parentRect(const Rect& r) {
+  const int x0 = floorDiv(r.x0, 2), y0 = floorDiv(r.y0, 2);
+  const int x1 = floorDiv(r.x1() - 1, 2) + 1, y1 = floorDiv(r.y1() - 1, 2) + 1;
+  return {x0, y0, x1 - x0, y1 - y0};
+}
+
+Rect alignedRect(const Rect& r, int b) {
+  const int x0 = floorDiv(r.x0, b) * b, y0 = floorDiv(r.y0, b) * b;
+  const int x1 = (floorDiv(r.x1() - 1, b) + 1) * b, y1 = (floorDiv(r.y1() - 1, b) + 1) * b;
+  return {x0, y0, x1 - x0, y1 - y0};
+}
+
+int Params::jitterQ(int level) const {
+  const float r = level == 0 ? jitterFinest : jitter;
+  return int(std::lround(std::clamp(r, 0.0f, 1.0f) * 1000.0f));
+}
+int Params::guidanceQ() const {
+  return int(std::lround(std::clamp(guidanceWeight, 0.0f, 16.0f) * 16.0f));
+}
+int Params::lambdaQ() const {
+  return int(std::lround(std::clamp(labelWeight, 0.0f, 4.0f) * double(1 << 20)));
+}
+
+int Params::penaltyQ() const {
+  return int(std::lround(std::clamp(randomPenalty, 0.0f, 2.0f) * 16.0f));
+}
+
+std::vector<LevelPlan> planLevels(const Rect& window, const Params& params, int levels) {
+  if (window.w <= 0 || window.h <= 0) throw std::invalid_argument("synthesis: empty window");
+  if (levels < 1) throw std::invalid_argument("synthesis: need at least one level");
+  std::vector<LevelPlan> plan(levels);
+  Rect need = window;
+  for (int k = 0; k < levels; ++k) {
+    plan[k].level = k;
+    plan[k].spacing = 1 << k;
+    plan[k].passes = params.passes(k);
+    Rect r = need.expanded(params.padding(k));
+    if (k == levels - 1) r = alignedRect(r, params.initBlock);
+    plan[k].rect = r;
+    need = parentRect(r);
+  }
+  return plan;
+}
+
+}  // namespace spt::synthesis

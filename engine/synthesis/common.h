@@ -1,0 +1,104 @@
+#pragma once
+// Shared definitions of the synthesizer (C++ side of shaders/include/synth_common.glsl):
+// absolute rectangles, floor division, the world-anchored hash, the integer cost units and the
+// synthesis parameters. Everything that decides a coordinate is integer arithmetic, so the GPU
+// passes and the C++ reference (reference.h) agree bit for bit on any device.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace spt::synthesis {
+
+// ---- fixed sizes (mirrored in synth_common.glsl) ----
+inline constexpr int kAppDims = 4;    // D': per-pixel appearance vector (3 PCA dims of the maps + distance code)
+inline constexpr int kNbhDims = 8;    // d: PCA dims of the 5×5 neighbourhood of appearance vectors
+inline constexpr int kNbhTaps = 25;   // 5×5
+inline constexpr int kAppScale = 1024;  // appearance quantization: 1.0 → 1024
+inline constexpr int kAppClamp = 2047;
+inline constexpr int kProjScale = 4096;  // projection entries × 4096, sums >> 12
+inline constexpr int kProjShift = 12;
+inline constexpr int kDiffClamp = 8191;  // per-dim neighbourhood difference clamp before squaring
+inline constexpr int kCodeScale = 1024;  // distance and label codes: [−1, 1] → [−1024, 1024]
+inline constexpr int kChiScale = 256;    // χ: [0, 1] → [0, 256]
+inline constexpr int kSubPassRadius = 2;  // a correction sub-pass reads the state within 2 px
+inline constexpr int kSubPasses = 4;      // 2×2 parity classes of absolute positions
+
+// Hash salts (the "purpose" key of each random choice).
+inline constexpr uint32_t kSaltInit = 1, kSaltJitter = 2, kSaltRandom = 16;
+
+// A rectangle of absolute pixels of one level: [x0, x0+w) × [y0, y0+h). Coordinates are world
+// pixels of that level (finest level: the plane's output pixels); |x|, |y| < 2^30.
+struct Rect {
+  int x0 = 0, y0 = 0, w = 0, h = 0;
+  int x1() const { return x0 + w; }
+  int y1() const { return y0 + h; }
+  long long area() const { return (long long)w * h; }
+  bool contains(const Rect& o) const {
+    return o.x0 >= x0 && o.y0 >= y0 && o.x1() <= x1() && o.y1() <= y1();
+  }
+  Rect expanded(int pad) const { return {x0 - pad, y0 - pad, w + 2 * pad, h + 2 * pad}; }
+  bool operator==(const Rect&) const = default;
+};
+
+// ⌊a / b⌋ for b > 0, also for negative a (GLSL: synthFloorDiv).
+inline int floorDiv(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+// The smallest rectangle of the next coarser level whose children cover r.
+Rect parentRect(const Rect& r);
+// r grown outwards to multiples of b.
+Rect alignedRect(const Rect& r, int b);
+
+// 32-bit finalizer (lowbias32) and the key hash: every random choice of the synthesizer is
+// synthHash(seed, salt, level, absolute position), never a counter or call order.
+inline uint32_t synthMix(uint32_t x) {
+  x ^= x >> 16; x *= 0x7feb352du; x ^= x >> 15; x *= 0x846ca68bu; x ^= x >> 16;
+  return x;
+}
+inline uint32_t synthHash(uint32_t seed, uint32_t salt, int level, int x, int y) {
+  uint32_t h = synthMix(seed ^ 0x9e3779b9u);
+  h = synthMix(h ^ salt);
+  h = synthMix(h ^ uint32_t(level));
+  h = synthMix(h ^ uint32_t(x));
+  return synthMix(h ^ uint32_t(y));
+}
+
+// Synthesis parameters. Levels are numbered from the finest (0, spacing 1) to the coarsest
+// (levels−1, spacing 2^(levels−1) exemplar pixels per output pixel): a Gaussian stack, as in
+// Lefebvre–Hoppe 2005, so coordinates are always finest exemplar pixels.
+struct Params {
+  uint32_t seed = 1;
+  int levels = 0;              // 0 = automatic: coarsest exemplar ≈ 16–31 level pixels wide
+  int initBlock = 4;           // coarsest level: block size of the initialization (level pixels)
+  int initCandidates = 96;     // exemplar positions tried per block
+  int passesCoarse = 2;        // correction passes at every level but the finest
+  int passesFinest = 1;        // correction passes at the finest level
+  float jitter = 0.2f;         // jitter strength r (L–H): offset ⌊h·r·H + ½⌋, H ∈ [−1, 1]²
+  float jitterFinest = 0.0f;   // jitter at the finest level
+  int randomSamples = 2;       // random-walk candidates per correction
+  int randomRadius = 8;        // first random-walk radius in level pixels (×spacing), halved per sample
+  float randomPenalty = 1.0f;   // κ: random-walk candidates cost ×(1 + κ) (coherence preference, ≤ 2)
+  float guidanceWeight = 4.0f; // w: weight of a guidance sample against the appearance SSD (≤ 16)
+  float labelWeight = 0.5f;    // λ: label mismatch cost, in squared distance-code units (≤ 4)
+
+  int passes(int level) const { return level == 0 ? passesFinest : passesCoarse; }
+  int padding(int level) const { return passes(level) * kSubPasses * kSubPassRadius; }
+  // Integer forms used by the kernels.
+  int jitterQ(int level) const;   // r × 1000, in [0, 1000]
+  int guidanceQ() const;          // w × 16, in [0, 256]
+  int lambdaQ() const;            // λ × 2^20, in [0, 2^22]
+  int penaltyQ() const;           // κ × 16, in [0, 32]
+};
+
+// One level of a window's plan: the absolute rectangle computed there.
+struct LevelPlan {
+  int level = 0;
+  int spacing = 1;  // 2^level
+  int passes = 0;
+  Rect rect;        // computed rectangle (window + dependency padding of everything finer)
+};
+
+// The rectangles of every level for one finest-level window; [0] = finest. A pixel of the window
+// depends only on the state of plan[k].rect at each level k, so any window gives the pixels of
+// the same window cut from a larger one.
+std::vector<LevelPlan> planLevels(const Rect& window, const Params& params, int levels);
+
+}  // namespace spt::synthesis

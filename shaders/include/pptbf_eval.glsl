@@ -1,0 +1,104 @@
+// PPTBF per-pixel evaluation (pptbf-spec.md §2, §4.10, §5–§7.1) and the infinite-plane mapping
+// (engine/pptbf/plane.h), mirroring engine/pptbf/reference.cpp.
+#ifndef PPTBF_EVAL_GLSL
+#define PPTBF_EVAL_GLSL
+
+#define PPTBF_MAX_NEIGHBOURS 18
+
+// §4.10 neighbour ranking with cd(q, k; pw, λ); returns npp, fills mink.
+int mink[PPTBF_MAX_NEIGHBOURS];
+int rankNeighbours(float x, float y) {
+    float D[PPTBF_MAX_POINTS];
+    for (int k = 0; k < pN; ++k) D[k] = cellDistance(k, x, y, u.wnorm, u.larp);
+    int npp = min(pN, PPTBF_MAX_NEIGHBOURS);
+    for (int i = 0; i < npp; ++i) {
+        int m = 0;
+        for (int k = 1; k < pN; ++k)
+            if (D[m] > D[k]) m = k;
+        mink[i] = m;
+        D[m] = 100000.0;
+    }
+    return npp;
+}
+
+// §5–§6 PPTBF at model coordinates: (value vv, label ℓ).
+vec2 pptbf(float x, float y) {
+    distribute(x, y);
+    if (pN == 0) return vec2(0.0);
+    int npp = rankNeighbours(x, y);
+    int k0 = mink[0];
+    prngSeed(seedKey(pPx[k0] * 12.0 + 7.0, u.negativeKeys), seedKey(pPy[k0] * 12.0 + 1.0, u.negativeKeys), 0u);
+    precise float label = 0.5 * prngNext() + 0.5;
+    mVv = 0.0;
+    mPmax = -1.0;
+    mClosest = -100.0;
+    precise float winsum = 0.0;
+    bool selecting = u.mixture == 3 || u.mixture == 4;
+    for (int r = 0; r < npp; ++r) {
+        int k = mink[r];
+        prngSeed(seedKey(pPx[k] * 12.0 + 7.0, u.negativeKeys), seedKey(pPy[k] * 12.0 + 1.0, u.negativeKeys), 0u);
+        precise float alpha0 = u.dalpha * (prngNext() * 0.5 + 0.5);
+        int J = u.jmin + int(float(u.jmax - u.jmin) * (0.5 * prngNext() + 0.5));
+        precise float gw = overlappingWindow(x - pPx[k], y - pPy[k]);
+        precise float c1 = 0.0;
+        if (r == 0 && u.wblend != 0.0) {
+            precise float cv = cellularWindow(k, x, y, alpha0);
+            c1 = (u.wblend * (exp((cv - 1.0) * u.sigwcell) - u.expSig)) / (1.0 - u.expSig);
+        }
+        precise float c2 = (1.0 - u.wblend) * gw;
+        precise float W = c1 + c2;
+        winsum = winsum + W;
+        if (!selecting && W == 0.0) continue;
+        precise float feat = mixture(k, J, x, y);
+        if (!selecting) mVv = mVv + W * feat;
+    }
+    precise float vv = mVv;
+    if (!selecting && u.shape == 0 && winsum > 0.0) vv = vv / winsum;
+    vv = max(vv, 0.0);
+    return vec2(vv, max(label, 0.0));
+}
+
+// plane.h localCoord: Xr = oxl + f32(i)·f32(s); db = floor(Xr / B); Xl = Xr − db·B.
+vec2 localCoord(float originLocal, float scale, int i) {
+    precise float xr = originLocal + float(i) * scale;
+    precise float db = floor(xr / 1024.0);
+    precise float xl = xr - db * 1024.0;
+    return vec2(xl, db);
+}
+
+// §2 window pixel → model coordinates, with the block offsets (blocks buffer, 2 vec4 per entry:
+// noise offsets for octaves 0.5, 1, 2, 4; then model x, model y offsets).
+vec2 modelCoordinates(int i, int j) {
+    vec2 cx = localCoord(pc.oxl, pc.scale, i);
+    vec2 cy = localCoord(pc.oyl, pc.scale, j);
+    int col = int(cx.y), row = pc.rowBase + int(cy.y);
+    vec4 colNoise = pptbfBlocks[2 * col], colModel = pptbfBlocks[2 * col + 1];
+    vec4 rowNoise = pptbfBlocks[2 * row], rowModel = pptbfBlocks[2 * row + 1];
+    precise float uu = cx.x / 400.0, vv = cy.x / 400.0;
+    precise float xx = uu + 10.0, yy = vv + 10.0;
+    precise float bx = u.Ft * xx, by = u.Ft * yy;
+    precise float ax0 = ((bx * u.zoom) * 0.5) + colNoise.x;
+    precise float ax1 = (bx * u.zoom) + colNoise.y;
+    precise float ax2 = ((bx * u.zoom) * 2.0) + colNoise.z;
+    precise float ax3 = ((bx * u.zoom) * 4.0) + colNoise.w;
+    precise float ay0 = ((by * u.zoom) * 0.5) + rowNoise.x;
+    precise float ay1 = (by * u.zoom) + rowNoise.y;
+    precise float ay2 = ((by * u.zoom) * 2.0) + rowNoise.z;
+    precise float ay3 = ((by * u.zoom) * 4.0) + rowNoise.w;
+    precise float a1 = u.A0 * u.Gt;
+    precise float a2 = a1 * u.Gt;
+    precise float a3 = a2 * u.Gt;
+    precise float ppx = (((xx + u.A0 * cnoise2D(ax0 + 2.0, ay0)) + a1 * cnoise2D(ax1 + 2.0, ay1)) +
+                         a2 * cnoise2D(ax2 + 2.0, ay2)) + a3 * cnoise2D(ax3 + 2.0, ay3);
+    precise float ppy = (((yy + u.A0 * cnoise2D(ax0, ay0 + 5.0)) + a1 * cnoise2D(ax1, ay1 + 5.0)) +
+                         a2 * cnoise2D(ax2, ay2 + 5.0)) + a3 * cnoise2D(ax3, ay3 + 5.0);
+    precise float mx = colModel.x + rowModel.x;
+    if (mx >= pc.periodX) mx = mx - pc.periodX;
+    precise float my = colModel.y + rowModel.y;
+    if (my >= pc.periodY) my = my - pc.periodY;
+    precise float x = (100.0 + (((ppx * u.cosA) + (ppy * u.sinA)) / u.rescalex) * u.zoom) + mx;
+    precise float y = (100.0 + (((-ppx) * u.sinA) + (ppy * u.cosA)) * u.zoom) + my;
+    return vec2(x, y);
+}
+
+#endif

@@ -1,0 +1,18 @@
+#version 450
+// Copies the pixels of one parity class from scratch back into the state (after synth_correct).
+#extension GL_GOOGLE_include_directive : require
+#include "synth_common.glsl"
+
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(std430, set = 0, binding = 0) readonly buffer Scratch { ivec2 scratch[]; };
+layout(std430, set = 0, binding = 1) buffer State { ivec2 state[]; };
+layout(push_constant) uniform Push { ivec2 origin; ivec2 size; ivec2 parity; } pc;
+
+void main() {
+  ivec2 g = ivec2(gl_GlobalInvocationID.xy);
+  ivec2 off = (pc.parity - pc.origin) & 1;
+  ivec2 cnt = (pc.size - off + 1) >> 1;
+  if (g.x >= cnt.x || g.y >= cnt.y) return;
+  int i = synthRectIndex(pc.origin + off + 2 * g, pc.origin, pc.size);
+  state[i] = scratch[i];
+}

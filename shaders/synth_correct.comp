@@ -1,0 +1,118 @@
+#version 450
+// Correction sub-pass (Lefebvre–Hoppe 2005 §3.3, with guidance): for the pixels of one 2×2 parity
+// class of ABSOLUTE positions, the best exemplar coordinate among the coherence candidates of the
+// 3×3 neighbours and a random walk, by the cost
+//   |Ñ_S(p) − Ñ_E(u)|² (8-D PCA of the 5×5 appearance neighbourhood)
+//   + Σ over the cross {0, ±2x, ±2y}: χ·w·((Δcode)² + λ·[labels differ]),
+// random-walk candidates ×(1 + κ).
+// Reads `state`, writes `scratch` (synth_commit copies the class back). Mirror: reference.cpp.
+// Written with vectors and a uniform projection matrix so software rasterizers stay fast.
+#extension GL_GOOGLE_include_directive : require
+#include "synth_common.glsl"
+
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(std430, set = 0, binding = 0) readonly buffer State { ivec2 state[]; };
+layout(std430, set = 0, binding = 1) writeonly buffer Scratch { ivec2 scratch[]; };
+layout(std430, set = 0, binding = 2) readonly buffer App { ivec4 app[]; };
+layout(std430, set = 0, binding = 3) readonly buffer Nbh { ivec4 nbh[]; };
+layout(std430, set = 0, binding = 4) readonly buffer EGuide { ivec2 eguide[]; };
+// This level's projection, transposed: proj[(t·4 + c)·2 + h] = rows 4h..4h+3 at tap t, channel c.
+layout(std140, set = 0, binding = 5) uniform Proj { ivec4 proj[kNbhTaps * 8]; };
+layout(std430, set = 0, binding = 6) readonly buffer TGuide { vec4 tguide[]; };
+
+layout(push_constant) uniform Push {
+  ivec2 origin; ivec2 size; ivec2 exSize; ivec2 parity;
+  int level; int spacing; uint seed; int pass;
+  int randomSamples; int randomRadius; int guidanceQ; int lambdaQ; int penaltyQ;
+} pc;
+
+int gLevelBase;
+ivec4 nS0, nS1;
+ivec4 tCodeA, tLabelA, tWeightA;  // cross samples 1..4
+int tCode0, tLabel0, tWeight0;     // centre
+bool anyGuide;
+
+ivec2 clampEx(ivec2 u) { return clamp(u, ivec2(0), pc.exSize - 1); }
+int exIndex(ivec2 u) { return gLevelBase + u.y * pc.exSize.x + u.x; }
+ivec2 S(ivec2 q) { return state[synthRectIndex(q, pc.origin, pc.size)]; }
+
+uint sq4(ivec4 d) {
+  ivec4 c = clamp(d, ivec4(-kDiffClamp), ivec4(kDiffClamp));
+  ivec4 s = c * c;
+  return uint(s.x) + uint(s.y) + uint(s.z) + uint(s.w);
+}
+
+uint guideAt(ivec2 u, int tc, int tl, int tw) {
+  ivec2 eg = eguide[exIndex(clampEx(u))];
+  return synthGuideTerm(tc, tl, tw, eg.x, eg.y, pc.lambdaQ);
+}
+
+uint cost(ivec2 u) {  // u already clamped
+  int i = exIndex(u);
+  uint c = sq4(nS0 - nbh[2 * i]) + sq4(nS1 - nbh[2 * i + 1]);
+  if (anyGuide) {
+    int d = 2 * pc.spacing;
+    if (tWeight0 != 0) c += guideAt(u, tCode0, tLabel0, tWeight0);
+    if (tWeightA.x != 0) c += guideAt(u + ivec2(d, 0), tCodeA.x, tLabelA.x, tWeightA.x);
+    if (tWeightA.y != 0) c += guideAt(u + ivec2(-d, 0), tCodeA.y, tLabelA.y, tWeightA.y);
+    if (tWeightA.z != 0) c += guideAt(u + ivec2(0, d), tCodeA.z, tLabelA.z, tWeightA.z);
+    if (tWeightA.w != 0) c += guideAt(u + ivec2(0, -d), tCodeA.w, tLabelA.w, tWeightA.w);
+  }
+  return c;
+}
+
+void target(ivec2 q, out int code, out int label, out int weight) {
+  vec4 tg = tguide[synthRectIndex(q, pc.origin, pc.size)];
+  code = synthCode(tg.x);
+  label = synthLabel(tg.y);
+  weight = synthChi(tg.z) * pc.guidanceQ;
+}
+
+void main() {
+  ivec2 g = ivec2(gl_GlobalInvocationID.xy);
+  ivec2 off = (pc.parity - pc.origin) & 1;
+  ivec2 cnt = (pc.size - off + 1) >> 1;
+  if (g.x >= cnt.x || g.y >= cnt.y) return;
+  ivec2 p = pc.origin + off + 2 * g;
+  gLevelBase = pc.level * pc.exSize.x * pc.exSize.y;
+
+  // Output neighbourhood: appearance at the neighbours' coordinates, projected (exact integers).
+  ivec4 acc0 = ivec4(0), acc1 = ivec4(0);
+  for (int t = 0; t < kNbhTaps; ++t) {
+    ivec4 a = app[exIndex(S(p + ivec2(t % 5 - 2, t / 5 - 2)))];
+    acc0 += proj[t * 8 + 0] * a.x + proj[t * 8 + 2] * a.y + proj[t * 8 + 4] * a.z + proj[t * 8 + 6] * a.w;
+    acc1 += proj[t * 8 + 1] * a.x + proj[t * 8 + 3] * a.y + proj[t * 8 + 5] * a.z + proj[t * 8 + 7] * a.w;
+  }
+  nS0 = acc0 >> 12;
+  nS1 = acc1 >> 12;
+
+  int c, l, w;
+  target(p, tCode0, tLabel0, tWeight0);
+  target(p + ivec2(2, 0), c, l, w);  tCodeA.x = c; tLabelA.x = l; tWeightA.x = w;
+  target(p + ivec2(-2, 0), c, l, w); tCodeA.y = c; tLabelA.y = l; tWeightA.y = w;
+  target(p + ivec2(0, 2), c, l, w);  tCodeA.z = c; tLabelA.z = l; tWeightA.z = w;
+  target(p + ivec2(0, -2), c, l, w); tCodeA.w = c; tLabelA.w = l; tWeightA.w = w;
+  anyGuide = tWeight0 != 0 || any(notEqual(tWeightA, ivec4(0)));
+
+  // Coherence candidates: the neighbours' coordinates shifted back (self first: ties keep it).
+  ivec2 best = S(p);
+  uint bestCost = cost(best);
+  for (int t = 0; t < 9; ++t) {
+    ivec2 d = ivec2(t % 3 - 1, t / 3 - 1);
+    if (t == 4) continue;
+    ivec2 u = clampEx(S(p + d) - pc.spacing * d);
+    uint cc = cost(u);
+    if (cc < bestCost) { bestCost = cc; best = u; }
+  }
+  // Random walk around the best, radius halved per sample.
+  for (int i = 0; i < pc.randomSamples; ++i) {
+    int r = max((pc.randomRadius * pc.spacing) >> i, 1);
+    uint m = uint(2 * r + 1);
+    uint h = synthHash(pc.seed, kSaltRandom + uint(pc.pass * 8 + i), pc.level, p);
+    ivec2 u = clampEx(best + ivec2(int(h % m) - r, int(synthMix(h) % m) - r));
+    uint cc = cost(u);
+    cc += (cc >> 4) * uint(pc.penaltyQ);  // coherence preference
+    if (cc < bestCost) { bestCost = cc; best = u; }
+  }
+  scratch[synthRectIndex(p, pc.origin, pc.size)] = best;
+}

@@ -1,0 +1,47 @@
+#version 450
+// Structure-guided block initialization at the coarsest level: each block of B×B pixels (aligned
+// on absolute multiples of B) takes the exemplar position, among `candidates` hashed from
+// (seed, level, block index), whose exemplar guidance best matches the target guidance
+// (Σ χ·w·((Δcode)² + λ·[labels differ]) over the block); ties: the first. One thread per block.
+#extension GL_GOOGLE_include_directive : require
+#include "synth_common.glsl"
+
+layout(local_size_x = 64) in;
+layout(std430, set = 0, binding = 0) writeonly buffer State { ivec2 state[]; };
+layout(std430, set = 0, binding = 1) readonly buffer EGuide { ivec2 eguide[]; };
+layout(std430, set = 0, binding = 2) readonly buffer TGuide { vec4 tguide[]; };
+layout(push_constant) uniform Push {
+  ivec2 origin; ivec2 size; ivec2 exSize;
+  int level; int spacing; int block; int candidates; uint seed; int guidanceQ; int lambdaQ;
+} pc;
+
+void main() {
+  int nbx = pc.size.x / pc.block, nby = pc.size.y / pc.block;
+  int id = int(gl_GlobalInvocationID.x);
+  if (id >= nbx * nby) return;
+  ivec2 b0 = pc.origin + pc.block * ivec2(id % nbx, id / nbx);
+  ivec2 bi = ivec2(synthFloorDiv(b0.x, pc.block), synthFloorDiv(b0.y, pc.block));
+  ivec2 range = max(pc.exSize - pc.spacing * (pc.block - 1), ivec2(1));
+  int base = pc.level * pc.exSize.x * pc.exSize.y;
+  ivec2 best = ivec2(0);
+  uint bestCost = 0xffffffffu;
+  for (int c = 0; c < pc.candidates; ++c) {
+    uint h = synthHash(pc.seed, (kSaltInit << 16) | uint(c), pc.level, bi);
+    ivec2 u = ivec2(int(h % uint(range.x)), int(synthMix(h) % uint(range.y)));
+    uint cost = 0u;
+    for (int y = 0; y < pc.block; ++y)
+      for (int x = 0; x < pc.block; ++x) {
+        vec4 tg = tguide[synthRectIndex(b0 + ivec2(x, y), pc.origin, pc.size)];
+        int w = synthChi(tg.z) * pc.guidanceQ;
+        if (w == 0) continue;
+        ivec2 e = clamp(u + pc.spacing * ivec2(x, y), ivec2(0), pc.exSize - 1);
+        ivec2 eg = eguide[base + e.y * pc.exSize.x + e.x];
+        cost += synthGuideTerm(synthCode(tg.x), synthLabel(tg.y), w, eg.x, eg.y, pc.lambdaQ);
+      }
+    if (cost < bestCost) { bestCost = cost; best = u; }
+  }
+  for (int y = 0; y < pc.block; ++y)
+    for (int x = 0; x < pc.block; ++x)
+      state[synthRectIndex(b0 + ivec2(x, y), pc.origin, pc.size)] =
+          clamp(best + pc.spacing * ivec2(x, y), ivec2(0), pc.exSize - 1);
+}

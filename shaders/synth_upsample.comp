@@ -1,0 +1,34 @@
+#version 450
+// Upsample + jitter (Lefebvre–Hoppe 2005 §3.1–3.2). Child p of parent ⌊p/2⌋ gets
+// S[⌊p/2⌋] + spacing·(p mod 2); then the jitter ⌊spacing·r·H(p) + ½⌋, H ∈ [−1, 1]² hashed from
+// (seed, level, p); clamped to the exemplar. upsample = 0: jitter only, src = dst allowed.
+#extension GL_GOOGLE_include_directive : require
+#include "synth_common.glsl"
+
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(std430, set = 0, binding = 0) readonly buffer Src { ivec2 src[]; };
+layout(std430, set = 0, binding = 1) writeonly buffer Dst { ivec2 dst[]; };
+layout(push_constant) uniform Push {
+  ivec2 origin; ivec2 size; ivec2 srcOrigin; ivec2 srcSize; ivec2 exSize;
+  int level; int spacing; int upsample; uint seed; int jitterQ;
+} pc;
+
+void main() {
+  ivec2 g = ivec2(gl_GlobalInvocationID.xy);
+  if (g.x >= pc.size.x || g.y >= pc.size.y) return;
+  ivec2 p = pc.origin + g;
+  ivec2 u;
+  if (pc.upsample != 0) {
+    ivec2 parent = p >> 1;
+    u = src[synthRectIndex(parent, pc.srcOrigin, pc.srcSize)] + pc.spacing * (p - 2 * parent);
+  } else {
+    u = src[synthRectIndex(p, pc.srcOrigin, pc.srcSize)];
+  }
+  if (pc.jitterQ > 0) {
+    uint h = synthHash(pc.seed, kSaltJitter, pc.level, p);
+    ivec2 hq = ivec2(int(h % 2001u) - 1000, int(synthMix(h) % 2001u) - 1000);
+    u += ivec2(synthFloorDiv(pc.spacing * pc.jitterQ * hq.x + 500000, 1000000),
+               synthFloorDiv(pc.spacing * pc.jitterQ * hq.y + 500000, 1000000));
+  }
+  dst[g.y * pc.size.x + g.x] = clamp(u, ivec2(0), pc.exSize - 1);
+}

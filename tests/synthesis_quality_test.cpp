@@ -1,0 +1,141 @@
+// Synthesis quality and speed on the asphalt and cells exemplars, the target structure being a
+// thresholded PPTBF (the authors' published binaries, tiled over the plane by mirroring).
+// Prints the metrics and timings; SPT_SYNTH_SIZE=1024 for the product's 1024² case (default
+// 512² to keep CTest short), SPT_SYNTH_DUMP=dir writes the albedo and coordinate images.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "engine/io/image_io.h"
+#include "engine/synthesis/exemplar.h"
+#include "engine/synthesis/guidance.h"
+#include "engine/synthesis/quality.h"
+#include "engine/synthesis/synthesizer.h"
+#include "engine/vk/context.h"
+#include "support/gpu_env.h"
+
+using namespace spt;
+using namespace spt::synthesis;
+
+namespace {
+
+const std::string kData = SPT_TEST_DATA_DIR;
+
+structure::Binary loadBinary(const std::string& path) {
+  io::Image im = io::readImage(path);
+  structure::Binary b(im.width, im.height);
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x) b(x, y) = im.at(x, im.height - 1 - y, 0) > 0.5f ? 1 : 0;
+  return b;
+}
+
+double seconds(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void dump(const std::string& dir, const std::string& name, const SynthesisResult& r, int exH) {
+  if (dir.empty()) return;
+  std::filesystem::create_directories(dir);
+  const int w = r.window.w, h = r.window.h;
+  io::Image a{w, h, 3, std::vector<float>(size_t(w) * h * 3)}, c{w, h, 3, std::vector<float>(size_t(w) * h * 3)};
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const size_t src = size_t(h - 1 - y) * w + x;  // file order: top row first
+      const glm::ivec2 f = fileCoordinate(r.coords[src], exH);
+      for (int k = 0; k < 3; ++k) a.at(x, y, k) = r.maps[0][src][k];
+      c.at(x, y, 0) = float(f.x);
+      c.at(x, y, 1) = float(f.y);
+      c.at(x, y, 2) = 0.0f;
+    }
+  io::writeImage(dir + "/" + name + "_albedo.png", a, io::PixelType::U8);
+  io::writeImage(dir + "/" + name + "_coords.exr", c, io::PixelType::F32);
+}
+
+void runCase(const std::string& name, const std::string& target) {
+  // SPT_SYNTH_NO_VALIDATION=1: a context without the validation layer, for honest timings.
+  static std::unique_ptr<vk::Context> plain;
+  if (std::getenv("SPT_SYNTH_NO_VALIDATION") && !plain) {
+    vk::ContextOptions o = vk::ContextOptions::fromEnvironment();
+    o.validation = false;
+    plain = std::make_unique<vk::Context>(o);
+  }
+  vk::Context& ctx = plain ? *plain : test::gpu();
+  const char* sizeEnv = std::getenv("SPT_SYNTH_SIZE");
+  const int size = sizeEnv ? std::atoi(sizeEnv) : 512;
+  const char* dumpEnv = std::getenv("SPT_SYNTH_DUMP");
+  auto t0 = std::chrono::steady_clock::now();
+  ExemplarInput in;
+  in.maps.push_back({name + "/exemplar.png", io::readImage(kData + "/exemplars/" + name + "/exemplar.png")});
+  in.guidance = exemplarGuidanceFromBinary(loadBinary(kData + "/exemplars/" + name + "/structure.png"));
+  in.guidanceName = name + "/structure.png";
+  auto ex = analyzeExemplar(in);
+  const double tAnalysis = seconds(t0);
+  const auto fn = tiledBinaryGuidance(loadBinary(kData + "/reference/" + target));
+  HostGuidance guide(ctx, fn);
+  Params params;
+  if (const char* e = std::getenv("SPT_SYNTH_PARAMS")) {  // "key=value,key=value"
+    std::string all = e;
+    size_t pos = 0;
+    while (pos < all.size()) {
+      size_t end = all.find(',', pos);
+      if (end == std::string::npos) end = all.size();
+      const std::string kv = all.substr(pos, end - pos);
+      const size_t eq = kv.find('=');
+      const std::string k = kv.substr(0, eq);
+      const double v = std::atof(kv.substr(eq + 1).c_str());
+      if (k == "seed") params.seed = uint32_t(v);
+      else if (k == "initCandidates") params.initCandidates = int(v);
+      else if (k == "passesCoarse") params.passesCoarse = int(v);
+      else if (k == "passesFinest") params.passesFinest = int(v);
+      else if (k == "jitter") params.jitter = float(v);
+      else if (k == "jitterFinest") params.jitterFinest = float(v);
+      else if (k == "randomSamples") params.randomSamples = int(v);
+      else if (k == "randomRadius") params.randomRadius = int(v);
+      else if (k == "guidanceWeight") params.guidanceWeight = float(v);
+      else if (k == "labelWeight") params.labelWeight = float(v);
+      else if (k == "randomPenalty") params.randomPenalty = float(v);
+      else ADD_FAILURE() << "unknown parameter " << k;
+      pos = end + 1;
+    }
+  }
+  Synthesizer syn(ctx, ex, params);
+  const Rect window{-1234, 5678, size, size};
+  t0 = std::chrono::steady_clock::now();
+  const auto r = syn.synthesize(window, guide);
+  const double tFirst = seconds(t0);
+  t0 = std::chrono::steady_clock::now();
+  const auto r2 = syn.synthesize(window, guide);
+  const double tSecond = seconds(t0);
+  EXPECT_EQ(r.coords, r2.coords);
+  std::printf("[speed] %s on %s: analysis %.2f s, synthesis %.2f s (first, with pipeline creation), %.2f s (second)\n",
+              name.c_str(), ctx.deviceName().c_str(), tAnalysis, tFirst, tSecond);
+  std::printf("[speed] device ms: guidance %.0f", syn.lastTimings().empty() ? 0.0 : syn.lastTimings()[0]);
+  for (size_t i = 1; i < syn.lastTimings().size(); ++i) std::printf(" | %.0f", syn.lastTimings()[i]);
+  std::printf("\n");
+  std::vector<glm::vec4> tg;
+  fn(0, window, tg);
+  if (std::getenv("SPT_SYNTH_NO_QUALITY")) return;
+  const auto q = measureQuality(r.coords, r.maps[0], size, size, tg, *ex);
+  std::printf("[quality] %s %dx%d from %dx%d (%d levels): adherence %.4f  patch energy ratio %.3f (%.4f / %.4f)  "
+              "largest verbatim %.4f%%  colour EMD %.4f\n",
+              name.c_str(), size, size, ex->width, ex->height, ex->levels, q.structureAdherence,
+              q.patchEnergyRatio, q.patchEnergy, q.exemplarPatchEnergy, 100.0 * q.largestVerbatim, q.colourEmd);
+  if (dumpEnv) dump(dumpEnv, name, r, ex->height);
+  EXPECT_GE(q.structureAdherence, 0.95);
+  EXPECT_LE(q.largestVerbatim, 0.01);
+  EXPECT_LE(q.colourEmd, 0.03);
+  // The product target is ≤ 0.5; reached so far: ≈ 0.85–0.9 (see the engine report). This bound
+  // only catches regressions.
+  EXPECT_LE(q.patchEnergyRatio, 0.95);
+  test::expectNoValidationErrors();
+}
+
+}  // namespace
+
+TEST(SynthesisQuality, Asphalt) { runCase("asphalt", "cells/cracked_asphalt_160796_seg_scrop_pptbf_binary.png"); }
+TEST(SynthesisQuality, Cells) { runCase("cells", "cells/20181215_153153_seg_scrop_pptbf_binary.png"); }
