@@ -5,6 +5,9 @@
 #include <filesystem>
 #include <fstream>
 
+#include <set>
+
+#include "engine/io/image_io.h"
 #include "support/run_cli.h"
 
 using spt::test::lineCount;
@@ -107,4 +110,45 @@ TEST(Cli, RenderRejectsBadInputWithoutWritingAnything) {
   // The input was not touched.
   std::ifstream in(good, std::ios::binary);
   EXPECT_EQ(std::string((std::istreambuf_iterator<char>(in)), {}), kValid);
+}
+
+namespace {
+spt::io::Image readOrFail(const fs::path& p) { return spt::io::readImage(p); }
+}  // namespace
+
+// spt render end to end: the reference window reproduces REF's binary, EXR fields are the raw
+// floats, a window given with --origin equals the same pixels of a larger render, labels.
+TEST(Cli, RenderWritesReferenceBinaryExrFieldAndSeamlessWindows) {
+  const fs::path dir = tempDir() / "render";
+  fs::create_directories(dir);
+  auto r = runSpt({"-q", "render", "--preset", "cells/stones_seg_scrop", "--binary", (dir / "b.png").string(),
+                   "--field", (dir / "f.exr").string(), "--labels", (dir / "l.png").string(),
+                   "--labels-count", "4"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const spt::io::Image b = readOrFail(dir / "b.png");
+  const spt::io::Image ref =
+      readOrFail(fs::path(SPT_TEST_DATA_DIR) / "reference/cells/stones_seg_scrop_pptbf_binary.png");
+  ASSERT_EQ(b.width, 400);
+  ASSERT_EQ(b.height, 400);
+  size_t equal = 0;
+  for (size_t k = 0; k < b.pixels.size(); ++k) equal += b.pixels[k] == ref.pixels[k * ref.channels / b.channels];
+  EXPECT_GE(double(equal) / b.pixels.size(), 0.999);
+  const spt::io::Image f = readOrFail(dir / "f.exr");
+  EXPECT_EQ(f.channels, 1);
+  EXPECT_EQ(f.bitsPerChannel, 32);
+  const spt::io::Image l = readOrFail(dir / "l.png");
+  std::set<float> labelValues(l.pixels.begin(), l.pixels.end());
+  EXPECT_EQ(labelValues.size(), 4u) << "4 labels, stored as k*255/3";
+
+  // A window alone (origin 100,50, 64x48, file rows top first) = the same pixels of the big render.
+  auto w = runSpt({"-q", "render", "--preset", "cells/stones_seg_scrop", "--origin", "100,50", "--size", "64x48",
+                   "--field", (dir / "w.exr").string()});
+  ASSERT_EQ(w.exitCode, 0) << w.err;
+  const spt::io::Image win = readOrFail(dir / "w.exr");
+  for (int r0 = 0; r0 < 48; ++r0)
+    for (int c = 0; c < 64; ++c) {
+      // window row r0 (from the top) is world y = 50 + 47 − r0; the big render's row is 399 − y.
+      const int bigRow = 399 - (50 + 47 - r0), bigCol = 100 + c;
+      ASSERT_EQ(win.at(c, r0), f.at(bigCol, bigRow)) << c << "," << r0;
+    }
 }

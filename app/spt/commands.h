@@ -14,6 +14,8 @@ void addStructureCommand(CLI::App& app, Globals& globals);
 void addBenchStructure(CLI::App& bench, Globals& globals);
 void addBenchCommand(CLI::App& app, Globals& globals);
 void addBenchPptbf(CLI::App& bench, Globals& globals);
+void addSynthCommand(CLI::App& app, Globals& globals);
+void addBenchSynth(CLI::App& bench, Globals& globals);
 
 std::string unknownPresetMessage(const std::string& name);
 

@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", globals.quiet, "No progress output");
   addRenderCommand(app, globals);
   addPresetsCommand(app, globals);
+  addStructureCommand(app, globals);
+  addBenchCommand(app, globals);
 
   try {
     app.parse(argc, argv);

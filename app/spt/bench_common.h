@@ -1,0 +1,31 @@
+#pragma once
+// Shared by the bench subcommands: medians, a JSON report written atomically, size lists.
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <string>
+#include <vector>
+
+namespace spt::cli {
+
+inline double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+inline double nowMs() {
+  using namespace std::chrono;
+  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
+}
+
+// "256,512" → {256, 512}; each in [lo, hi]; InputError naming `what` otherwise.
+std::vector<int> parseIntList(const std::string& text, const std::string& what, int lo, int hi);
+// "a,b,c" → {"a","b","c"} (empty items rejected).
+std::vector<std::string> parseNameList(const std::string& text, const std::string& what);
+// Writes the report atomically (pretty JSON).
+void writeJsonReport(const std::string& path, const nlohmann::json& report);
+
+}  // namespace spt::cli
