@@ -1,10 +1,14 @@
 #version 450
 // Correction sub-pass (Lefebvre–Hoppe 2005 §3.3, with guidance): for the pixels of one 2×2 parity
-// class of ABSOLUTE positions, the best exemplar coordinate among the coherence candidates of the
-// 3×3 neighbours and a random walk, by the cost
+// class of ABSOLUTE positions, the best exemplar coordinate among the k-coherence candidates
+// (Tong et al. 2002; Lefebvre–Hoppe 2005 §3.3) and a random walk, by the cost
 //   |Ñ_S(p) − Ñ_E(u)|² (8-D PCA of the 5×5 appearance neighbourhood)
 //   + Σ over the cross {0, ±2x, ±2y}: χ·w·((Δcode)² + λ·[labels differ]),
-// random-walk candidates ×(1 + κ).
+// random-walk candidates ×(1 + κ), k-coherence ones ×(1 + kPenalty). Candidates, in this order (ties keep the earlier one): the
+// pixel's own coordinate S(p), then for each coherence source u = S(p + d) − spacing·d (d = 0
+// first, then the 3×3 neighbours in row order; a source equal to an earlier one is skipped): u
+// itself (not for d = 0) and its k-coherence set (the analysis' similar positions, kcoh[u][j],
+// j < kCount); then the random walk around the best.
 // Reads `state`, writes `scratch` (synth_commit copies the class back). Mirror: reference.cpp.
 // Written with vectors and a uniform projection matrix so software rasterizers stay fast.
 #extension GL_GOOGLE_include_directive : require
@@ -19,11 +23,14 @@ layout(std430, set = 0, binding = 4) readonly buffer EGuide { ivec2 eguide[]; };
 // This level's projection, transposed: proj[(t·4 + c)·2 + h] = rows 4h..4h+3 at tap t, channel c.
 layout(std140, set = 0, binding = 5) uniform Proj { ivec4 proj[kNbhTaps * 8]; };
 layout(std430, set = 0, binding = 6) readonly buffer TGuide { vec4 tguide[]; };
+// k-coherence sets of every level: kcoh[(level·w·h + u.y·w + u.x)·kStride + j] = x | y << 16.
+layout(std430, set = 0, binding = 7) readonly buffer KCoh { uint kcoh[]; };
 
 layout(push_constant) uniform Push {
   ivec2 origin; ivec2 size; ivec2 exSize; ivec2 parity;
   int level; int spacing; uint seed; int pass;
   int randomSamples; int randomRadius; int guidanceQ; int lambdaQ; int penaltyQ;
+  int kCount; int kStride; int kPenaltyQ;
 } pc;
 
 int gLevelBase;
@@ -94,15 +101,31 @@ void main() {
   target(p + ivec2(0, -2), c, l, w); tCodeA.w = c; tLabelA.w = l; tWeightA.w = w;
   anyGuide = tWeight0 != 0 || any(notEqual(tWeightA, ivec4(0)));
 
-  // Coherence candidates: the neighbours' coordinates shifted back (self first: ties keep it).
+  // Coherence sources and their k-coherence sets (self first: ties keep it).
   ivec2 best = S(p);
   uint bestCost = cost(best);
+  ivec2 src[9];
+  int nSrc = 0;
   for (int t = 0; t < 9; ++t) {
-    ivec2 d = ivec2(t % 3 - 1, t / 3 - 1);
-    if (t == 4) continue;
+    int n = t == 0 ? 4 : (t <= 4 ? t - 1 : t);  // 4 (d = 0), then 0..8 without 4
+    ivec2 d = ivec2(n % 3 - 1, n / 3 - 1);
     ivec2 u = clampEx(S(p + d) - pc.spacing * d);
-    uint cc = cost(u);
-    if (cc < bestCost) { bestCost = cc; best = u; }
+    bool seen = false;
+    for (int j = 0; j < nSrc; ++j) seen = seen || all(equal(src[j], u));
+    if (seen) continue;
+    src[nSrc++] = u;
+    if (t != 0) {
+      uint cc = cost(u);
+      if (cc < bestCost) { bestCost = cc; best = u; }
+    }
+    int kb = exIndex(u) * pc.kStride;
+    for (int j = 0; j < pc.kCount; ++j) {
+      uint v = kcoh[kb + j];
+      ivec2 k = ivec2(int(v & 0xffffu), int(v >> 16));
+      uint cc = cost(k);
+      cc += (cc >> 4) * uint(pc.kPenaltyQ);
+      if (cc < bestCost) { bestCost = cc; best = k; }
+    }
   }
   // Random walk around the best, radius halved per sample.
   for (int i = 0; i < pc.randomSamples; ++i) {

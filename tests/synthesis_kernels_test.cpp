@@ -51,6 +51,7 @@ const Small& small() {
     ExemplarInput in;
     in.maps.push_back({"cells/exemplar.png", crop(io::readImage(kData + "/exemplars/cells/exemplar.png"), 100, 140, 96, 96)});
     in.guidance = exemplarGuidanceFromBinary(loadBinary(kData + "/exemplars/cells/structure.png", 100, 140, 96, 96));
+    in.kCoherence = 4;  // the k-coherence kernels are part of what the GPU == reference tests check
     r.ex = analyzeExemplar(in);
     r.target = loadBinary(kData + "/exemplars/cells/structure.png", 0, 0, 200, 160);
     return r;
@@ -62,6 +63,7 @@ Params smallParams() {
   Params p;
   p.seed = 7;
   p.initCandidates = 24;
+  p.kCoherence = 4;
   return p;
 }
 
@@ -96,11 +98,14 @@ TEST(SynthesisGpu, MatchesTheReferenceBitExactly) {
     for (size_t i = 0; i < ref.size(); ++i) diff += gpu.coords[i] != ref[i];
     EXPECT_EQ(diff, 0u) << "window " << w.x0 << "," << w.y0;
   }
-  // Kernel subsets: initialization + jitter only; no guidance weight; several random samples.
-  for (int variant = 0; variant < 2; ++variant) {
+  // Kernel subsets: initialization + jitter only; no guidance weight; several random samples;
+  // fewer k-coherence candidates with another penalty and a guidance schedule; plain coherence.
+  for (int variant = 0; variant < 4; ++variant) {
     Params p = smallParams();
     if (variant == 0) { p.passesCoarse = p.passesFinest = 0; p.jitterFinest = 0.3f; }
-    else { p.guidanceWeight = 0.0f; p.randomSamples = 4; }
+    else if (variant == 1) { p.guidanceWeight = 0.0f; p.randomSamples = 4; }
+    else if (variant == 2) { p.kCoherence = 2; p.kCoherencePenalty = 1.25f; p.guidanceWeightFinest = 1.0f; p.passesFinest = 2; }
+    else { p.kCoherence = 0; p.guidanceWeightFinest = 0.0f; }
     Synthesizer syn(ctx, s.ex, p);
     const Rect w{5, -9, 30, 30};
     const auto gpu = syn.synthesize(w, guide, false);

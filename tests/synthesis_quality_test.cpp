@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -73,6 +74,10 @@ void runCase(const std::string& name, const std::string& target) {
   in.maps.push_back({name + "/exemplar.png", io::readImage(kData + "/exemplars/" + name + "/exemplar.png")});
   in.guidance = exemplarGuidanceFromBinary(loadBinary(kData + "/exemplars/" + name + "/structure.png"));
   in.guidanceName = name + "/structure.png";
+  if (const char* e = std::getenv("SPT_SYNTH_ANALYSIS")) {  // "k,checks"
+    in.kCoherence = std::atoi(e);
+    if (const char* c = std::strchr(e, ',')) in.kCoherenceChecks = std::atoi(c + 1);
+  }
   auto ex = analyzeExemplar(in);
   const double tAnalysis = seconds(t0);
   const auto fn = tiledBinaryGuidance(loadBinary(kData + "/reference/" + target));
@@ -99,6 +104,9 @@ void runCase(const std::string& name, const std::string& target) {
       else if (k == "guidanceWeight") params.guidanceWeight = float(v);
       else if (k == "labelWeight") params.labelWeight = float(v);
       else if (k == "randomPenalty") params.randomPenalty = float(v);
+      else if (k == "kCoherence") params.kCoherence = int(v);
+      else if (k == "kCoherencePenalty") params.kCoherencePenalty = float(v);
+      else if (k == "guidanceWeightFinest") params.guidanceWeightFinest = float(v);
       else ADD_FAILURE() << "unknown parameter " << k;
       pos = end + 1;
     }
@@ -112,6 +120,8 @@ void runCase(const std::string& name, const std::string& target) {
   const auto r2 = syn.synthesize(window, guide);
   const double tSecond = seconds(t0);
   EXPECT_EQ(r.coords, r2.coords);
+  std::printf("[speed] %s: analysis %.2f s inside (k-coherence %.2f s)\n", name.c_str(), ex->seconds,
+              ex->kCoherenceSeconds);
   std::printf("[speed] %s on %s: analysis %.2f s, synthesis %.2f s (first, with pipeline creation), %.2f s (second)\n",
               name.c_str(), ctx.deviceName().c_str(), tAnalysis, tFirst, tSecond);
   std::printf("[speed] device ms: guidance %.0f", syn.lastTimings().empty() ? 0.0 : syn.lastTimings()[0]);
@@ -129,9 +139,9 @@ void runCase(const std::string& name, const std::string& target) {
   EXPECT_GE(q.structureAdherence, 0.95);
   EXPECT_LE(q.largestVerbatim, 0.01);
   EXPECT_LE(q.colourEmd, 0.03);
-  // The product target is ≤ 0.5; reached so far: ≈ 0.85–0.9 (see the engine report). This bound
-  // only catches regressions.
-  EXPECT_LE(q.patchEnergyRatio, 0.95);
+  // The product target is the peer's (Embark guided: asphalt 0.62, cells 0.50); reached so far with
+  // the defaults: ≈ 0.77–0.80 (see the engine report). This bound only catches regressions.
+  EXPECT_LE(q.patchEnergyRatio, 0.85);
   test::expectNoValidationErrors();
 }
 

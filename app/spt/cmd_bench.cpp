@@ -10,6 +10,7 @@ void addBenchCommand(CLI::App& app, Globals& g) {
   bench->require_subcommand(1);
   addBenchPptbf(*bench, g);
   addBenchStructure(*bench, g);
+  addBenchSynth(*bench, g);
 }
 
 }  // namespace spt::cli

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   addRenderCommand(app, globals);
   addPresetsCommand(app, globals);
   addStructureCommand(app, globals);
+  addSynthCommand(app, globals);
   addBenchCommand(app, globals);
 
   try {

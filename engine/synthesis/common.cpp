@@ -29,6 +29,18 @@ int Params::lambdaQ() const {
   return int(std::lround(std::clamp(labelWeight, 0.0f, 4.0f) * double(1 << 20)));
 }
 
+int Params::kPenaltyQ() const {
+  return int(std::lround(std::clamp(kCoherencePenalty, 0.0f, 2.0f) * 16.0f));
+}
+
+int Params::guidanceQ(int level, int levels) const {
+  if (guidanceWeightFinest < 0.0f || levels <= 1) return guidanceQ();
+  const double w0 = std::clamp(guidanceWeight, 0.0f, 16.0f), w1 = std::clamp(guidanceWeightFinest, 0.0f, 16.0f);
+  const double t = double(levels - 1 - std::clamp(level, 0, levels - 1)) / double(levels - 1);  // 0 coarsest, 1 finest
+  const double w = (w0 > 0.0 && w1 > 0.0) ? w0 * std::pow(w1 / w0, t) : w0 + (w1 - w0) * t;
+  return int(std::lround(w * 16.0));
+}
+
 int Params::penaltyQ() const {
   return int(std::lround(std::clamp(randomPenalty, 0.0f, 2.0f) * 16.0f));
 }

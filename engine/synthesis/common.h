@@ -71,13 +71,18 @@ struct Params {
   int initCandidates = 96;     // exemplar positions tried per block
   int passesCoarse = 2;        // correction passes at every level but the finest
   int passesFinest = 1;        // correction passes at the finest level
-  float jitter = 0.2f;         // jitter strength r (L–H): offset ⌊h·r·H + ½⌋, H ∈ [−1, 1]²
+  float jitter = 0.1f;         // jitter strength r (L–H): offset ⌊h·r·H + ½⌋, H ∈ [−1, 1]²
   float jitterFinest = 0.0f;   // jitter at the finest level
   int randomSamples = 2;       // random-walk candidates per correction
   int randomRadius = 8;        // first random-walk radius in level pixels (×spacing), halved per sample
   float randomPenalty = 1.0f;   // κ: random-walk candidates cost ×(1 + κ) (coherence preference, ≤ 2)
   float guidanceWeight = 4.0f; // w: weight of a guidance sample against the appearance SSD (≤ 16)
   float labelWeight = 0.5f;    // λ: label mismatch cost, in squared distance-code units (≤ 4)
+  int kCoherence = 0;          // k-coherence candidates per coherence source (≤ the analysis' k; 0 = plain
+                               // coherence; measured: k = 4 raises adherence but worsens the patch energy)
+  float kCoherencePenalty = 0.5f;  // k-coherence candidates cost ×(1 + this) (coherence preference, ≤ 2)
+  float guidanceWeightFinest = -1.0f;  // w of the correction at the finest level (< 0: guidanceWeight);
+                                       // levels between: geometric (or linear, with a 0) blend
 
   int passes(int level) const { return level == 0 ? passesFinest : passesCoarse; }
   int padding(int level) const { return passes(level) * kSubPasses * kSubPassRadius; }
@@ -86,6 +91,8 @@ struct Params {
   int guidanceQ() const;          // w × 16, in [0, 256]
   int lambdaQ() const;            // λ × 2^20, in [0, 2^22]
   int penaltyQ() const;           // κ × 16, in [0, 32]
+  int kPenaltyQ() const;          // k-coherence penalty × 16, in [0, 32]
+  int guidanceQ(int level, int levels) const;  // the correction's w × 16 at `level`
 };
 
 // One level of a window's plan: the absolute rectangle computed there.

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "engine/synthesis/kcoherence.h"
 #include "engine/synthesis/linalg.h"
 
 namespace spt::synthesis {
@@ -75,6 +76,8 @@ void validate(const ExemplarInput& in) {
                                 first.name + "' is " + sizeText(w, h));
   if (in.initBlock < 1 || in.initBlock > 64)
     throw std::invalid_argument("synthesis: init block size must be in [1, 64]");
+  if (in.kCoherence < 0 || in.kCoherence > 8 || in.kCoherenceChecks < 1)
+    throw std::invalid_argument("synthesis: k-coherence must be in [0, 8] with at least one check");
   if (in.levels < 0 || in.levels > 12)
     throw std::invalid_argument("synthesis: levels must be in [0, 12]");
   if (in.levels > 0) {
@@ -219,7 +222,15 @@ std::shared_ptr<const ExemplarAnalysis> analyzeExemplar(const ExemplarInput& in,
         projectNeighbourhood(L.proj.data(), taps, &L.nbh[(size_t(y) * w + x) * kNbhDims]);
       }
     });
+    const auto tk = std::chrono::steady_clock::now();
+    KCoherenceOptions ko;
+    ko.k = in.kCoherence;
+    ko.checks = in.kCoherenceChecks;
+    ko.threads = threads;
+    L.kcoh = buildKCoherence(L.nbh.data(), w, h, sp, ko);
+    ex->kCoherenceSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - tk).count();
   }
+  ex->kCoherence = in.kCoherence;
   ex->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return ex;
 }

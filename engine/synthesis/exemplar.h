@@ -10,6 +10,8 @@
 //     8 dims: an integer projection matrix (×4096) and the projected neighbourhood Ñ_E(u) of every
 //     pixel, computed in exact integer arithmetic (the GPU projects output neighbourhoods with the
 //     same integers, so a verbatim patch has cost exactly 0);
+//   * per level, the k-coherence set of every pixel (kcoherence.h): k positions with similar
+//     projected neighbourhoods, away from the pixel and from each other;
 //   * per level, the exemplar guidance: the distance code (stack-filtered) and the label code
 //     (centre sample), quantized ×1024.
 // Exemplar images are in file order (top row first); everything here is bottom-up (row 0 = bottom
@@ -40,6 +42,8 @@ struct ExemplarInput {
   float distanceWeight = 0.5f;  // weight of the distance code inside the appearance vector
   int levels = 0;               // 0 = automaticLevels()
   int initBlock = 4;            // must match Params::initBlock (checked by the synthesizer)
+  int kCoherence = 0;           // k-coherence positions stored per pixel and level (0–8; 0 = none, no cost)
+  int kCoherenceChecks = 64;    // approximate search: distance evaluations per query
 };
 
 // Levels such that the coarsest exemplar, min(w, h) / 2^(levels−1), is 16–31 pixels (≥ 1 level).
@@ -50,6 +54,7 @@ struct ExemplarLevel {
   std::vector<int32_t> nbh;    // w·h × kNbhDims   projected 5×5 neighbourhood Ñ_E
   std::vector<int32_t> guide;  // w·h × 2          {distance code, label code} × 1024
   std::vector<int32_t> proj;   // kNbhDims × kNbhTaps × kAppDims, × 4096
+  std::vector<uint32_t> kcoh;  // w·h × k      k-coherence set, x | y << 16 (kcoherence.h)
 };
 
 struct ExemplarMapData {
@@ -60,6 +65,8 @@ struct ExemplarMapData {
 
 struct ExemplarAnalysis {
   int width = 0, height = 0, levels = 0, initBlock = 4;
+  int kCoherence = 0;                  // k-coherence positions per pixel (ExemplarLevel::kcoh)
+  double kCoherenceSeconds = 0.0;      // part of `seconds` spent on them
   bool hasGuidance = false;
   std::vector<ExemplarLevel> level;    // [0] = finest
   std::vector<ExemplarMapData> maps;

@@ -101,7 +101,8 @@ void correctionSubPass(const ExemplarAnalysis& ex, const Params& p, const LevelP
   const Rect& r = plan.rect;
   const ExemplarLevel& L = ex.level[plan.level];
   const int sp = plan.spacing;
-  const int gq = p.guidanceQ(), lq = p.lambdaQ();
+  const int gq = p.guidanceQ(plan.level, ex.levels), lq = p.lambdaQ();
+  const int kCount = std::clamp(p.kCoherence, 0, ex.kCoherence);
   auto S = [&](ivec2 q) { return st.s[rectIndex(q, r)]; };
   auto exIndex = [&](ivec2 u) { return size_t(u.y) * ex.width + u.x; };
   const ivec2 origin(r.x0, r.y0);
@@ -140,12 +141,28 @@ void correctionSubPass(const ExemplarAnalysis& ex, const Params& p, const LevelP
       };
       ivec2 best = S(pos);
       uint32_t bestCost = cost(best);
-      for (int t = 0; t < 9; ++t) {
-        if (t == 4) continue;
-        const ivec2 d(t % 3 - 1, t / 3 - 1);
-        const ivec2 u = clampEx(ex, S(pos + d) - sp * d);
+      auto consider = [&](ivec2 u) {
         const uint32_t c = cost(u);
         if (c < bestCost) { bestCost = c; best = u; }
+      };
+      auto considerK = [&](ivec2 u) {
+        uint32_t c = cost(u);
+        c += (c >> 4) * uint32_t(p.kPenaltyQ());
+        if (c < bestCost) { bestCost = c; best = u; }
+      };
+      ivec2 src[9];
+      int nSrc = 0;
+      for (int t = 0; t < 9; ++t) {
+        const int n = t == 0 ? 4 : (t <= 4 ? t - 1 : t);  // d = 0 first, then row order
+        const ivec2 d(n % 3 - 1, n / 3 - 1);
+        const ivec2 u = clampEx(ex, S(pos + d) - sp * d);
+        if (std::find(src, src + nSrc, u) != src + nSrc) continue;
+        src[nSrc++] = u;
+        if (t != 0) consider(u);
+        for (int j = 0; j < kCount; ++j) {
+          const uint32_t v = L.kcoh[exIndex(u) * size_t(ex.kCoherence) + j];
+          considerK(ivec2(int(v & 0xffffu), int(v >> 16)));
+        }
       }
       for (int i = 0; i < p.randomSamples; ++i) {
         const int rad = std::max((p.randomRadius * sp) >> i, 1);

@@ -27,6 +27,7 @@ struct CorrectPush {
   int level, spacing;
   uint32_t seed;
   int pass, randomSamples, randomRadius, guidanceQ, lambdaQ, penaltyQ;
+  int kCount, kStride, kPenaltyQ;
 };
 struct CommitPush {
   glm::ivec2 origin, size, parity;
@@ -63,7 +64,9 @@ Synthesizer::Synthesizer(vk::Context& ctx, std::shared_ptr<const ExemplarAnalysi
   setParams(params);
   const ExemplarAnalysis& ex = *ex_;
   std::vector<int32_t> app, nbh, eg;
+  std::vector<uint32_t> kcoh;
   for (const auto& L : ex.level) {
+    kcoh.insert(kcoh.end(), L.kcoh.begin(), L.kcoh.end());
     app.insert(app.end(), L.app.begin(), L.app.end());
     nbh.insert(nbh.end(), L.nbh.begin(), L.nbh.end());
     eg.insert(eg.end(), L.guide.begin(), L.guide.end());
@@ -73,6 +76,7 @@ Synthesizer::Synthesizer(vk::Context& ctx, std::shared_ptr<const ExemplarAnalysi
   app_ = deviceBuffer(ctx, app);
   nbh_ = deviceBuffer(ctx, nbh);
   eguide_ = deviceBuffer(ctx, eg);
+  kcoh_ = deviceBuffer(ctx, kcoh);
   // Per level, the projection transposed for the uniform buffer of synth_correct:
   // [(t·4 + c)·2 + h][j] = proj[k = 4h + j][t][c].
   for (const auto& L : ex.level) {
@@ -87,7 +91,7 @@ Synthesizer::Synthesizer(vk::Context& ctx, std::shared_ptr<const ExemplarAnalysi
   init_ = std::make_unique<vk::ComputePipeline>(ctx, "synth_init", std::vector{kSB, kSB, kSB}, sizeof(InitPush));
   upsample_ = std::make_unique<vk::ComputePipeline>(ctx, "synth_upsample", std::vector{kSB, kSB}, sizeof(UpsamplePush));
   correct_ = std::make_unique<vk::ComputePipeline>(ctx, "synth_correct",
-                                                   std::vector{kSB, kSB, kSB, kSB, kSB, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, kSB},
+                                                   std::vector{kSB, kSB, kSB, kSB, kSB, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, kSB, kSB},
                                                    sizeof(CorrectPush));
   commit_ = std::make_unique<vk::ComputePipeline>(ctx, "synth_commit", std::vector{kSB, kSB}, sizeof(CommitPush));
   lookup_ = std::make_unique<vk::ComputePipeline>(ctx, "synth_lookup", std::vector{kSB, kSB, kSB, kSB}, sizeof(LookupPush));
@@ -109,7 +113,7 @@ void Synthesizer::setParams(const Params& p) {
     throw std::invalid_argument("synthesis: init block " + std::to_string(p.initBlock) +
                                 " differs from the exemplar analysis' " + std::to_string(ex_->initBlock));
   if (p.initCandidates < 1 || p.randomSamples < 0 || p.randomRadius < 1 || p.passesCoarse < 0 ||
-      p.passesFinest < 0)
+      p.passesFinest < 0 || p.kCoherence < 0)
     throw std::invalid_argument("synthesis: invalid parameters");
   params_ = p;
   params_.levels = ex_->levels;
@@ -150,7 +154,7 @@ void Synthesizer::bindSets() {
     set(*upsample_, L.jitterSet, {&L.state, &L.scratch});
     if (k + 1 < level_.size() && level_[k + 1]->state.valid())
       set(*upsample_, L.upSet, {&level_[k + 1]->state, &L.state});
-    set(*correct_, L.correctSet, {&L.state, &L.scratch, &app_, &nbh_, &eguide_, &projLevel_[k], &L.guide});
+    set(*correct_, L.correctSet, {&L.state, &L.scratch, &app_, &nbh_, &eguide_, &projLevel_[k], &L.guide, &kcoh_});
     set(*commit_, L.commitSet, {&L.scratch, &L.state});
   }
   if (level_[0]->state.valid() && outCoords_.valid())
@@ -199,7 +203,8 @@ void Synthesizer::record(VkCommandBuffer cmd, const Rect& window, GuidanceSource
     for (int pass = 0; pass < pl.passes; ++pass)
       for (const glm::ivec2 par : {glm::ivec2(0, 0), glm::ivec2(1, 1), glm::ivec2(0, 1), glm::ivec2(1, 0)}) {
         CorrectPush cp{origin(r), size(r), exSize, par, k, pl.spacing, p.seed, pass,
-                       p.randomSamples, p.randomRadius, p.guidanceQ(), p.lambdaQ(), p.penaltyQ()};
+                       p.randomSamples, p.randomRadius, p.guidanceQ(k, ex.levels), p.lambdaQ(), p.penaltyQ(),
+                       std::clamp(p.kCoherence, 0, ex.kCoherence), ex.kCoherence, p.kPenaltyQ()};
         const uint32_t cx = vk::groupsFor(uint32_t(r.w + 1) / 2, 8), cy = vk::groupsFor(uint32_t(r.h + 1) / 2, 8);
         correct_->dispatch(cmd, L.correctSet, &cp, cx, cy);
         vk::computeBarrier(cmd);

@@ -72,7 +72,7 @@ class Synthesizer {
   std::shared_ptr<const ExemplarAnalysis> ex_;
   Params params_;
   // Exemplar data, all levels concatenated.
-  vk::Buffer app_, nbh_, eguide_, maps_;
+  vk::Buffer app_, nbh_, eguide_, maps_, kcoh_;
   std::vector<vk::Buffer> projLevel_;  // per level, uniform
   std::vector<std::unique_ptr<Level>> level_;
   vk::Buffer outCoords_, outMaps_;

@@ -1,0 +1,146 @@
+#include "engine/synthesis/procedural_guidance.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "engine/pptbf/field_renderer.h"
+#include "engine/pptbf/pptbf_pass.h"
+#include "engine/vk/context.h"
+#include "engine/vk/pipeline.h"
+
+namespace spt::synthesis {
+
+double quantizeScale(double s) {
+  if (!(s > 0.0) || !std::isfinite(s)) throw std::invalid_argument("scale must be a positive number");
+  return std::max(1.0, std::round(s / kScaleQuantum)) * kScaleQuantum;
+}
+
+glm::vec4 packGuidance(float d, const structure::GuidancePixel& g, int level, int nLabels, const CodeParams& code) {
+  const float spacing = float(1 << level);
+  const float a = (std::abs(d) - 0.5f) * spacing + 0.5f;
+  const float m = std::pow(std::min(a / code.range, 1.0f), code.power);
+  return glm::vec4(d > 0.0f ? m : -m, float(g.label) / float(nLabels), g.chi, 0.0f);
+}
+
+namespace {
+struct PackPush {
+  uint32_t width, height, paddedWidth, pad;
+  float spacing, range, power, nLabels;
+};
+}  // namespace
+
+struct ProceduralGuidance::Entry {
+  Entry(vk::Context& ctx, vk::ComputePipeline& pack, const pptbf::Params& params, int w, int h,
+        const structure::JfaConfig& jfa)
+      : pass(ctx, w + 2 * structure::jfaPadding(jfa), h + 2 * structure::jfaPadding(jfa)),
+        pipe(ctx, pass.field(), pass.label(), w, h, jfa),
+        packed(ctx, size_t(w) * h * sizeof(glm::vec4)) {
+    pass.setParams(params);
+    set = pack.makeSet({&pipe.jumpFloodPass().distance(), &pipe.guidancePass().guidance(), &packed});
+  }
+  pptbf::PptbfPass pass;
+  structure::StructurePipeline pipe;
+  vk::Buffer packed;
+  VkDescriptorSet set = VK_NULL_HANDLE;
+  Rect rect;
+  bool rendered = false;
+};
+
+namespace {
+void checkSettings(const ProceduralGuidanceSettings& s) {
+  if (!(s.scale > 0.0) || std::abs(s.scale / kScaleQuantum - std::round(s.scale / kScaleQuantum)) > 1e-9)
+    throw std::invalid_argument("procedural guidance: the scale must be a positive multiple of 1/512 (quantizeScale)");
+  if (!(s.epsilon >= 0.0 && s.epsilon <= 0.5)) throw std::invalid_argument("procedural guidance: epsilon outside [0, 0.5]");
+  if (!(s.chi >= 0.0f && s.chi <= 1.0f)) throw std::invalid_argument("procedural guidance: chi outside [0, 1]");
+  if (s.nLabels < 1) throw std::invalid_argument("procedural guidance: nLabels must be >= 1");
+  if (!(s.code.range > 0.0f) || !(s.code.power > 0.0f)) throw std::invalid_argument("procedural guidance: bad code parameters");
+}
+}  // namespace
+
+ProceduralGuidance::ProceduralGuidance(vk::Context& ctx, const pptbf::Params& params,
+                                       const ProceduralGuidanceSettings& settings)
+    : ctx_(ctx), params_(params), settings_(settings) {
+  checkSettings(settings_);
+  pptbf::FieldRenderer renderer(ctx_);
+  pptbf::FieldImage stats = renderer.render(params_, structure::referenceStatisticsWindow(), false);
+  threshold_ = std::make_unique<structure::StructureThreshold>(std::move(stats.value), settings_.foregroundFraction);
+  pack_ = std::make_unique<vk::ComputePipeline>(
+      ctx_, "synth_guidance_pack",
+      std::vector<VkDescriptorType>(3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER), uint32_t(sizeof(PackPush)));
+}
+
+ProceduralGuidance::~ProceduralGuidance() = default;
+
+void ProceduralGuidance::setForegroundFraction(double t) {
+  threshold_->setForegroundFraction(t);
+  settings_.foregroundFraction = t;
+}
+void ProceduralGuidance::setEpsilon(double e) {
+  ProceduralGuidanceSettings s = settings_;
+  s.epsilon = e;
+  checkSettings(s);
+  settings_ = s;
+}
+void ProceduralGuidance::setChi(float c) {
+  ProceduralGuidanceSettings s = settings_;
+  s.chi = c;
+  checkSettings(s);
+  settings_ = s;
+}
+
+structure::StructureSettings ProceduralGuidance::structureSettings() const {
+  return structure::makeSettings(*threshold_, settings_.epsilon, settings_.chi, settings_.nLabels);
+}
+
+int ProceduralGuidance::pad() const { return structure::jfaPadding(settings_.jfa); }
+
+pptbf::Window ProceduralGuidance::levelWindow(int level, const Rect& rect) const {
+  const double sp = double(int64_t(1) << level), s = settings_.scale;
+  pptbf::Window w;
+  w.ox = (sp * rect.x0 + (sp - 1.0) / 2.0) * s;
+  w.oy = (sp * rect.y0 + (sp - 1.0) / 2.0) * s;
+  w.scale = sp * s;
+  w.width = rect.w;
+  w.height = rect.h;
+  return w;
+}
+
+ProceduralGuidance::Entry& ProceduralGuidance::entry(int level, const Rect& rect) {
+  auto& e = entries_[{level, rect.w, rect.h}];
+  if (!e) e = std::make_unique<Entry>(ctx_, *pack_, params_, rect.w, rect.h, settings_.jfa);
+  return *e;
+}
+
+void ProceduralGuidance::record(VkCommandBuffer cmd, int level, const Rect& rect, vk::Buffer& dst) {
+  if (level < 0 || level > 20 || rect.w <= 0 || rect.h <= 0)
+    throw std::invalid_argument("procedural guidance: bad level or rectangle");
+  const size_t bytes = size_t(rect.area()) * sizeof(glm::vec4);
+  if (dst.size() < bytes) throw std::invalid_argument("procedural guidance: destination buffer too small");
+  Entry& e = entry(level, rect);
+  if (!e.rendered || !(e.rect == rect)) {
+    e.pass.record(cmd, structure::paddedWindow(levelWindow(level, rect), e.pipe.pad()));
+    e.pipe.invalidate();
+    e.rect = rect;
+    e.rendered = true;
+    ++pptbfEvaluations_;
+  }
+  if (e.pipe.record(cmd, structureSettings()) != 0) ++structureRecords_;
+  const PackPush push{uint32_t(rect.w), uint32_t(rect.h), uint32_t(e.pipe.paddedWidth()), uint32_t(e.pipe.pad()),
+                      float(1 << level), settings_.code.range, settings_.code.power, float(settings_.nLabels)};
+  pack_->dispatch(cmd, e.set, &push, vk::groupsFor(uint32_t(rect.w), 16), vk::groupsFor(uint32_t(rect.h), 16));
+  vk::computeBarrier(cmd);
+  vk::recordCopy(cmd, e.packed, dst, bytes);
+  vk::transferBarrier(cmd);
+}
+
+std::vector<glm::vec4> ProceduralGuidance::read(int level, const Rect& rect) {
+  vk::Buffer out(ctx_, size_t(rect.area()) * sizeof(glm::vec4));
+  ctx_.submit([&](VkCommandBuffer cmd) { record(cmd, level, rect, out); });
+  std::vector<glm::vec4> v(size_t(rect.area()));
+  vk::download(ctx_, out, v.data(), v.size() * sizeof(glm::vec4));
+  return v;
+}
+
+}  // namespace spt::synthesis
