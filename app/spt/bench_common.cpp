@@ -3,7 +3,9 @@
 #include <sstream>
 
 #include "app/spt/cli_common.h"
+#include "app/spt/commands.h"
 #include "engine/io/atomic_file.h"
+#include "engine/io/presets.h"
 
 namespace spt::cli {
 
@@ -29,6 +31,16 @@ std::vector<int> parseIntList(const std::string& text, const std::string& what, 
     out.push_back(int(v));
   }
   return out;
+}
+
+std::vector<pptbf::Params> loadPresets(const std::vector<std::string>& names) {
+  std::vector<pptbf::Params> params;
+  for (const std::string& n : names) {
+    const io::PresetEntry* e = io::findPreset(n);
+    if (!e) throw InputError(unknownPresetMessage(n));
+    params.push_back(pptbf::parseParams(e->text, "preset " + n));
+  }
+  return params;
 }
 
 void writeJsonReport(const std::string& path, const nlohmann::json& report) {

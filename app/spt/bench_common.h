@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "engine/pptbf/params.h"
+
 namespace spt::cli {
 
 inline double median(std::vector<double> v) {
@@ -25,6 +27,8 @@ inline double nowMs() {
 std::vector<int> parseIntList(const std::string& text, const std::string& what, int lo, int hi);
 // "a,b,c" → {"a","b","c"} (empty items rejected).
 std::vector<std::string> parseNameList(const std::string& text, const std::string& what);
+// The published presets called `names` (InputError with suggestions for an unknown one).
+std::vector<pptbf::Params> loadPresets(const std::vector<std::string>& names);
 // Writes the report atomically (pretty JSON).
 void writeJsonReport(const std::string& path, const nlohmann::json& report);
 

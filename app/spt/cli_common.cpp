@@ -54,6 +54,12 @@ double parseNumber(const std::string& text, const std::string& what, double lo, 
   return v;
 }
 
+pptbf::PercentileMode parsePercentileMode(const std::string& text) {
+  if (text == "reference") return pptbf::PercentileMode::Reference;
+  if (text == "exact") return pptbf::PercentileMode::Exact;
+  throw InputError("--percentile '" + text + "': must be reference or exact");
+}
+
 void checkMemoryBudget(uint64_t bytes, const std::string& what) {
   const long pages = sysconf(_SC_PHYS_PAGES), pageSize = sysconf(_SC_PAGE_SIZE);
   const uint64_t physical = pages > 0 && pageSize > 0 ? uint64_t(pages) * uint64_t(pageSize) : (8ull << 30);

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "engine/pptbf/normalize.h"
 #include "engine/vk/context.h"
 
 namespace spt::cli {
@@ -28,6 +29,9 @@ Size2 parseSize(const std::string& text, const std::string& what);
 Vec2d parsePair(const std::string& text, const std::string& what);
 // A finite double in [lo, hi] (inclusive); `what` names the option.
 double parseNumber(const std::string& text, const std::string& what, double lo, double hi);
+
+// "reference" | "exact" for --percentile.
+pptbf::PercentileMode parsePercentileMode(const std::string& text);
 
 // Refuses a job whose host memory need exceeds what this machine can give, before any work.
 void checkMemoryBudget(uint64_t bytes, const std::string& what);

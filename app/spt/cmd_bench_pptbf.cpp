@@ -31,12 +31,7 @@ void runBench(const BenchArgs& a, const Globals& g) {
   const std::vector<int> sizes = parseIntList(a.sizes, "--sizes", 16, 8192);
   const std::vector<std::string> names = parseNameList(a.presets, "--presets");
   if (a.repeat < 1 || a.repeat > 100) throw InputError("--repeat " + std::to_string(a.repeat) + ": must be in 1..100");
-  std::vector<pptbf::Params> params;
-  for (const std::string& n : names) {
-    const io::PresetEntry* e = io::findPreset(n);
-    if (!e) throw InputError(unknownPresetMessage(n));
-    params.push_back(pptbf::parseParams(e->text, "preset " + n));
-  }
+  const std::vector<pptbf::Params> params = loadPresets(names);
   if (!a.json.empty()) io::checkWritable(a.json);
   int maxSize = 0;
   for (int s : sizes) maxSize = std::max(maxSize, s);

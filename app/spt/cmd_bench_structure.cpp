@@ -53,12 +53,7 @@ void runBenchStructure(const BenchStructureArgs& a, const Globals& g) {
   const std::vector<std::string> names = parseNameList(a.presets, "--presets");
   if (a.repeat < 1 || a.repeat > 100) throw InputError("--repeat " + std::to_string(a.repeat) + ": must be in 1..100");
   if (a.clamp < 1 || a.clamp > 1024) throw InputError("--clamp " + std::to_string(a.clamp) + ": must be in 1..1024");
-  std::vector<pptbf::Params> params;
-  for (const std::string& n : names) {
-    const io::PresetEntry* e = io::findPreset(n);
-    if (!e) throw InputError(unknownPresetMessage(n));
-    params.push_back(pptbf::parseParams(e->text, "preset " + n));
-  }
+  const std::vector<pptbf::Params> params = loadPresets(names);
   if (!a.json.empty()) io::checkWritable(a.json);
   structure::JfaConfig config;
   config.clamp = a.clamp;

@@ -193,10 +193,7 @@ void runRender(const RenderArgs& a, const Globals& g) {
   const Size2 statsSize = parseSize(a.statsSize, "--stats-size");
   const Vec2d statsOrigin = parsePair(a.statsOrigin, "--stats-origin");
   const double statsScale = parseNumber(a.statsScale, "--stats-scale", 1e-6, 1e6);
-  pptbf::PercentileMode mode;
-  if (a.percentile == "reference") mode = pptbf::PercentileMode::Reference;
-  else if (a.percentile == "exact") mode = pptbf::PercentileMode::Exact;
-  else throw InputError("--percentile '" + a.percentile + "': must be reference or exact");
+  const pptbf::PercentileMode mode = parsePercentileMode(a.percentile);
   const float chi = float(parseNumber(a.chi, "--chi", 0.0, 1.0));
   const double epsilon = parseNumber(a.epsilon, "--epsilon", 0.0, 0.5);
   const int nLabels = parseLabelCount(a.labelsCount, 1);
