@@ -12,6 +12,7 @@
 
 using spt::test::lineCount;
 using spt::test::runSpt;
+using spt::test::expectInputError;
 namespace fs = std::filesystem;
 
 namespace {
@@ -31,13 +32,6 @@ fs::path writeFile(const std::string& name, const std::string& content) {
   return p;
 }
 
-// Asserts the run failed as bad input: exit 2, exactly one line on stderr mentioning `needle`.
-void expectInputError(const std::vector<std::string>& args, const std::string& needle) {
-  auto r = runSpt(args);
-  EXPECT_EQ(r.exitCode, 2) << r.err;
-  EXPECT_EQ(lineCount(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find(needle), std::string::npos) << "stderr: " << r.err;
-}
 
 const char* kValid =
     "0.892735\r\n5 1 55 0.359 0.850971 0.034 0.872 0.547 1 10 0 2 0 0.812 0.01 0 2 0 5 1 1 0.855 0.855 1 1 0.0844974 1 0\r\n";

@@ -20,6 +20,7 @@
 
 using spt::test::lineCount;
 using spt::test::runSpt;
+using spt::test::expectInputError;
 namespace fs = std::filesystem;
 using namespace spt;
 
@@ -43,13 +44,6 @@ fs::path writeFile(const std::string& name, const std::string& content) {
   return p;
 }
 
-// Exit 2, exactly one line on stderr mentioning `needle`.
-void expectInputError(const std::vector<std::string>& args, const std::string& needle) {
-  auto r = runSpt(args);
-  EXPECT_EQ(r.exitCode, 2) << r.err;
-  EXPECT_EQ(lineCount(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find(needle), std::string::npos) << "expected '" << needle << "' in: " << r.err;
-}
 
 const std::vector<std::string> kMaps = {"binary.png", "distance.exr", "distance.png",
                                         "labels.png", "guidance.png", "chi.png"};

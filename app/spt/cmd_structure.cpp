@@ -21,6 +21,7 @@
 #include "engine/structure/structure_io.h"
 #include "engine/structure/structure_make.h"
 #include "engine/structure/structure_pipeline.h"
+#include "engine/synthesis/common.h"
 #include "engine/vk/buffer.h"
 #include "engine/vk/timestamps.h"
 
@@ -68,15 +69,6 @@ class OutDir {
   fs::path dir_;
 };
 
-uint32_t mixBits(uint32_t x) {
-  x ^= x >> 16;
-  x *= 0x7feb352du;
-  x ^= x >> 15;
-  x *= 0x846ca68bu;
-  x ^= x >> 16;
-  return x;
-}
-
 // Writes an RGB8 image from bottom-up rows of bytes (3 per pixel).
 void writeRgb8BottomUp(const fs::path& path, int W, int H, const std::vector<uint8_t>& rgb) {
   io::Image img;
@@ -108,7 +100,7 @@ void writeStructureMaps(const OutDir& out, const Binary& binary, const Grid<floa
   std::vector<uint8_t> rgb(n * 3);
   for (std::size_t k = 0; k < n; ++k) {
     const uint32_t label = guidance.data[k].label;
-    const uint32_t h = label ? mixBits(label * 0x9e3779b9u + 0x632be5abu) : 0;
+    const uint32_t h = label ? synthesis::synthMix(label * 0x9e3779b9u + 0x632be5abu) : 0;
     for (int c = 0; c < 3; ++c) rgb[k * 3 + c] = label ? uint8_t(64 + ((h >> (8 * c)) & 0xFF) * 191 / 255) : 0;
   }
   writeRgb8BottomUp(out.file("labels.png"), W, H, rgb);

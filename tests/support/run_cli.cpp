@@ -1,5 +1,7 @@
 #include "support/run_cli.h"
 
+#include <gtest/gtest.h>
+
 #include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -56,6 +58,13 @@ int lineCount(const std::string& s) {
   for (std::string line; std::getline(in, line);)
     if (!line.empty()) ++n;
   return n;
+}
+
+void expectInputError(const std::vector<std::string>& args, const std::string& needle) {
+  const CliResult r = runSpt(args);
+  EXPECT_EQ(r.exitCode, 2) << r.err;
+  EXPECT_EQ(lineCount(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << "expected '" << needle << "' in: " << r.err;
 }
 
 }  // namespace spt::test

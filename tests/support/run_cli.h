@@ -16,4 +16,7 @@ CliResult runSpt(const std::vector<std::string>& args);
 // Number of non-empty lines in s.
 int lineCount(const std::string& s);
 
+// Asserts the run failed as bad input: exit 2, exactly one line on stderr mentioning `needle`.
+void expectInputError(const std::vector<std::string>& args, const std::string& needle);
+
 }  // namespace spt::test
