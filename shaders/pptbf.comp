@@ -10,38 +10,24 @@
 //                                        column entries first, row entries from pc.rowBase
 //   3  storage  FieldOut      (std430)   float value[] (vv), index i + j·width, j = 0 bottom row
 //   4  storage  LabelOut      (std430)   float label[] (ℓ in [0, 1], §7.1), same indexing
+//   5  storage  PptbfCellRects (std430)  ivec4 per block (column + row·columns): the rectangle of
+//                                        cells (ix0, iy0, w, h) whose keys are cached, then
+//                                        ivec4(first slot, 0, 0, 0)
+//   6  storage  PptbfPointSets (std430)  float slots (pptbf_point_cache.glsl), from pptbf_cells.comp
 // Push constants: window size, tile offset (the dispatch covers pixels tileOffset + gid), plane
-// constants (oxl, oyl, scale, rowBase, periodX, periodY).
+// constants (oxl, oyl, scale, rowBase, periodX, periodY), and whether the point-set cache is
+// filled (useCache; a key outside its block's rectangle is computed in place).
 #extension GL_GOOGLE_include_directive : require
 
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 
-layout(std140, set = 0, binding = 0) uniform PptbfUniforms {
-    int tiling; int base; float psub; int D;
-    int Nx; int nrelax; float randx; float randy;
-    float jitter; float zoom; float cosA; float sinA;
-    float rescalex; float A0; float Gt; float Ft;
-    int shape; float footprint; float expFoot; float dalpha;
-    float larp; float wnorm; float wsmooth; float wblend;
-    float sigwcell; float expSig; int mixture; float fnorm;
-    float correl; float pow2aniso; int jmin; int jmax;
-    float sigcos; float sigcosvar; int freq; float cosPhase;
-    float sinPhase; float thickExp; float curvature; float orientation;
-    int negativeKeys; int pad0; int pad1; int pad2;
-} u;
-
-layout(std430, set = 0, binding = 1) readonly buffer PptbfTables {
-    int pptbfPerm[1024];
-    float pptbfNoise[1024];
-    float pptbfApavSX[81];
-    float pptbfApavSY[81];
-    float pptbfApavDX0[81];
-    float pptbfApavDY0[81];
-};
+#include "pptbf_inputs.glsl"
 
 layout(std430, set = 0, binding = 2) readonly buffer PptbfBlocks { vec4 pptbfBlocks[]; };
 layout(std430, set = 0, binding = 3) writeonly buffer FieldOut { float fieldOut[]; };
 layout(std430, set = 0, binding = 4) writeonly buffer LabelOut { float labelOut[]; };
+layout(std430, set = 0, binding = 5) readonly buffer PptbfCellRects { ivec4 pptbfCellRects[]; };
+layout(std430, set = 0, binding = 6) buffer PptbfPointSets { float pptbfPointSets[]; };
 
 layout(push_constant) uniform PptbfPush {
     int width; int height;    // whole window, output pixels
@@ -51,6 +37,7 @@ layout(push_constant) uniform PptbfPush {
     float scale;              // f32(window scale)
     int rowBase;              // index of the first row entry in pptbfBlocks (= number of columns)
     float periodX; float periodY;
+    int useCache;             // 1: pptbfCellRects / pptbfPointSets hold this window's point sets
 } pc;
 
 #include "pptbf_prng.glsl"
@@ -58,14 +45,31 @@ layout(push_constant) uniform PptbfPush {
 #include "pptbf_window.glsl"
 #include "pptbf_feature.glsl"
 #include "pptbf_eval.glsl"
+#include "pptbf_point_cache.glsl"
+
+// The P set of (x, y): from the cache when its key was precomputed, else distribute().
+void pointSetAt(float x, float y, int block) {
+    if (pc.useCache != 0) {
+        ivec4 key = pavementKey(x, y);
+        int slot = pointSlot(key, pptbfCellRects[2 * block], pptbfCellRects[2 * block + 1].x,
+                             pavementSubdivision());
+        if (slot >= 0) {
+            loadPointSet(slot);
+            return;
+        }
+    }
+    distribute(x, y);
+}
 
 void main() {
     ivec2 g = ivec2(gl_GlobalInvocationID.xy);
     if (g.x >= pc.tileW || g.y >= pc.tileH) return;
     int i = pc.tileX + g.x, j = pc.tileY + g.y;
     if (i >= pc.width || j >= pc.height) return;
-    vec2 q = modelCoordinates(i, j);
-    vec2 r = pptbf(q.x, q.y);
+    int block;
+    vec2 q = modelCoordinates(i, j, block);
+    pointSetAt(q.x, q.y, block);
+    vec2 r = pptbfOfPointSet(q.x, q.y);
     uint idx = uint(i) + uint(j) * uint(pc.width);
     fieldOut[idx] = r.x;
     labelOut[idx] = r.y;

@@ -201,3 +201,58 @@ TEST(PptbfGpu, TilesGiveTheSamePixels) {
   EXPECT_EQ(one, tiled);
   test::expectNoValidationErrors();
 }
+
+// The per-key point-set cache (point_cache.h) is a pure speed-up: with it and without it, every
+// tiling gives the same floats, in windows across block borders, far from the origin, rotated
+// or not; and it really is used for ordinary windows (else this test would compare a path
+// with itself).
+TEST(PptbfGpu, PointSetCacheNeverChangesAPixel) {
+  vk::Context& ctx = test::gpu();
+  std::map<int, test::PresetFile> byTiling;  // one published file per tiling id
+  for (const auto& f : test::presetFiles()) byTiling.emplace(loadParams(f.params).tilingType(), f);
+  ASSERT_GE(byTiling.size(), 10u);
+  const int W = 72, H = 40;
+  PptbfPass pass(ctx, W, H);
+  vk::Buffer read(ctx, size_t(W) * H * 2 * sizeof(float), vk::MemoryUse::Readback);
+  auto render = [&](const Window& w, bool cache) {
+    pass.setPointCacheEnabled(cache);
+    const size_t n = size_t(w.width) * w.height;
+    ctx.submit([&](VkCommandBuffer cmd) {
+      pass.record(cmd, w);
+      vk::recordCopy(cmd, pass.field(), read, n * sizeof(float));
+      VkBufferCopy region{0, n * sizeof(float), n * sizeof(float)};
+      vkCmdCopyBuffer(cmd, pass.label().handle(), read.handle(), 1, &region);
+      vk::transferBarrier(cmd);
+    });
+    const float* p = static_cast<const float*>(read.mapped());
+    return std::vector<float>(p, p + 2 * n);
+  };
+  int cached = 0, cases = 0;
+  for (const auto& [tiling, f] : byTiling) {
+    const Params p = loadParams(f.params);
+    pass.setParams(p);
+    const double cell = p.resolution();
+    const Window windows[] = {
+        {0.0, 0.0, 400.0 / W, W, H},                 // the reference frame, squeezed
+        {1024.0 - 30.0, -1024.0 - 20.0, 1.0, W, H},  // across a block corner, negative y
+        {-3e5 * cell, 7e5 * cell, 0.75, W, H},       // far away
+    };
+    for (const Window& w : windows) {
+      const std::vector<float> with = render(w, true);
+      const bool used = pass.lastPointCache().used;
+      const std::vector<float> without = render(w, false);
+      ASSERT_EQ(with, without) << f.name << " (tiling " << tiling << ") at " << w.ox << "," << w.oy;
+      cached += used;
+      ++cases;
+    }
+  }
+  EXPECT_EQ(cached, cases) << "the cache was skipped for ordinary windows";
+  // Zoomed far out (more keys than the cache holds): no cache, the same pixels.
+  const Params p = loadParams(byTiling.begin()->second.params);
+  pass.setParams(p);
+  const Window huge{0.0, 0.0, 150.0, W, H};
+  const std::vector<float> a = render(huge, true);
+  EXPECT_FALSE(pass.lastPointCache().used);
+  EXPECT_EQ(a, render(huge, false));
+  test::expectNoValidationErrors();
+}

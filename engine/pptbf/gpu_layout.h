@@ -14,6 +14,8 @@ inline constexpr uint32_t kBindingTables = 1;    // storage: Tables
 inline constexpr uint32_t kBindingBlocks = 2;    // storage: BlockEntry[] (columns, then rows)
 inline constexpr uint32_t kBindingField = 3;     // storage: float[width·height]
 inline constexpr uint32_t kBindingLabel = 4;     // storage: float[width·height]
+inline constexpr uint32_t kBindingCellRects = 5; // storage: CellRect[] (point_cache.h), per block
+inline constexpr uint32_t kBindingPointSets = 6; // storage: float slots (point_cache.h)
 inline constexpr uint32_t kWorkgroupSize = 8;    // 8×8
 
 // binding 0 (std140; only 4-byte scalars, so the offsets are 4·index).
@@ -61,11 +63,21 @@ struct Push {
     float oxl, oyl, scale;  // PlaneBlocks
     int32_t rowBase;        // = PlaneBlocks::columns.size()
     float periodX, periodY;
+    int32_t useCache;       // 1: the point-set cache holds this window's keys
 };
-static_assert(sizeof(Push) == 48);
+static_assert(sizeof(Push) == 52);
 static_assert(offsetof(Push, oxl) == 24);
 static_assert(offsetof(Push, rowBase) == 36);
 static_assert(offsetof(Push, periodY) == 44);
+
+// Push constants of shaders/pptbf_cells.comp: one chunk of one block's rectangle of keys.
+struct CellsPush {
+    int32_t ix0, iy0, w, h;  // the rectangle (point_cache.h CellRect)
+    int32_t base;            // its first slot
+    int32_t subdivision;     // S
+    int32_t first, count;    // keys [first, first + count) of the rectangle
+};
+static_assert(sizeof(CellsPush) == 32);
 
 // The same per-file constants as the C++ reference (computed once on the host, so the GPU does
 // not depend on its own cos/sin/exp/pow for them).

@@ -6,9 +6,19 @@
 #include <vector>
 
 #include "engine/pptbf/gpu_layout.h"
+#include "engine/pptbf/point_cache.h"
 #include "engine/vk/context.h"
 
 namespace spt::pptbf {
+namespace {
+
+// Point-set cache capacity: blocks of a window with a rectangle each, and slots (≈ 1 KB each).
+// Windows beyond either (zoomed far out) compute distribute() per pixel, as without the cache.
+constexpr size_t kMaxCacheBlocks = 4096;
+size_t cacheSlots(int w, int h) { return std::clamp<size_t>(size_t(w) * h / 16, 1024, 16384); }
+constexpr int kCellsPerDispatch = 1024;  // keys per pre-pass dispatch (relaxation: ≈ 50 µs each)
+
+}  // namespace
 
 struct PptbfPass::Impl {
   Impl(vk::Context& c, int w, int h)
@@ -19,24 +29,69 @@ struct PptbfPass::Impl {
         blocks(c, size_t(w + h + 4) * sizeof(BlockEntry)),
         field(c, size_t(w) * h * sizeof(float)),
         label(c, size_t(w) * h * sizeof(float)),
+        cellRects(c, kMaxCacheBlocks * sizeof(CellRect)),
+        slotCapacity(cacheSlots(w, h)),
+        pointSets(c, slotCapacity * kPointSlotFloats * sizeof(float)),
         pipeline(c, "pptbf",
                  {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                   VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                  VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                   VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
-                 sizeof(gpu::Push)) {
+                 sizeof(gpu::Push)),
+        cells(c, "pptbf_cells",
+              {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+               VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+              sizeof(gpu::CellsPush)) {
     const gpu::Tables t = gpu::makeTables();
     vk::upload(c, tables, &t, sizeof t);
-    set = pipeline.makeSet({&uniforms, &tables, &blocks, &field, &label});
+    set = pipeline.makeSet({&uniforms, &tables, &blocks, &field, &label, &cellRects, &pointSets});
+    cellsSet = cells.makeSet({&uniforms, &tables, &pointSets});
   }
   vk::Context& ctx;
   int maxW, maxH;
   Params params{};
+  gpu::Uniforms u{};
   bool haveParams = false;
+  bool cacheEnabled = true;
   int forcedTileW = 0, forcedTileH = 0;
-  vk::Buffer uniforms, tables, blocks, field, label;
-  vk::ComputePipeline pipeline;
-  VkDescriptorSet set;
+  vk::Buffer uniforms, tables, blocks, field, label, cellRects;
+  size_t slotCapacity;
+  vk::Buffer pointSets;
+  vk::ComputePipeline pipeline, cells;
+  VkDescriptorSet set, cellsSet;
+  PointCacheStats lastCache{};
+
+  // Fills the point-set cache for rows [rowBegin, rowEnd); returns whether it is used.
+  bool recordPointCache(VkCommandBuffer cmd, const PlaneBlocks& blocks, const Window& window, int rowBegin,
+                        int rowEnd);
 };
+
+bool PptbfPass::Impl::recordPointCache(VkCommandBuffer cmd, const PlaneBlocks& pb, const Window& window,
+                                       int rowBegin, int rowEnd) {
+  lastCache = {};
+  const size_t nblocks = pb.columns.size() * pb.rows.size();
+  if (!cacheEnabled || nblocks > kMaxCacheBlocks) return false;
+  const PointCachePlan plan = planPointCache(u, pb, window, rowBegin, rowEnd);
+  lastCache.slots = plan.slots;
+  if (plan.slots == 0 || size_t(plan.slots) > slotCapacity) return false;
+  const size_t bytes = plan.rects.size() * sizeof(CellRect);
+  for (size_t off = 0; off < bytes; off += 65536)
+    vkCmdUpdateBuffer(cmd, cellRects.handle(), off, std::min<size_t>(65536, bytes - off),
+                      reinterpret_cast<const char*>(plan.rects.data()) + off);
+  vk::transferBarrier(cmd);
+  const int S2 = plan.subdivision * plan.subdivision;
+  for (const CellRect& r : plan.rects) {
+    const int keys = r.w * r.h * S2;
+    for (int first = 0; first < keys; first += kCellsPerDispatch) {
+      gpu::CellsPush push{r.ix0, r.iy0, r.w, r.h, r.base, plan.subdivision, first,
+                          std::min(kCellsPerDispatch, keys - first)};
+      cells.dispatch(cmd, cellsSet, &push, vk::groupsFor(uint32_t(push.count), 64));
+    }
+  }
+  vk::computeBarrier(cmd);
+  lastCache.used = true;
+  return true;
+}
 
 PptbfPass::PptbfPass(vk::Context& ctx, int maxWidth, int maxHeight) {
   if (maxWidth < 1 || maxHeight < 1) throw std::invalid_argument("PptbfPass: empty size");
@@ -48,6 +103,7 @@ PptbfPass::~PptbfPass() { delete impl_; }
 void PptbfPass::setParams(const Params& params, NegativeKeys keys) {
   const gpu::Uniforms u = gpu::makeUniforms(params, keys);
   std::memcpy(impl_->uniforms.mapped(), &u, sizeof u);
+  impl_->u = u;
   impl_->params = params;
   impl_->haveParams = true;
 }
@@ -85,6 +141,9 @@ void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, 
     vkCmdUpdateBuffer(cmd, m.blocks.handle(), off, std::min<size_t>(65536, bytes - off),
                       reinterpret_cast<const char*>(table.data()) + off);
   vk::transferBarrier(cmd);
+  // Earlier dispatches may still read the point sets that the pre-pass rewrites.
+  vk::computeBarrier(cmd);
+  const bool useCache = m.recordPointCache(cmd, blocks, window, rowBegin, rowEnd);
 
   // Tiles: full-width bands when the window is narrow, else square-ish blocks.
   const int tileArea = tilePixels();
@@ -98,7 +157,8 @@ void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, 
     const int h = std::min(tileH, rowEnd - y);
     for (int x = 0; x < window.width; x += tileW) {
       const int w = std::min(tileW, window.width - x);
-      const gpu::Push push = gpu::makePush(blocks, window, x, y, w, h);
+      gpu::Push push = gpu::makePush(blocks, window, x, y, w, h);
+      push.useCache = useCache ? 1 : 0;
       m.pipeline.dispatch(cmd, m.set, &push, vk::groupsFor(uint32_t(w), gpu::kWorkgroupSize),
                           vk::groupsFor(uint32_t(h), gpu::kWorkgroupSize));
     }
@@ -116,5 +176,7 @@ const vk::Buffer& PptbfPass::label() const { return impl_->label; }
 int PptbfPass::maxWidth() const { return impl_->maxW; }
 int PptbfPass::maxHeight() const { return impl_->maxH; }
 double PptbfPass::pipelineCreateMs() const { return impl_->pipeline.createMs(); }
+void PptbfPass::setPointCacheEnabled(bool enabled) { impl_->cacheEnabled = enabled; }
+PptbfPass::PointCacheStats PptbfPass::lastPointCache() const { return impl_->lastCache; }
 
 }  // namespace spt::pptbf

@@ -36,6 +36,15 @@ class PptbfPass {
   void setTileSize(int width, int height);
   double pipelineCreateMs() const;  // vkCreateComputePipelines time (the JIT on lavapipe)
 
+  // Per-key point-set cache (point_cache.h; on by default). Off: every pixel runs distribute();
+  // the pixels are the same either way (tested).
+  void setPointCacheEnabled(bool enabled);
+  struct PointCacheStats {
+    bool used = false;  // the last record() filled and used the cache
+    int64_t slots = 0;  // keys it planned (0 when the window has too many blocks)
+  };
+  PointCacheStats lastPointCache() const;
+
  private:
   struct Impl;
   Impl* impl_;

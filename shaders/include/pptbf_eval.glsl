@@ -21,9 +21,9 @@ int rankNeighbours(float x, float y) {
     return npp;
 }
 
-// §5–§6 PPTBF at model coordinates: (value vv, label ℓ).
-vec2 pptbf(float x, float y) {
-    distribute(x, y);
+// §5–§6 PPTBF at model coordinates (value vv, label ℓ), given the point set P of (x, y)
+// (distribute(x, y) or the same set from the per-key cache, pptbf_point_cache.glsl).
+vec2 pptbfOfPointSet(float x, float y) {
     if (pN == 0) return vec2(0.0);
     int npp = rankNeighbours(x, y);
     int k0 = mink[0];
@@ -58,6 +58,12 @@ vec2 pptbf(float x, float y) {
     return vec2(vv, max(label, 0.0));
 }
 
+// §5–§6 PPTBF at model coordinates: (value vv, label ℓ).
+vec2 pptbf(float x, float y) {
+    distribute(x, y);
+    return pptbfOfPointSet(x, y);
+}
+
 // plane.h localCoord: Xr = oxl + f32(i)·f32(s); db = floor(Xr / B); Xl = Xr − db·B.
 vec2 localCoord(float originLocal, float scale, int i) {
     precise float xr = originLocal + float(i) * scale;
@@ -67,11 +73,13 @@ vec2 localCoord(float originLocal, float scale, int i) {
 }
 
 // §2 window pixel → model coordinates, with the block offsets (blocks buffer, 2 vec4 per entry:
-// noise offsets for octaves 0.5, 1, 2, 4; then model x, model y offsets).
-vec2 modelCoordinates(int i, int j) {
+// noise offsets for octaves 0.5, 1, 2, 4; then model x, model y offsets). `block` receives the
+// index column + row · columns of the pixel's block.
+vec2 modelCoordinates(int i, int j, out int block) {
     vec2 cx = localCoord(pc.oxl, pc.scale, i);
     vec2 cy = localCoord(pc.oyl, pc.scale, j);
     int col = int(cx.y), row = pc.rowBase + int(cy.y);
+    block = int(cx.y) + int(cy.y) * pc.rowBase;
     vec4 colNoise = pptbfBlocks[2 * col], colModel = pptbfBlocks[2 * col + 1];
     vec4 rowNoise = pptbfBlocks[2 * row], rowModel = pptbfBlocks[2 * row + 1];
     precise float uu = cx.x / 400.0, vv = cy.x / 400.0;

@@ -30,9 +30,8 @@ int rowShiftMod(float Y, int D, int mode) {
     return (mode == 0 && r < 0) ? r + D : r;
 }
 
-// §4.2 pave: REGULAR / IRREGULAR / IRREGULARX.
-void pave(float x, float y) {
-    int ix = int(floor(x)), iy = int(floor(y));
+// §4.2 pave: REGULAR / IRREGULAR / IRREGULARX, of the cell (ix, iy).
+void pave(int ix, int iy) {
     for (int jr = -1; jr <= 1; ++jr) {
         for (int ic = -1; ic <= 1; ++ic) {
             int n = 3 * (jr + 1) + (ic + 1);
@@ -73,13 +72,9 @@ void putCross(int n, float fix, float fiy, float numx, float numy, float hx, flo
     cDy[n] = dy;
 }
 
-// §4.3 paved: CROSS basket-weave.
-void paved(float x, float y) {
+// §4.3 paved: CROSS basket-weave, of the sub-square (qx, qy) of cell (ix, iy).
+void paved(int ix, int iy, int qx, int qy) {
     int Nx = u.Nx;
-    int ix = int(floor(x)), iy = int(floor(y));
-    precise float fx = x - float(ix);
-    precise float fy = y - float(iy);
-    int qx = int(fx * float(2 * Nx)), qy = int(fy * float(2 * Nx));
     float Dn = float(2 * Nx);
     precise float h = float(Nx) * 0.5;
     float fix = float(ix), fiy = float(iy);
@@ -113,12 +108,8 @@ void putBisquare(int n, float fix, float fiy, int gx, int gy, float hh) {
     cDy[n] = hh;
 }
 
-// §4.4 paveb: BISQUARE (qx, qy clamped to 4: REF leaves the cells unset when fx·5 rounds to 5).
-void paveb(float x, float y) {
-    int ix = int(floor(x)), iy = int(floor(y));
-    precise float fx = x - float(ix);
-    precise float fy = y - float(iy);
-    int qx = min(int(fx * 5.0), 4), qy = min(int(fy * 5.0), 4);
+// §4.4 paveb: BISQUARE, of the fifth (qx, qy) of cell (ix, iy).
+void paveb(int ix, int iy, int qx, int qy) {
     float fix = float(ix), fiy = float(iy);
     const float kBig = 1.0 / 5.0, kSmall = 0.5 / 5.0;
     for (int i = 0; i < 3; ++i) {
@@ -156,12 +147,8 @@ void paveb(float x, float y) {
     }
 }
 
-// §4.5 pavec: APAVEMENT (Appendix C tables in the tables buffer, [q·9 + k]).
-void pavec(float x, float y) {
-    int ix = int(floor(x)), iy = int(floor(y));
-    precise float fx = x - float(ix);
-    precise float fy = y - float(iy);
-    int qx = min(int(fx * 4.0), 3), qy = min(int(fy * 4.0), 3);
+// §4.5 pavec: APAVEMENT (Appendix C tables in the tables buffer, [q·9 + k]), quarter (qx, qy).
+void pavec(int ix, int iy, int qx, int qy) {
     const int region[16] = int[16](7, 6, 6, 5, 7, 0, 0, 4, 8, 0, 0, 3, 1, 1, 1, 2);  // [qy·4 + qx]
     int q = region[qy * 4 + qx];
     for (int k = 0; k < 9; ++k) {
@@ -176,13 +163,39 @@ void pavec(float x, float y) {
     }
 }
 
-// §4.1 base tessellation of the tiling id, into cC*/cD*.
-void pavement(float x, float y) {
-    if (u.base == BASE_CROSS) paved(x, y);
-    else if (u.base == BASE_BISQUARE) paveb(x, y);
-    else if (u.base == BASE_APAVEMENT) pavec(x, y);
-    else pave(x, y);
+// Sub-squares per cell side that the base tessellation branches on (§4.3–4.5; 1 = none).
+// CROSS: qx = trunc(fx·2Nx) can reach 2Nx when fx rounds to 1, hence 2Nx + 1 slots.
+int pavementSubdivision() {
+    if (u.base == BASE_CROSS) return 2 * u.Nx + 1;
+    if (u.base == BASE_BISQUARE) return 5;
+    if (u.base == BASE_APAVEMENT) return 4;
+    return 1;
 }
+
+// Tessellation key of (x, y): the cell (ix, iy) and the sub-square (qx, qy) that the base
+// tessellation of §4.2–4.5 branches on. Everything distribute() computes depends on the key
+// only, so a point set can be computed once per key (pptbf_cells.comp) and shared.
+// BISQUARE clamps qx, qy to 4 (REF leaves the cells unset when fx·5 rounds to 5), APAVEMENT to 3.
+ivec4 pavementKey(float x, float y) {
+    int ix = int(floor(x)), iy = int(floor(y));
+    if (u.base != BASE_CROSS && u.base != BASE_BISQUARE && u.base != BASE_APAVEMENT) return ivec4(ix, iy, 0, 0);
+    precise float fx = x - float(ix);
+    precise float fy = y - float(iy);
+    if (u.base == BASE_CROSS) return ivec4(ix, iy, int(fx * float(2 * u.Nx)), int(fy * float(2 * u.Nx)));
+    if (u.base == BASE_BISQUARE) return ivec4(ix, iy, min(int(fx * 5.0), 4), min(int(fy * 5.0), 4));
+    return ivec4(ix, iy, min(int(fx * 4.0), 3), min(int(fy * 4.0), 3));
+}
+
+// §4.1 base tessellation of a key, into cC*/cD*.
+void pavementOfKey(ivec4 key) {
+    if (u.base == BASE_CROSS) paved(key.x, key.y, key.z, key.w);
+    else if (u.base == BASE_BISQUARE) paveb(key.x, key.y, key.z, key.w);
+    else if (u.base == BASE_APAVEMENT) pavec(key.x, key.y, key.z, key.w);
+    else pave(key.x, key.y);
+}
+
+// §4.1 base tessellation around (x, y).
+void pavement(float x, float y) { pavementOfKey(pavementKey(x, y)); }
 
 void pushG(float px, float py, float cx, float cy, float dx, float dy) {
     if (gN >= PPTBF_MAX_POINTS) return;
@@ -287,9 +300,9 @@ void relax(int nrelax, float bx, float by, float bdx, float bdy) {
     }
 }
 
-// §4.7 distribute: point list (P set), optional relaxation, jitter blend.
-void distribute(float x, float y) {
-    pavement(x, y);
+// §4.7 distribute: point list (P set) of a tessellation key, optional relaxation, jitter blend.
+void distributeKey(ivec4 key) {
+    pavementOfKey(key);
     pN = 0;
     if (u.nrelax == 0) {
         pointset();
@@ -325,6 +338,9 @@ void distribute(float x, float y) {
         pPy[k] = py;
     }
 }
+
+// §4.7 distribute at (x, y).
+void distribute(float x, float y) { distributeKey(pavementKey(x, y)); }
 
 // §4.9 cellDistance cd(q, k; pn, λ) on the P set.
 float cellDistance(int k, float qx, float qy, float pn, float larp) {

@@ -1,0 +1,35 @@
+#version 460
+// Point-set pre-pass of shaders/pptbf.comp: one invocation per tessellation key of a block's
+// rectangle, distributeKey (pptbf-spec.md §4.1–4.8, relaxation included) written to its slot.
+// Keys and slots: pptbf_point_cache.glsl; rectangles: engine/pptbf/point_cache.h.
+//
+// Bindings (set 0): 0 uniforms, 1 tables (as pptbf.comp), 2 PptbfPointSets (write).
+// Push: the rectangle (ix0, iy0, w, h), its first slot, the subdivision S, and the range of
+// keys [first, first + count) of this dispatch (dispatches are chunked).
+#extension GL_GOOGLE_include_directive : require
+
+layout(local_size_x = 64, local_size_y = 1, local_size_z = 1) in;
+
+#include "pptbf_inputs.glsl"
+
+layout(std430, set = 0, binding = 2) buffer PptbfPointSets { float pptbfPointSets[]; };
+
+layout(push_constant) uniform CellsPush {
+    ivec4 rect;   // ix0, iy0, w, h
+    int base;     // first slot of the rectangle
+    int S;        // pavementSubdivision()
+    int first;    // first key index of this dispatch
+    int count;    // keys in this dispatch
+} pc;
+
+#include "pptbf_prng.glsl"
+#include "pptbf_point_process.glsl"
+#include "pptbf_point_cache.glsl"
+
+void main() {
+    int n = int(gl_GlobalInvocationID.x);
+    if (n >= pc.count) return;
+    n += pc.first;
+    distributeKey(keyOfSlot(n, pc.rect, pc.S));
+    storePointSet(pc.base + n);
+}
