@@ -291,6 +291,16 @@ TEST(StructureCli, BadInputOneLineExitTwoNothingWritten) {
   const fs::path black = writeImage("black.png", 40, 40, 3, io::PixelType::U8, [](int, int, int) { return 0.0f; });
   const fs::path huge = hugePng("huge.png", 100000, 100000);
   const fs::path text = writeFile("text.png", "this is not an image\n");
+  // A valid PNG cut in the middle of its pixel data: libpng itself would print a second line.
+  const fs::path whole = writeImage("whole.png", 64, 64, 3, io::PixelType::U8,
+                                    [](int x, int y, int c) { return float((x * 7 + y * 13 + c * 5) % 256) / 255.0f; });
+  std::string bytes;
+  {
+    std::ifstream in(whole, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  ASSERT_GT(bytes.size(), 400u);
+  const fs::path cut = writeFile("cut.png", bytes.substr(0, bytes.size() / 2));
   expectInputError({"structure", "analyze", "--structure", gravel, "--out", o}, "not a binary structure");
   expectInputError({"structure", "analyze", "--structure", sixteen.string(), "--out", o}, "8-bit");
   expectInputError({"structure", "analyze", "--structure", alphaOnly.string(), "--out", o}, "alpha");
@@ -301,6 +311,7 @@ TEST(StructureCli, BadInputOneLineExitTwoNothingWritten) {
                    "no such file");
   expectInputError({"structure", "analyze", "--structure", tempDir().string(), "--out", o}, "directory");
   expectInputError({"structure", "analyze", "--structure", text.string(), "--out", o}, "text.png");
+  expectInputError({"structure", "analyze", "--structure", cut.string(), "--out", o}, "cut.png");
   expectInputError({"structure", "analyze", "--structure", cells, "--out", o, "--labels-count", "-1"},
                    "--labels-count");
   expectInputError({"structure", "analyze", "--structure", cells, "--out", o, "--clamp", "0"}, "--clamp");
@@ -371,7 +382,8 @@ TEST(StructureCli, BenchStructureWritesJson) {
     for (const char* key : {"pptbf_ms", "threshold_ms", "jfa_ms", "guidance_ms", "structure_ms", "ratio_to_pptbf"})
       EXPECT_TRUE(rec.contains(key)) << key;
     EXPECT_GT(rec["jfa_ms"].get<double>(), 0.0);
-    EXPECT_EQ(rec["padded_size"].get<int>(), rec["size"].get<int>() + 140);
+    EXPECT_EQ(rec["padded_size"].get<int>(), rec["size"].get<int>() + 2 * rec["padding"].get<int>());
+    EXPECT_EQ(rec["padding"].get<int>(), 38);  // jfaPadding of the default JFA+4,2,1, clamp 32
   }
   expectInputError({"bench", "structure", "--sizes", "0"}, "--sizes");
 }

@@ -2,19 +2,56 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "engine/io/atomic_file.h"
 
 namespace spt::io {
 namespace fs = std::filesystem;
 
-Image readImage(const fs::path& path, size_t maxPixels) {
+namespace {
+
+// Silences stderr while it lives: libpng's default error handler prints "libpng error: ..."
+// itself before OIIO reports the same failure, and a bad input must give one line. The
+// reason is not lost: OIIO's geterror() carries it into our IoError.
+class QuietStderr {
+ public:
+  QuietStderr() {
+    std::fflush(stderr);
+    saved_ = ::dup(2);
+    const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+    if (saved_ >= 0 && null >= 0) ::dup2(null, 2);
+    if (null >= 0) ::close(null);
+  }
+  ~QuietStderr() {
+    std::fflush(stderr);
+    if (saved_ >= 0) {
+      ::dup2(saved_, 2);
+      ::close(saved_);
+    }
+  }
+  QuietStderr(const QuietStderr&) = delete;
+  QuietStderr& operator=(const QuietStderr&) = delete;
+
+ private:
+  int saved_ = -1;
+};
+
+}  // namespace
+
+Image readImage(const fs::path& path, size_t maxPixels, bool unassociatedAlpha, int* alphaChannel) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw IoError(path.string() + ": no such file");
   if (fs::is_directory(path, ec)) throw IoError(path.string() + ": is a directory, expected an image");
-  auto in = OIIO::ImageInput::open(path.string());
+  QuietStderr quiet;  // declared before `in`: libpng may also print when the reader closes
+  OIIO::ImageSpec config;
+  if (unassociatedAlpha) config.attribute("oiio:UnassociatedAlpha", 1);
+  auto in = OIIO::ImageInput::open(path.string(), &config);
   if (!in) {
     std::string why = OIIO::geterror();
     if (why.empty()) why = "not a readable image";
@@ -34,6 +71,7 @@ Image readImage(const fs::path& path, size_t maxPixels) {
                   std::to_string(img.height) + ", larger than the " + std::to_string(maxPixels) +
                   "-pixel limit");
   img.bitsPerChannel = int(spec.format.size()) * 8;
+  if (alphaChannel) *alphaChannel = spec.alpha_channel;
   img.pixels.resize(size_t(img.width) * img.height * img.channels);
   if (!in->read_image(0, 0, 0, img.channels, OIIO::TypeDesc::FLOAT, img.pixels.data())) {
     std::string why = in->geterror();

@@ -23,8 +23,12 @@ struct Image {
 enum class PixelType { U8, U16, F32 };
 
 // Reads an image; throws IoError (one line naming the file) when it is missing, a directory,
-// not an image, or larger than maxPixels.
-Image readImage(const std::filesystem::path& path, size_t maxPixels = size_t(1) << 28);
+// not an image, or larger than maxPixels (refused from the header). Nothing else reaches
+// stderr (libpng's own error printing is silenced; its reason is in the IoError).
+// `unassociatedAlpha`: keep colour channels as stored (no premultiplication); `alphaChannel`
+// (optional) receives the alpha channel's index (-1: none).
+Image readImage(const std::filesystem::path& path, size_t maxPixels = size_t(1) << 28,
+                bool unassociatedAlpha = false, int* alphaChannel = nullptr);
 
 // Writes atomically. The format follows the extension (.png, .exr, .tif, ...); PNG supports
 // U8/U16, EXR is written as float (half is not used: exact values round-trip).

@@ -112,7 +112,7 @@ int PptbfPass::tilePixels() const {
   // Keep each dispatch well under ~250 ms on lavapipe: relaxation tilings (ids 2, 3) cost
   // about 10x more per pixel than the others.
   const int tiling = impl_->haveParams ? impl_->params.tilingType() : 0;
-  return (tiling == 2 || tiling == 3) ? 64 * 64 : 256 * 128;
+  return (tiling == 2 || tiling == 3) ? 128 * 128 : 256 * 128;
 }
 
 void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, int rowEnd) {

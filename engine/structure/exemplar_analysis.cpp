@@ -36,36 +36,7 @@ std::vector<uint8_t> readBytes(const fs::path& path) {
 }  // namespace
 
 io::Image readInputImage(const fs::path& path, int* alphaChannel, std::size_t maxPixels) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw io::IoError(path.string() + ": no such file");
-  if (fs::is_directory(path, ec)) throw io::IoError(path.string() + ": is a directory, expected an image");
-  OIIO::ImageSpec config;
-  config.attribute("oiio:UnassociatedAlpha", 1);
-  auto in = OIIO::ImageInput::open(path.string(), &config);
-  if (!in) {
-    std::string why = OIIO::geterror();
-    if (why.empty()) why = "not a readable image";
-    why = why.substr(0, why.find('\n'));
-    throw io::IoError(path.string() + ": cannot read image (" + why + ")");
-  }
-  const OIIO::ImageSpec& spec = in->spec();
-  io::Image img;
-  img.width = spec.width;
-  img.height = spec.height;
-  img.channels = spec.nchannels;
-  if (img.width <= 0 || img.height <= 0 || img.channels <= 0) throw io::IoError(path.string() + ": image has no pixels");
-  if (std::size_t(img.width) * std::size_t(img.height) > maxPixels)
-    throw io::IoError(path.string() + ": image is " + sizeText(img.width, img.height) + ", larger than the " +
-                      std::to_string(maxPixels) + "-pixel limit");
-  img.bitsPerChannel = int(spec.format.size()) * 8;
-  if (alphaChannel) *alphaChannel = spec.alpha_channel;
-  img.pixels.resize(std::size_t(img.width) * img.height * img.channels);
-  if (!in->read_image(0, 0, 0, img.channels, OIIO::TypeDesc::FLOAT, img.pixels.data())) {
-    const std::string why = in->geterror();
-    throw io::IoError(path.string() + ": cannot decode image (" + why.substr(0, why.find('\n')) + ")");
-  }
-  in->close();
-  return img;
+  return io::readImage(path, maxPixels, /*unassociatedAlpha=*/true, alphaChannel);
 }
 
 void checkImageShape(const io::Image& image, const std::string& name, int alphaChannel) {
