@@ -1,5 +1,5 @@
 // GPU structure passes (threshold, jump flood, guidance) against the C++ references, under the
-// validation layer. Bit-exact: binary, JFA seeds, labels, χ. Floats: the distance (GLSL sqrt is
+// validation layer. Bit-exact: binary, JFA words (class + seed), labels, χ. Floats: the distance (GLSL sqrt is
 // not correctly rounded in Vulkan) within 4 ULP-ish relative 1e-6, ±clamp exactly; the distance
 // code (GLSL division and pow) within 2e-5.
 #include <gtest/gtest.h>
@@ -85,6 +85,17 @@ TEST(StructureGpu, JumpFloodMatchesReferenceBitExact) {
   cases.push_back({randomBlobs(77, 53, 5), JfaConfig{8, JfaVariant::Plain}});  // not a multiple of 16
   cases.push_back({randomBlobs(300, 41, 6), JfaConfig{20, JfaVariant::OnePlusJfa}});
   cases.push_back({Binary(19, 7, 1), JfaConfig{}});  // no background: +clamp everywhere
+  // The step shader's 2×2 blocks spaced `step` apart: steps longer than the grid, odd sizes, one
+  // row or column, one pixel; a noise image (many near ties).
+  cases.push_back({randomBlobs(9, 131, 7), JfaConfig{100, JfaVariant::JfaPlusTwo}});  // steps 64 … 1
+  cases.push_back({randomBlobs(133, 1, 8), JfaConfig{}});
+  cases.push_back({Binary(1, 1, 0), JfaConfig{}});
+  {
+    std::mt19937 rng(9);
+    Binary noise(97, 66);
+    for (auto& v : noise.data) v = rng() % 3 == 0 ? 1 : 0;
+    cases.push_back({noise, JfaConfig{}});
+  }
   for (const Case& c : cases) {
     const int W = c.binary.width, H = c.binary.height;
     vk::Buffer binary = uploadVector(ctx, asU32(c.binary));
@@ -95,7 +106,7 @@ TEST(StructureGpu, JumpFloodMatchesReferenceBitExact) {
     const Grid<uint32_t> refSeeds = jfaSeeds(c.binary, c.config);
     std::printf("%dx%d clamp %d, %d dispatches\n", W, H, c.config.clamp, pass.dispatchCount());
     EXPECT_EQ(seeds, refSeeds.data);
-    expectDistanceClose(distance, jfaResolveGrid(c.binary, refSeeds, c.config.clamp), c.config.clamp);
+    expectDistanceClose(distance, jfaResolveGrid(refSeeds, c.config.clamp), c.config.clamp);
   }
   test::expectNoValidationErrors();
 }
@@ -142,7 +153,7 @@ TEST(StructureGpu, ThresholdJumpFloodGuidanceChain) {
   for (std::size_t k = 0; k < n; ++k) refBinary.data[k] = uint8_t(refBinary32.data[k]);
   const Grid<uint32_t> refSeeds = jfaSeeds(refBinary, jfa.config());
   EXPECT_EQ(seeds, refSeeds.data);
-  const Grid<float> refDistance = jfaResolveGrid(refBinary, refSeeds, jfa.config().clamp);
+  const Grid<float> refDistance = jfaResolveGrid(refSeeds, jfa.config().clamp);
   expectDistanceClose(distance, refDistance, jfa.config().clamp);
   const Grid<GuidancePixel> ref = proceduralGuidance(field, ell, refDistance, params);
   int inBand = 0;

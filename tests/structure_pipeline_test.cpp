@@ -89,7 +89,7 @@ bool sameGuidance(const GuidancePixel& a, const GuidancePixel& b) { return std::
 }  // namespace
 
 TEST(StructurePipeline, PaddingAndWindowGeometry) {
-  EXPECT_EQ(jfaPadding(JfaConfig{}), 70);  // 32+16+8+4+2+1 + 4+2+1
+  EXPECT_EQ(jfaPadding(JfaConfig{}), 38);  // 16+8+4+2+1 + 4+2+1
   const pptbf::Window w{10.0, -3.0, 0.5, 64, 32};
   const pptbf::Window p = paddedWindow(w, 70);
   EXPECT_EQ(p.ox, 10.0 - 35.0);

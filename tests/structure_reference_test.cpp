@@ -128,13 +128,90 @@ TEST(Edt, SignedDistanceDefinition) {
 // Jump flood vs exact
 
 TEST(Jfa, StepsAndPadding) {
-  EXPECT_EQ(jfaSteps({32, JfaVariant::Plain}), (std::vector<int>{32, 16, 8, 4, 2, 1}));
+  EXPECT_EQ(jfaSteps({32, JfaVariant::Plain}), (std::vector<int>{16, 8, 4, 2, 1}));
+  EXPECT_EQ(jfaSteps({33, JfaVariant::Plain}), (std::vector<int>{32, 16, 8, 4, 2, 1}));
   EXPECT_EQ(jfaSteps({31, JfaVariant::JfaPlusOne}), (std::vector<int>{16, 8, 4, 2, 1, 1}));
   EXPECT_EQ(jfaSteps({1, JfaVariant::OnePlusJfa}), (std::vector<int>{1, 1}));
+  EXPECT_EQ(jfaSteps({2, JfaVariant::Plain}), (std::vector<int>{1}));
   EXPECT_EQ(jfaSteps({10, JfaVariant::JfaPlusTwo}), (std::vector<int>{8, 4, 2, 1, 2, 1}));
-  EXPECT_EQ(jfaSteps({32, JfaVariant::JfaPlusFour}), (std::vector<int>{32, 16, 8, 4, 2, 1, 4, 2, 1}));
-  EXPECT_EQ(jfaPadding({32, JfaVariant::JfaPlusOne}), 64);
-  EXPECT_EQ(jfaPadding(JfaConfig{}), 70);
+  EXPECT_EQ(jfaSteps({32, JfaVariant::JfaPlusFour}), (std::vector<int>{16, 8, 4, 2, 1, 4, 2, 1}));
+  EXPECT_EQ(jfaPadding({32, JfaVariant::JfaPlusOne}), 32);
+  EXPECT_EQ(jfaPadding(JfaConfig{}), 38);
+  // The first step is the smallest power of two whose reach 2·s0 − 1 covers clamp − 1, the largest
+  // Chebyshev offset of a seed at Euclidean distance < clamp.
+  for (int clamp = 1; clamp <= 1024; ++clamp) {
+    const int s0 = jfaSteps({clamp, JfaVariant::Plain}).front();
+    EXPECT_GE(2 * s0 - 1, clamp - 1) << clamp;
+    EXPECT_TRUE(s0 == 1 || s0 - 1 < clamp - 1) << clamp;  // s0 / 2 would not reach
+    EXPECT_EQ(s0 & (s0 - 1), 0) << clamp;
+  }
+}
+
+// The word format: class bit, 15-bit y, and the no-seed word as a far point that never wins.
+TEST(Jfa, WordFormatAndNoSeedIsFarthest) {
+  EXPECT_EQ(jfaInit(true), kJfaForeground | kJfaNoSeed);
+  EXPECT_EQ(jfaInit(false), kJfaNoSeed);
+  const uint32_t w = kJfaForeground | jfaPack(kJfaMaxSize - 1, kJfaMaxSize - 1);
+  EXPECT_TRUE(jfaIsForeground(w) && jfaHasSeed(w));
+  EXPECT_EQ(jfaSeedX(w), kJfaMaxSize - 1);
+  EXPECT_EQ(jfaSeedY(w), kJfaMaxSize - 1);
+  EXPECT_FALSE(jfaHasSeed(jfaInit(true)));
+  // Over the largest grid: every real seed is strictly nearer than no seed, no u32 overflow.
+  const int M = kJfaMaxSize - 1;
+  const uint64_t farthestReal = 2ull * uint64_t(M) * uint64_t(M);
+  for (int i : {0, 1, M / 2, M - 1, M})
+    for (int j : {0, 1, M / 2, M - 1, M}) {
+      const int64_t dx = 32767 - i, dy = 32767 - j;
+      EXPECT_EQ(uint64_t(jfaSquaredDistance(kJfaNoSeed, i, j)), uint64_t(dx * dx + dy * dy));
+      EXPECT_GT(uint64_t(jfaSquaredDistance(kJfaNoSeed, i, j)), farthestReal);
+      EXPECT_GT(jfaSquaredDistance(kJfaForeground | kJfaNoSeed, i, j), jfaSquaredDistance(jfaPack(M - i, M - j), i, j));
+    }
+  EXPECT_EQ(jfaCandidate(kJfaForeground | kJfaNoSeed, jfaPack(3, 4), jfaPack(7, 8)), kJfaForeground | jfaPack(7, 8));
+  EXPECT_EQ(jfaCandidate(jfaPack(1, 2), jfaPack(3, 4), jfaPack(7, 8)), jfaPack(3, 4));
+  EXPECT_EQ(jfaResolve(kJfaNoSeed, 0, 0, 5), -5.0f);
+  EXPECT_EQ(jfaResolve(kJfaForeground | jfaPack(3, 4), 0, 0, 6), 5.0f);
+  EXPECT_EQ(jfaResolve(kJfaForeground | jfaPack(3, 4), 0, 0, 5), 5.0f);
+  EXPECT_EQ(jfaResolve(jfaPack(3, 4), 0, 0, 5), -5.0f);
+}
+
+// The one-load formulation (class in the word, no-seed as a far point) is the textbook pair of
+// jump floods: binary read at every neighbour, seeds without class, no-seed candidates skipped.
+TEST(Jfa, WordsEqualTwoFloodsWithExplicitSkips) {
+  std::vector<Binary> images;
+  images.push_back(randomBlobs(150, 97, 25, 3));
+  images.push_back(randomNoise(61, 80, 0.4, 4));
+  images.push_back(randomNoise(40, 33, 0.02, 5));
+  images.push_back(Binary(17, 9, 1));
+  for (const Binary& b : images)
+    for (const JfaConfig cfg : {JfaConfig{}, JfaConfig{12, JfaVariant::OnePlusJfa}, JfaConfig{64, JfaVariant::Plain}}) {
+      constexpr uint32_t kNone = 0xFFFFFFFFu;
+      Grid<uint32_t> seeds(b.width, b.height, kNone);
+      auto d2 = [](uint32_t s, int i, int j) {
+        const int dx = int(s & 0xFFFFu) - i, dy = int(s >> 16) - j;
+        return uint32_t(dx * dx + dy * dy);
+      };
+      for (int step : jfaSteps(cfg)) {
+        Grid<uint32_t> next(b.width, b.height);
+        for (int j = 0; j < b.height; ++j)
+          for (int i = 0; i < b.width; ++i) {
+            uint32_t best = seeds(i, j), bestD2 = best == kNone ? 0xFFFFFFFFu : d2(best, i, j);
+            for (int dy = -1; dy <= 1; ++dy)
+              for (int dx = -1; dx <= 1; ++dx) {
+                const int x = i + step * dx, y = j + step * dy;
+                if ((dx == 0 && dy == 0) || !b.inside(x, y)) continue;
+                const uint32_t c = (b(x, y) != 0) != (b(i, j) != 0) ? jfaPack(x, y) : seeds(x, y);
+                if (c != kNone && d2(c, i, j) < bestD2) best = c, bestD2 = d2(c, i, j);
+              }
+            next(i, j) = best;
+          }
+        seeds = next;
+      }
+      const Grid<uint32_t> words = jfaSeeds(b, cfg);
+      for (std::size_t k = 0; k < b.size(); ++k) {
+        ASSERT_EQ(jfaIsForeground(words.data[k]), b.data[k] != 0) << k;
+        ASSERT_EQ(jfaHasSeed(words.data[k]) ? jfaSeed(words.data[k]) : kNone, seeds.data[k]) << k;
+      }
+    }
 }
 
 TEST(Jfa, ErrorOnRandomBlobsAndNoise) {
@@ -198,8 +275,9 @@ TEST(Jfa, WindowAloneEqualsWindowCutFromLarger) {
       for (int i = 0; i < w; ++i) {
         mismatches += d(pad + i, pad + j) != bigD(x0 + i, y0 + j);
         const uint32_t a = seeds(pad + i, pad + j), b = bigSeeds(x0 + i, y0 + j);
-        ASSERT_EQ(a == kJfaNoSeed, b == kJfaNoSeed);
-        if (a != kJfaNoSeed) {  // same seed, in the two frames
+        ASSERT_EQ(jfaIsForeground(a), jfaIsForeground(b));
+        ASSERT_EQ(jfaHasSeed(a), jfaHasSeed(b));
+        if (jfaHasSeed(a)) {  // same seed, in the two frames
           EXPECT_EQ(jfaSeedX(a) - pad + x0, jfaSeedX(b));
           EXPECT_EQ(jfaSeedY(a) - pad + y0, jfaSeedY(b));
         }

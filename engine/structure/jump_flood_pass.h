@@ -1,11 +1,12 @@
 #pragma once
 // JumpFloodPass: signed distance to the structure border by jump flooding (shaders/jfa_init,
-// jfa_step, jfa_resolve; algorithm, variant, clamp and window padding in jfa_reference.h).
-// Created once for a size; owns its pipelines and persistent buffers: two seed buffers
-// (ping-pong, u32 per pixel) and the distance (f32 per pixel, + inside, |d| ≤ clamp).
+// jfa_step, jfa_resolve; algorithm, word format, variant, clamp and window padding in
+// jfa_reference.h). Created once for a size; owns its pipelines and persistent buffers: two word
+// buffers (ping-pong, u32 per pixel: class | seed, read by the steps as R32_UINT texel buffers) and
+// the distance (f32 per pixel, + inside, |d| ≤ clamp).
 // For a window that must agree with its neighbours, run it on the window grown by
 // jfaPadding(config) on every side and use the core. record() never reads back and ends with a
-// compute barrier.
+// compute barrier. The grid must have at most maxTexelBufferElements pixels (2^27 on lavapipe).
 #include <cstdint>
 #include <vector>
 
@@ -24,7 +25,8 @@ class JumpFloodPass {
   void record(VkCommandBuffer cmd) const;
 
   const vk::Buffer& distance() const { return distance_; }
-  const vk::Buffer& seeds() const { return seeds_[finalSeeds_]; }  // after the last step
+  // The words after the last step (jfaSeeds in jfa_reference.h).
+  const vk::Buffer& seeds() const { return seeds_[finalSeeds_]; }
   const JfaConfig& config() const { return config_; }
   int width() const { return width_; }
   int height() const { return height_; }

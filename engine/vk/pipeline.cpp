@@ -1,5 +1,6 @@
 #include "engine/vk/pipeline.h"
 
+#include <algorithm>
 #include <chrono>
 #include <stdexcept>
 
@@ -72,6 +73,8 @@ ComputePipeline::ComputePipeline(Context& ctx, std::string_view shaderName,
 ComputePipeline::~ComputePipeline() { destroy(); }
 
 void ComputePipeline::destroy() {
+  for (const auto& [set, view] : views_) vkDestroyBufferView(device_, view, nullptr);
+  views_.clear();
   for (VkDescriptorPool p : pools_) vkDestroyDescriptorPool(device_, p, nullptr);
   pools_.clear();
   if (pipeline_) vkDestroyPipeline(device_, pipeline_, nullptr);
@@ -86,12 +89,12 @@ void ComputePipeline::destroy() {
 
 VkDescriptorSet ComputePipeline::makeSet(const std::vector<const Buffer*>& buffers) {
   if (pools_.empty() || setsInPool_ == kSetsPerPool) {
-    uint32_t storage = 0, uniform = 0;
-    for (VkDescriptorType t : bindings_)
-      (t == VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER ? uniform : storage)++;
     std::vector<VkDescriptorPoolSize> sizes;
-    if (storage) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, storage * kSetsPerPool});
-    if (uniform) sizes.push_back({VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, uniform * kSetsPerPool});
+    for (VkDescriptorType t : bindings_) {
+      auto it = std::find_if(sizes.begin(), sizes.end(), [t](const VkDescriptorPoolSize& s) { return s.type == t; });
+      if (it == sizes.end()) sizes.push_back({t, kSetsPerPool});
+      else it->descriptorCount += kSetsPerPool;
+    }
     if (sizes.empty()) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1});
     VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pi.maxSets = kSetsPerPool;
@@ -118,19 +121,47 @@ void ComputePipeline::updateSet(VkDescriptorSet set, const std::vector<const Buf
     throw std::logic_error(name_ + ": descriptor set needs " + std::to_string(bindings_.size()) +
                            " buffers, got " + std::to_string(buffers.size()));
   std::vector<VkDescriptorBufferInfo> infos(buffers.size());
+  std::vector<VkBufferView> views(buffers.size(), VK_NULL_HANDLE);
   std::vector<VkWriteDescriptorSet> writes(buffers.size());
-  for (size_t i = 0; i < buffers.size(); ++i) {
+  for (size_t i = 0; i < buffers.size(); ++i)
     if (!buffers[i] || !buffers[i]->valid())
       throw std::logic_error(name_ + ": binding " + std::to_string(i) + " has no buffer");
-    infos[i] = {buffers[i]->handle(), 0, VK_WHOLE_SIZE};
-    writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    writes[i].dstSet = set;
-    writes[i].dstBinding = uint32_t(i);
-    writes[i].descriptorCount = 1;
-    writes[i].descriptorType = bindings_[i];
-    writes[i].pBufferInfo = &infos[i];
+  try {
+    for (size_t i = 0; i < buffers.size(); ++i) {
+      writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+      writes[i].dstSet = set;
+      writes[i].dstBinding = uint32_t(i);
+      writes[i].descriptorCount = 1;
+      writes[i].descriptorType = bindings_[i];
+      if (bindings_[i] == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER ||
+          bindings_[i] == VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER) {
+        VkBufferViewCreateInfo vi{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+        vi.buffer = buffers[i]->handle();
+        vi.format = VK_FORMAT_R32_UINT;
+        vi.range = VK_WHOLE_SIZE;
+        check(vkCreateBufferView(device_, &vi, nullptr, &views[i]), "vkCreateBufferView");
+        writes[i].pTexelBufferView = &views[i];
+      } else {
+        infos[i] = {buffers[i]->handle(), 0, VK_WHOLE_SIZE};
+        writes[i].pBufferInfo = &infos[i];
+      }
+    }
+  } catch (...) {
+    for (VkBufferView v : views)
+      if (v) vkDestroyBufferView(device_, v, nullptr);
+    throw;
   }
   vkUpdateDescriptorSets(device_, uint32_t(writes.size()), writes.data(), 0, nullptr);
+  // The set's previous views are no longer referenced (the set is not in use, see the header).
+  for (auto it = views_.begin(); it != views_.end();)
+    if (it->first == set) {
+      vkDestroyBufferView(device_, it->second, nullptr);
+      it = views_.erase(it);
+    } else {
+      ++it;
+    }
+  for (VkBufferView v : views)
+    if (v) views_.push_back({set, v});
 }
 
 void ComputePipeline::dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push,

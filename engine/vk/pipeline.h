@@ -1,11 +1,14 @@
 #pragma once
 // ComputePipeline: one embedded SPIR-V compute shader with its descriptor-set layout (set 0,
 // binding i = bindings[i]), push-constant range and specialization constants. It owns a
-// descriptor pool; sets made with makeSet() live as long as the pipeline.
+// descriptor pool; sets made with makeSet() live as long as the pipeline. A texel-buffer binding
+// (VK_DESCRIPTOR_TYPE_UNIFORM/STORAGE_TEXEL_BUFFER) gets an R32_UINT view of the whole buffer, owned
+// by the pipeline (the buffer needs the matching usage bit and at most maxTexelBufferElements texels).
 #include <vulkan/vulkan.h>
 
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace spt::vk {
@@ -48,6 +51,7 @@ class ComputePipeline {
   VkPipelineLayout layout_ = VK_NULL_HANDLE;
   VkPipeline pipeline_ = VK_NULL_HANDLE;
   std::vector<VkDescriptorPool> pools_;
+  std::vector<std::pair<VkDescriptorSet, VkBufferView>> views_;  // texel-buffer views, per set
   uint32_t setsInPool_ = 0;
   double createMs_ = 0;
 };
