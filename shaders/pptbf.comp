@@ -5,15 +5,15 @@
 //
 // Bindings (set 0):
 //   0  uniform  PptbfUniforms (std140)   per-file constants (host → uniform conversions, §1.2)
-//   1  storage  PptbfTables   (std430)   P[1024] i32, RND[1024] f32, APAVEMENT SX, SY, DX0, DY0 [81] f32
-//   2  storage  PptbfBlocks   (std430)   vec4 blocks[]: plane.h block table, 2 vec4 per entry,
+//   1  texel    pptbfTables (R32_UINT)   P[1024] i32, RND[1024] f32, APAVEMENT SX, SY, DX0, DY0 [81] f32
+//   2  texel    pptbfBlockWords          plane.h block table, 8 words per entry,
 //                                        column entries first, row entries from pc.rowBase
 //   3  storage  FieldOut      (std430)   float value[] (vv), index i + j·width, j = 0 bottom row
 //   4  storage  LabelOut      (std430)   float label[] (ℓ in [0, 1], §7.1), same indexing
-//   5  storage  PptbfCellRects (std430)  ivec4 per block (column + row·columns): the rectangle of
-//                                        cells (ix0, iy0, w, h) whose keys are cached, then
-//                                        ivec4(first slot, 0, 0, 0)
-//   6  storage  PptbfPointSets (std430)  float slots (pptbf_point_cache.glsl), from pptbf_cells.comp
+//   5  texel    pptbfCellRectWords       8 words per block (column + row·columns): the rectangle
+//                                        of cells (ix0, iy0, w, h) whose keys are cached, then
+//                                        the first slot (point_cache.h CellRect)
+//   6  texel    pptbfPointSetsIn (R32_UINT) float slots (pptbf_point_cache.glsl), from pptbf_cells.comp
 // Push constants: window size, tile offset (the dispatch covers pixels tileOffset + gid), plane
 // constants (oxl, oyl, scale, rowBase, periodX, periodY), and whether the point-set cache is
 // filled (useCache; a key outside its block's rectangle is computed in place).
@@ -23,11 +23,25 @@ layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 
 #include "pptbf_inputs.glsl"
 
-layout(std430, set = 0, binding = 2) readonly buffer PptbfBlocks { vec4 pptbfBlocks[]; };
+layout(set = 0, binding = 2) uniform usamplerBuffer pptbfBlockWords;
 layout(std430, set = 0, binding = 3) writeonly buffer FieldOut { float fieldOut[]; };
 layout(std430, set = 0, binding = 4) writeonly buffer LabelOut { float labelOut[]; };
-layout(std430, set = 0, binding = 5) readonly buffer PptbfCellRects { ivec4 pptbfCellRects[]; };
-layout(std430, set = 0, binding = 6) buffer PptbfPointSets { float pptbfPointSets[]; };
+layout(set = 0, binding = 5) uniform usamplerBuffer pptbfCellRectWords;
+
+// Entry e of the block table (8 words: noise offsets, model offsets) as 2 vec4.
+vec4 pptbfBlock(int e, int part) {
+    int w = 8 * e + 4 * part;
+    return uintBitsToFloat(uvec4(texelFetch(pptbfBlockWords, w).x, texelFetch(pptbfBlockWords, w + 1).x,
+                                 texelFetch(pptbfBlockWords, w + 2).x, texelFetch(pptbfBlockWords, w + 3).x));
+}
+// Rectangle of block b (ix0, iy0, w, h) and its first slot.
+ivec4 pptbfCellRect(int b) {
+    int w = 8 * b;
+    return ivec4(texelFetch(pptbfCellRectWords, w).x, texelFetch(pptbfCellRectWords, w + 1).x,
+                 texelFetch(pptbfCellRectWords, w + 2).x, texelFetch(pptbfCellRectWords, w + 3).x);
+}
+int pptbfCellRectBase(int b) { return int(texelFetch(pptbfCellRectWords, 8 * b + 4).x); }
+layout(set = 0, binding = 6) uniform usamplerBuffer pptbfPointSetsIn;
 
 layout(push_constant) uniform PptbfPush {
     int width; int height;    // whole window, output pixels
@@ -35,9 +49,9 @@ layout(push_constant) uniform PptbfPush {
     int tileW; int tileH;     // size of this dispatch (pixels outside are skipped)
     float oxl; float oyl;     // plane.h: f32(ox − bx0·B), f32(oy − by0·B)
     float scale;              // f32(window scale)
-    int rowBase;              // index of the first row entry in pptbfBlocks (= number of columns)
+    int rowBase;              // index of the first row entry in the block table (= number of columns)
     float periodX; float periodY;
-    int useCache;             // 1: pptbfCellRects / pptbfPointSets hold this window's point sets
+    int useCache;             // 1: the cell rectangles / point sets hold this window's point sets
 } pc;
 
 #include "pptbf_prng.glsl"
@@ -51,7 +65,7 @@ layout(push_constant) uniform PptbfPush {
 void pointSetAt(float x, float y, int block) {
     if (pc.useCache != 0) {
         ivec4 key = pavementKey(x, y);
-        int slot = pointSlot(key, pptbfCellRects[2 * block], pptbfCellRects[2 * block + 1].x,
+        int slot = pointSlot(key, pptbfCellRect(block), pptbfCellRectBase(block),
                              pavementSubdivision());
         if (slot >= 0) {
             loadPointSet(slot);

@@ -24,6 +24,7 @@ layout(push_constant) uniform CellsPush {
 
 #include "pptbf_prng.glsl"
 #include "pptbf_point_process.glsl"
+#define PPTBF_POINT_SETS_WRITER
 #include "pptbf_point_cache.glsl"
 
 void main() {

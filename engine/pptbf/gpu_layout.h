@@ -10,12 +10,12 @@
 namespace spt::pptbf::gpu {
 
 inline constexpr uint32_t kBindingUniforms = 0;  // uniform, std140: Uniforms
-inline constexpr uint32_t kBindingTables = 1;    // storage: Tables
-inline constexpr uint32_t kBindingBlocks = 2;    // storage: BlockEntry[] (columns, then rows)
+inline constexpr uint32_t kBindingTables = 1;    // uniform texel buffer (R32_UINT words): Tables
+inline constexpr uint32_t kBindingBlocks = 2;    // uniform texel buffer: BlockEntry[] (columns, then rows)
 inline constexpr uint32_t kBindingField = 3;     // storage: float[width·height]
 inline constexpr uint32_t kBindingLabel = 4;     // storage: float[width·height]
-inline constexpr uint32_t kBindingCellRects = 5; // storage: CellRect[] (point_cache.h), per block
-inline constexpr uint32_t kBindingPointSets = 6; // storage: float slots (point_cache.h)
+inline constexpr uint32_t kBindingCellRects = 5; // uniform texel buffer: CellRect[] (point_cache.h), per block
+inline constexpr uint32_t kBindingPointSets = 6; // uniform texel buffer: float slots (point_cache.h)
 inline constexpr uint32_t kWorkgroupSize = 8;    // 8×8
 
 // binding 0 (std140; only 4-byte scalars, so the offsets are 4·index).

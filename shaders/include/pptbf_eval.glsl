@@ -72,7 +72,7 @@ vec2 localCoord(float originLocal, float scale, int i) {
     return vec2(xl, db);
 }
 
-// §2 window pixel → model coordinates, with the block offsets (blocks buffer, 2 vec4 per entry:
+// §2 window pixel → model coordinates, with the block offsets (pptbfBlock(entry, 0 | 1):
 // noise offsets for octaves 0.5, 1, 2, 4; then model x, model y offsets). `block` receives the
 // index column + row · columns of the pixel's block.
 vec2 modelCoordinates(int i, int j, out int block) {
@@ -80,8 +80,8 @@ vec2 modelCoordinates(int i, int j, out int block) {
     vec2 cy = localCoord(pc.oyl, pc.scale, j);
     int col = int(cx.y), row = pc.rowBase + int(cy.y);
     block = int(cx.y) + int(cy.y) * pc.rowBase;
-    vec4 colNoise = pptbfBlocks[2 * col], colModel = pptbfBlocks[2 * col + 1];
-    vec4 rowNoise = pptbfBlocks[2 * row], rowModel = pptbfBlocks[2 * row + 1];
+    vec4 colNoise = pptbfBlock(col, 0), colModel = pptbfBlock(col, 1);
+    vec4 rowNoise = pptbfBlock(row, 0), rowModel = pptbfBlock(row, 1);
     precise float uu = cx.x / 400.0, vv = cy.x / 400.0;
     precise float xx = uu + 10.0, yy = vv + 10.0;
     precise float bx = u.Ft * xx, by = u.Ft * yy;

@@ -18,13 +18,14 @@ layout(std140, set = 0, binding = 0) uniform PptbfUniforms {
     int negativeKeys; int pad0; int pad1; int pad2;
 } u;
 
-layout(std430, set = 0, binding = 1) readonly buffer PptbfTables {
-    int pptbfPerm[1024];
-    float pptbfNoise[1024];
-    float pptbfApavSX[81];
-    float pptbfApavSY[81];
-    float pptbfApavDX0[81];
-    float pptbfApavDY0[81];
-};
+// The tables as 32-bit words (gpu::Tables): P[1024] i32 at 0, RND[1024] f32 at 1024, then the
+// APAVEMENT SX, SY, DX0, DY0 [81] f32 at 2048 + 81·t. A uniform texel buffer, not a storage
+// buffer: on lavapipe a texel fetch is one vector gather, a storage-buffer load a per-lane loop.
+layout(set = 0, binding = 1) uniform usamplerBuffer pptbfTables;
+
+int pptbfPerm(int i) { return int(texelFetch(pptbfTables, i).x); }
+float pptbfNoise(int i) { return uintBitsToFloat(texelFetch(pptbfTables, 1024 + i).x); }
+// t: 0 SX, 1 SY, 2 DX0, 3 DY0.
+float pptbfApav(int t, int i) { return uintBitsToFloat(texelFetch(pptbfTables, 2048 + 81 * t + i).x); }
 
 #endif

@@ -2,8 +2,9 @@
 // tessellation key (pavementKey), so pptbf_cells.comp computes the P set once per key of the
 // window and pptbf.comp loads it instead of recomputing it per pixel. Same functions, same
 // inputs: the loaded set is bit-identical to distribute(x, y).
-// Needs pptbf_point_process.glsl and, from the including shader, a float buffer
-// `pptbfPointSets[]` (read or write). Layout of a slot (kPointSlotFloats floats):
+// Needs pptbf_point_process.glsl. The writer (pptbf_cells.comp) defines PPTBF_POINT_SETS_WRITER
+// and a float storage buffer `pptbfPointSets[]`; the reader (pptbf.comp) a uniform texel buffer
+// `pptbfPointSetsIn` of the same words (one vector gather per fetch on lavapipe). Layout of a slot (kPointSlotFloats floats):
 //   [0] pN (exact small integer as float), [1..3] unused,
 //   [4 + 6k ...] point k: px, py, cx, cy, dx, dy.
 #ifndef PPTBF_POINT_CACHE_GLSL
@@ -26,6 +27,7 @@ ivec4 keyOfSlot(int n, ivec4 rect, int S) {
     return ivec4(rect.x + cell % rect.z, rect.y + cell / rect.z, sub % S, sub / S);
 }
 
+#ifdef PPTBF_POINT_SETS_WRITER
 // Writes the current P set (after distributeKey) to `slot`.
 void storePointSet(int slot) {
     uint b = uint(slot) * kPointSlotFloats;
@@ -41,19 +43,23 @@ void storePointSet(int slot) {
     }
 }
 
+#else
+float pointSetWord(uint i) { return uintBitsToFloat(texelFetch(pptbfPointSetsIn, int(i)).x); }
+
 // Reads the P set of `slot` into the point arrays, as distributeKey would have left them.
 void loadPointSet(int slot) {
     uint b = uint(slot) * kPointSlotFloats;
-    pN = int(pptbfPointSets[b]);
+    pN = int(pointSetWord(b));
     for (int k = 0; k < pN; ++k) {
         uint o = b + 4u + 6u * uint(k);
-        pPx[k] = pptbfPointSets[o];
-        pPy[k] = pptbfPointSets[o + 1u];
-        pCx[k] = pptbfPointSets[o + 2u];
-        pCy[k] = pptbfPointSets[o + 3u];
-        pDx[k] = pptbfPointSets[o + 4u];
-        pDy[k] = pptbfPointSets[o + 5u];
+        pPx[k] = pointSetWord(o);
+        pPy[k] = pointSetWord(o + 1u);
+        pCx[k] = pointSetWord(o + 2u);
+        pCy[k] = pointSetWord(o + 3u);
+        pDx[k] = pointSetWord(o + 4u);
+        pDy[k] = pointSetWord(o + 5u);
     }
 }
+#endif
 
 #endif

@@ -147,15 +147,15 @@ void paveb(int ix, int iy, int qx, int qy) {
     }
 }
 
-// §4.5 pavec: APAVEMENT (Appendix C tables in the tables buffer, [q·9 + k]), quarter (qx, qy).
+// §4.5 pavec: APAVEMENT (Appendix C tables, pptbfApav(t, q·9 + k)), quarter (qx, qy).
 void pavec(int ix, int iy, int qx, int qy) {
     const int region[16] = int[16](7, 6, 6, 5, 7, 0, 0, 4, 8, 0, 0, 3, 1, 1, 1, 2);  // [qy·4 + qx]
     int q = region[qy * 4 + qx];
     for (int k = 0; k < 9; ++k) {
-        precise float dx = pptbfApavSX[q * 9 + k] / 4.0;
-        precise float dy = pptbfApavSY[q * 9 + k] / 4.0;
-        precise float cx = (float(ix) + pptbfApavDX0[q * 9 + k] / 4.0) + dx;
-        precise float cy = (float(iy) + pptbfApavDY0[q * 9 + k] / 4.0) + dy;
+        precise float dx = pptbfApav(0, q * 9 + k) / 4.0;
+        precise float dy = pptbfApav(1, q * 9 + k) / 4.0;
+        precise float cx = (float(ix) + pptbfApav(2, q * 9 + k) / 4.0) + dx;
+        precise float cy = (float(iy) + pptbfApav(3, q * 9 + k) / 4.0) + dy;
         cCx[k] = cx;
         cCy[k] = cy;
         cDx[k] = dx;

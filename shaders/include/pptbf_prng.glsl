@@ -1,12 +1,12 @@
 // PPTBF PRNG and value noise (pptbf-spec.md §3), mirroring engine/pptbf/reference.cpp.
-// Needs: the tables buffer (pptbfPerm, pptbfNoise) declared by the including .comp.
+// Needs: the table accessors pptbfPerm, pptbfNoise (pptbf_inputs.glsl).
 #ifndef PPTBF_PRNG_GLSL
 #define PPTBF_PRNG_GLSL
 
 const float kPiF = 3.14159274;  // π_f (§0)
 
 // §3.2 phi(n) = P[n mod 1024] (equals REF for n >= -10240, defined everywhere).
-int phi(int n) { return pptbfPerm[uint(n) & 1023u]; }
+int phi(int n) { return pptbfPerm(int(uint(n) & 1023u)); }
 
 uint gPrngState;
 
@@ -47,7 +47,7 @@ float mixf(float a, float b, float t) {
 }
 
 // §3.5 inoise: RND[(phi(ix) + 3·phi(iy) + 5·phi(0)) mod 1024].
-float inoise(int ix, int iy) { return pptbfNoise[uint(phi(ix) + 3 * phi(iy) + 5 * phi(0)) & 1023u]; }
+float inoise(int ix, int iy) { return pptbfNoise(int(uint(phi(ix) + 3 * phi(iy) + 5 * phi(0)) & 1023u)); }
 
 // §3.5 cnoise2D: y interpolation first, then x.
 float cnoise2D(float x, float y) {
