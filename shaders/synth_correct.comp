@@ -10,21 +10,27 @@
 // itself (not for d = 0) and its k-coherence set (the analysis' similar positions, kcoh[u][j],
 // j < kCount); then the random walk around the best.
 // Reads `state`, writes `scratch` (synth_commit copies the class back). Mirror: reference.cpp.
-// Written with vectors and a uniform projection matrix so software rasterizers stay fast.
+// Written with vectors and a uniform projection matrix so software rasterizers stay fast; every
+// read-only input is a uniform texel buffer (R32_UINT): on lavapipe a texel fetch is one vector
+// gather while a storage-buffer load is a loop over the lanes. The exemplar data are packed by
+// the host (Synthesizer) into 16-bit halves: app 2 words, nbh 4 words, eguide 1 word per pixel.
 #extension GL_GOOGLE_include_directive : require
 #include "synth_common.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(std430, set = 0, binding = 0) readonly buffer State { ivec2 state[]; };
+// state: ivec2 per pixel (x, y words); app: words {a.x | a.y << 16, a.z | a.w << 16};
+// nbh: 4 words of two int16 (dimensions 2j, 2j + 1); eguide: code | label << 16 (int16 each).
+layout(set = 0, binding = 0) uniform usamplerBuffer state;
 layout(std430, set = 0, binding = 1) writeonly buffer Scratch { ivec2 scratch[]; };
-layout(std430, set = 0, binding = 2) readonly buffer App { ivec4 app[]; };
-layout(std430, set = 0, binding = 3) readonly buffer Nbh { ivec4 nbh[]; };
-layout(std430, set = 0, binding = 4) readonly buffer EGuide { ivec2 eguide[]; };
+layout(set = 0, binding = 2) uniform usamplerBuffer app;
+layout(set = 0, binding = 3) uniform usamplerBuffer nbh;
+layout(set = 0, binding = 4) uniform usamplerBuffer eguide;
 // This level's projection, transposed: proj[(t·4 + c)·2 + h] = rows 4h..4h+3 at tap t, channel c.
 layout(std140, set = 0, binding = 5) uniform Proj { ivec4 proj[kNbhTaps * 8]; };
-layout(std430, set = 0, binding = 6) readonly buffer TGuide { vec4 tguide[]; };
+// tguide: vec4 per pixel (float bits; x, y, z used).
+layout(set = 0, binding = 6) uniform usamplerBuffer tguide;
 // k-coherence sets of every level: kcoh[(level·w·h + u.y·w + u.x)·kStride + j] = x | y << 16.
-layout(std430, set = 0, binding = 7) readonly buffer KCoh { uint kcoh[]; };
+layout(set = 0, binding = 7) uniform usamplerBuffer kcoh;
 
 layout(push_constant) uniform Push {
   ivec2 origin; ivec2 size; ivec2 exSize; ivec2 parity;
@@ -41,7 +47,13 @@ bool anyGuide;
 
 ivec2 clampEx(ivec2 u) { return clamp(u, ivec2(0), pc.exSize - 1); }
 int exIndex(ivec2 u) { return gLevelBase + u.y * pc.exSize.x + u.x; }
-ivec2 S(ivec2 q) { return state[synthRectIndex(q, pc.origin, pc.size)]; }
+ivec2 S(ivec2 q) {
+  int i = 2 * synthRectIndex(q, pc.origin, pc.size);
+  return ivec2(texelFetch(state, i).r, texelFetch(state, i + 1).r);
+}
+// The two signed 16-bit halves of a word.
+ivec2 lohi(uint w) { return ivec2(bitfieldExtract(int(w), 0, 16), bitfieldExtract(int(w), 16, 16)); }
+ivec4 lohi2(uint a, uint b) { return ivec4(lohi(a), lohi(b)); }
 
 uint sq4(ivec4 d) {
   ivec4 c = clamp(d, ivec4(-kDiffClamp), ivec4(kDiffClamp));
@@ -50,13 +62,15 @@ uint sq4(ivec4 d) {
 }
 
 uint guideAt(ivec2 u, int tc, int tl, int tw) {
-  ivec2 eg = eguide[exIndex(clampEx(u))];
+  ivec2 eg = lohi(texelFetch(eguide, exIndex(clampEx(u))).r);
   return synthGuideTerm(tc, tl, tw, eg.x, eg.y, pc.lambdaQ);
 }
 
 uint cost(ivec2 u) {  // u already clamped
-  int i = exIndex(u);
-  uint c = sq4(nS0 - nbh[2 * i]) + sq4(nS1 - nbh[2 * i + 1]);
+  int i = 4 * exIndex(u);
+  ivec4 n0 = lohi2(texelFetch(nbh, i).r, texelFetch(nbh, i + 1).r);
+  ivec4 n1 = lohi2(texelFetch(nbh, i + 2).r, texelFetch(nbh, i + 3).r);
+  uint c = sq4(nS0 - n0) + sq4(nS1 - n1);
   if (anyGuide) {
     int d = 2 * pc.spacing;
     if (tWeight0 != 0) c += guideAt(u, tCode0, tLabel0, tWeight0);
@@ -69,10 +83,10 @@ uint cost(ivec2 u) {  // u already clamped
 }
 
 void target(ivec2 q, out int code, out int label, out int weight) {
-  vec4 tg = tguide[synthRectIndex(q, pc.origin, pc.size)];
-  code = synthCode(tg.x);
-  label = synthLabel(tg.y);
-  weight = synthChi(tg.z) * pc.guidanceQ;
+  int i = 4 * synthRectIndex(q, pc.origin, pc.size);
+  code = synthCode(uintBitsToFloat(texelFetch(tguide, i).r));
+  label = synthLabel(uintBitsToFloat(texelFetch(tguide, i + 1).r));
+  weight = synthChi(uintBitsToFloat(texelFetch(tguide, i + 2).r)) * pc.guidanceQ;
 }
 
 void main() {
@@ -84,9 +98,15 @@ void main() {
   gLevelBase = pc.level * pc.exSize.x * pc.exSize.y;
 
   // Output neighbourhood: appearance at the neighbours' coordinates, projected (exact integers).
+  // The 3×3 centre of the 5×5 coordinates is kept for the coherence sources.
   ivec4 acc0 = ivec4(0), acc1 = ivec4(0);
+  ivec2 s3[9];
   for (int t = 0; t < kNbhTaps; ++t) {
-    ivec4 a = app[exIndex(S(p + ivec2(t % 5 - 2, t / 5 - 2)))];
+    ivec2 dt = ivec2(t % 5 - 2, t / 5 - 2);
+    ivec2 st = S(p + dt);
+    if (abs(dt.x) <= 1 && abs(dt.y) <= 1) s3[(dt.y + 1) * 3 + dt.x + 1] = st;
+    int ai = 2 * exIndex(st);
+    ivec4 a = lohi2(texelFetch(app, ai).r, texelFetch(app, ai + 1).r);
     acc0 += proj[t * 8 + 0] * a.x + proj[t * 8 + 2] * a.y + proj[t * 8 + 4] * a.z + proj[t * 8 + 6] * a.w;
     acc1 += proj[t * 8 + 1] * a.x + proj[t * 8 + 3] * a.y + proj[t * 8 + 5] * a.z + proj[t * 8 + 7] * a.w;
   }
@@ -102,14 +122,14 @@ void main() {
   anyGuide = tWeight0 != 0 || any(notEqual(tWeightA, ivec4(0)));
 
   // Coherence sources and their k-coherence sets (self first: ties keep it).
-  ivec2 best = S(p);
+  ivec2 best = s3[4];
   uint bestCost = cost(best);
   ivec2 src[9];
   int nSrc = 0;
   for (int t = 0; t < 9; ++t) {
     int n = t == 0 ? 4 : (t <= 4 ? t - 1 : t);  // 4 (d = 0), then 0..8 without 4
     ivec2 d = ivec2(n % 3 - 1, n / 3 - 1);
-    ivec2 u = clampEx(S(p + d) - pc.spacing * d);
+    ivec2 u = clampEx(s3[n] - pc.spacing * d);
     bool seen = false;
     for (int j = 0; j < nSrc; ++j) seen = seen || all(equal(src[j], u));
     if (seen) continue;
@@ -120,7 +140,7 @@ void main() {
     }
     int kb = exIndex(u) * pc.kStride;
     for (int j = 0; j < pc.kCount; ++j) {
-      uint v = kcoh[kb + j];
+      uint v = texelFetch(kcoh, kb + j).r;
       ivec2 k = ivec2(int(v & 0xffffu), int(v >> 16));
       uint cc = cost(k);
       cc += (cc >> 4) * uint(pc.kPenaltyQ);

@@ -8,8 +8,10 @@
 
 layout(local_size_x = 64) in;
 layout(std430, set = 0, binding = 0) writeonly buffer State { ivec2 state[]; };
-layout(std430, set = 0, binding = 1) readonly buffer EGuide { ivec2 eguide[]; };
-layout(std430, set = 0, binding = 2) readonly buffer TGuide { vec4 tguide[]; };
+// Read-only inputs as uniform texel buffers (R32_UINT; see synth_correct.comp):
+// eguide: code | label << 16 (int16 each); tguide: vec4 per pixel (float bits; x, y, z used).
+layout(set = 0, binding = 1) uniform usamplerBuffer eguide;
+layout(set = 0, binding = 2) uniform usamplerBuffer tguide;
 layout(push_constant) uniform Push {
   ivec2 origin; ivec2 size; ivec2 exSize;
   int level; int spacing; int block; int candidates; uint seed; int guidanceQ; int lambdaQ;
@@ -31,11 +33,13 @@ void main() {
     uint cost = 0u;
     for (int y = 0; y < pc.block; ++y)
       for (int x = 0; x < pc.block; ++x) {
-        vec4 tg = tguide[synthRectIndex(b0 + ivec2(x, y), pc.origin, pc.size)];
-        int w = synthChi(tg.z) * pc.guidanceQ;
+        int ti = 4 * synthRectIndex(b0 + ivec2(x, y), pc.origin, pc.size);
+        int w = synthChi(uintBitsToFloat(texelFetch(tguide, ti + 2).r)) * pc.guidanceQ;
         if (w == 0) continue;
+        vec2 tg = uintBitsToFloat(uvec2(texelFetch(tguide, ti).r, texelFetch(tguide, ti + 1).r));
         ivec2 e = clamp(u + pc.spacing * ivec2(x, y), ivec2(0), pc.exSize - 1);
-        ivec2 eg = eguide[base + e.y * pc.exSize.x + e.x];
+        int ew = int(texelFetch(eguide, base + e.y * pc.exSize.x + e.x).r);
+        ivec2 eg = ivec2(bitfieldExtract(ew, 0, 16), bitfieldExtract(ew, 16, 16));
         cost += synthGuideTerm(synthCode(tg.x), synthLabel(tg.y), w, eg.x, eg.y, pc.lambdaQ);
       }
     if (cost < bestCost) { bestCost = cost; best = u; }

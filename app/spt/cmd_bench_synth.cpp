@@ -131,6 +131,8 @@ struct Run {
   std::unique_ptr<synthesis::Synthesizer> syn;
   double analysisS = 0, guideS = 0, firstS = 0, warmS = 0;
   synthesis::SynthesisResult result;
+  std::vector<std::pair<const char*, double>> passMs;  // device time per kind of pass, last warm run
+  std::vector<double> levelMs;                          // device time per level, last warm run
 };
 
 Run runCase(vk::Context& ctx, const SynthJob& job, const LoadedInputs& in, int repeats) {
@@ -153,6 +155,8 @@ Run runCase(vk::Context& ctx, const SynthJob& job, const LoadedInputs& in, int r
     warm.push_back(nowSeconds() - t);
   }
   r.warmS = median(warm);
+  r.passMs = r.syn->lastPassTimings();
+  r.levelMs = r.syn->lastTimings();
   return r;
 }
 
@@ -260,6 +264,17 @@ void runBenchSynth(const BenchSynthArgs& a, const Globals& g) {
                 rgbEnd, rgb.analysisS, rgb.guideS, rgb.firstS, rgb.warmS);
     std::printf("  5 maps   end to end %.2f s (analysis %.2f, first synthesis %.2f); warm synthesis %.2f s; ratio %.2f (warm %.2f)\n",
                 matEnd, mat.analysisS, mat.firstS, mat.warmS, matEnd / rgbEnd, mat.warmS / rgb.warmS);
+    if (!rgb.passMs.empty()) {
+      double total = 0;
+      std::printf("  RGB device ms per pass (last warm run):");
+      for (const auto& [name, ms] : rgb.passMs) {
+        std::printf(" %s %.1f", name, ms);
+        total += ms;
+      }
+      std::printf("; total %.1f\n  RGB device ms per level (guidance, coarsest .. finest, lookup):", total);
+      for (double ms : rgb.levelMs) std::printf(" %.1f", ms);
+      std::printf("\n");
+    }
     std::printf("  re-run after a change (no analysis, PPTBF evaluations added: %lld): chi %.2f s, epsilon %.2f s, threshold %.2f s\n",
                 rgb.guide->pptbfEvaluations() - evals0, tChi, tEps, tThr);
     speed.push_back({{"size", size},
@@ -271,6 +286,12 @@ void runBenchSynth(const BenchSynthArgs& a, const Globals& g) {
                                     {"warm_synthesis_s", mat.warmS}, {"ratio_end_to_end", matEnd / rgbEnd},
                                     {"ratio_warm", mat.warmS / rgb.warmS}}},
                      {"reruns", reruns},
+                     {"rgb_device_ms_per_pass", [&] {
+                        json j = json::object();
+                        for (const auto& [name, ms] : rgb.passMs) j[name] = ms;
+                        return j;
+                      }()},
+                     {"rgb_device_ms_per_level", rgb.levelMs},
                      {"analysis_runs", 1},
                      {"targets", {{"end_to_end_s", 5.0}, {"five_map_ratio", 2.0}}}});
   }

@@ -9,6 +9,10 @@ namespace spt::synthesis {
 namespace {
 
 constexpr VkDescriptorType kSB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+// Read-only inputs of the hot kernels are uniform texel buffers (R32_UINT views): on lavapipe a
+// texel fetch is one vector gather, a storage-buffer load a loop over the lanes.
+constexpr VkDescriptorType kTB = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+constexpr VkBufferUsageFlags kTexelUsage = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
 
 struct InitPush {
   glm::ivec2 origin, size, exSize;
@@ -37,12 +41,39 @@ struct LookupPush {
   int nMaps;
 };
 
+// A buffer for texel-buffer views: at most maxTexelBufferElements 4-byte texels.
+vk::Buffer texelBuffer(vk::Context& ctx, size_t bytes, const char* what) {
+  const uint64_t texels = (bytes + 3) / 4, limit = ctx.limits().maxTexelBufferElements;
+  if (texels > limit)
+    throw std::runtime_error(std::string("synthesis: ") + what + " needs " + std::to_string(texels) +
+                             " texels, more than the device's maxTexelBufferElements (" + std::to_string(limit) + ")");
+  return vk::Buffer(ctx, std::max<size_t>(bytes, 16), vk::MemoryUse::Device, kTexelUsage);
+}
+
 template <class T>
-vk::Buffer deviceBuffer(vk::Context& ctx, const std::vector<T>& data) {
-  vk::Buffer b(ctx, std::max<size_t>(data.size() * sizeof(T), 16));
+vk::Buffer deviceBuffer(vk::Context& ctx, const std::vector<T>& data, bool texel = false, const char* what = "") {
+  vk::Buffer b = texel ? texelBuffer(ctx, data.size() * sizeof(T), what)
+                       : vk::Buffer(ctx, std::max<size_t>(data.size() * sizeof(T), 16));
   if (!data.empty()) vk::upload(ctx, b, data.data(), data.size() * sizeof(T));
   return b;
 }
+
+// Two signed 16-bit values in one word (lo | hi << 16), unpacked by the kernels with
+// bitfieldExtract. Appearance (|a| ≤ kAppClamp), projected neighbourhoods (|Ñ| ≤ ‖proj row‖·‖N‖
+// ≤ 4101·10·kAppClamp / 4096 < 2^15) and guidance codes (|g| ≤ 1024) all fit.
+uint32_t pack16(int32_t lo, int32_t hi) {
+  if (lo < -32768 || lo > 32767 || hi < -32768 || hi > 32767)
+    throw std::logic_error("synthesis: exemplar value outside 16 bits");
+  return uint32_t(uint16_t(int16_t(lo))) | uint32_t(uint16_t(int16_t(hi))) << 16;
+}
+std::vector<uint32_t> packPairs(const std::vector<int32_t>& v) {
+  std::vector<uint32_t> out(v.size() / 2);
+  for (size_t i = 0; i < out.size(); ++i) out[i] = pack16(v[2 * i], v[2 * i + 1]);
+  return out;
+}
+
+constexpr const char* kPassKinds[] = {"guidance", "init", "upsample", "copy", "correct", "commit", "lookup"};
+enum PassKind { kGuidancePass, kInitPass, kUpsamplePass, kCopyPass, kCorrectPass, kCommitPass, kLookupPass, kPassKindCount };
 
 glm::ivec2 origin(const Rect& r) { return {r.x0, r.y0}; }
 glm::ivec2 size(const Rect& r) { return {r.w, r.h}; }
@@ -73,10 +104,11 @@ Synthesizer::Synthesizer(vk::Context& ctx, std::shared_ptr<const ExemplarAnalysi
   }
   std::vector<float> maps;
   for (const auto& m : ex.maps) maps.insert(maps.end(), m.rgba.begin(), m.rgba.end());
-  app_ = deviceBuffer(ctx, app);
-  nbh_ = deviceBuffer(ctx, nbh);
-  eguide_ = deviceBuffer(ctx, eg);
-  kcoh_ = deviceBuffer(ctx, kcoh);
+  // Packed into 16-bit pairs (same order): app 2 words, nbh 4 words, eguide 1 word per pixel.
+  app_ = deviceBuffer(ctx, packPairs(app), true, "the appearance stack");
+  nbh_ = deviceBuffer(ctx, packPairs(nbh), true, "the neighbourhood stack");
+  eguide_ = deviceBuffer(ctx, packPairs(eg), true, "the exemplar guidance");
+  kcoh_ = deviceBuffer(ctx, kcoh, true, "the k-coherence sets");
   // Per level, the projection transposed for the uniform buffer of synth_correct:
   // [(t·4 + c)·2 + h][j] = proj[k = 4h + j][t][c].
   for (const auto& L : ex.level) {
@@ -88,21 +120,29 @@ Synthesizer::Synthesizer(vk::Context& ctx, std::shared_ptr<const ExemplarAnalysi
     projLevel_.push_back(deviceBuffer(ctx, tr));
   }
   maps_ = deviceBuffer(ctx, maps);
-  init_ = std::make_unique<vk::ComputePipeline>(ctx, "synth_init", std::vector{kSB, kSB, kSB}, sizeof(InitPush));
+  init_ = std::make_unique<vk::ComputePipeline>(ctx, "synth_init", std::vector{kSB, kTB, kTB}, sizeof(InitPush));
   upsample_ = std::make_unique<vk::ComputePipeline>(ctx, "synth_upsample", std::vector{kSB, kSB}, sizeof(UpsamplePush));
   correct_ = std::make_unique<vk::ComputePipeline>(ctx, "synth_correct",
-                                                   std::vector{kSB, kSB, kSB, kSB, kSB, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, kSB, kSB},
+                                                   std::vector{kTB, kSB, kTB, kTB, kTB, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, kTB, kTB},
                                                    sizeof(CorrectPush));
   commit_ = std::make_unique<vk::ComputePipeline>(ctx, "synth_commit", std::vector{kSB, kSB}, sizeof(CommitPush));
   lookup_ = std::make_unique<vk::ComputePipeline>(ctx, "synth_lookup", std::vector{kSB, kSB, kSB, kSB}, sizeof(LookupPush));
   for (int k = 0; k < ex.levels; ++k) level_.push_back(std::make_unique<Level>());
-  timestamps_ = std::make_unique<vk::Timestamps>(ctx, uint32_t(ex.levels + 3));
 }
 
 std::vector<double> Synthesizer::lastTimings() const {
   std::vector<double> t;
-  if (!timestamps_->supported()) return t;
-  for (int i = 0; i < ex_->levels + 2; ++i) t.push_back(timestamps_->elapsedMs(uint32_t(i), uint32_t(i + 1)));
+  if (!timestamps_ || !timestamps_->supported() || tsLevel_.empty()) return t;
+  for (size_t i = 0; i + 1 < tsLevel_.size(); ++i) t.push_back(timestamps_->elapsedMs(tsLevel_[i], tsLevel_[i + 1]));
+  return t;
+}
+
+std::vector<std::pair<const char*, double>> Synthesizer::lastPassTimings() const {
+  std::vector<std::pair<const char*, double>> t;
+  if (!timestamps_ || !timestamps_->supported() || tsKind_.empty()) return t;
+  for (const char* k : kPassKinds) t.push_back({k, 0.0});
+  for (size_t i = 1; i < tsKind_.size(); ++i)
+    t[size_t(tsKind_[i])].second += timestamps_->elapsedMs(uint32_t(i - 1), uint32_t(i));
   return t;
 }
 
@@ -126,9 +166,10 @@ void Synthesizer::ensureCapacity(const std::vector<LevelPlan>& plan, const Rect&
     const size_t need = size_t(plan[k].rect.area());
     if (need <= L.capacity) continue;
     const size_t cap = need + need / 4;
-    L.state = vk::Buffer(ctx_, cap * sizeof(glm::ivec2));
+    // Written as storage buffers, read as texel buffers by synth_correct / synth_init.
+    L.state = texelBuffer(ctx_, cap * sizeof(glm::ivec2), "a level's state");
     L.scratch = vk::Buffer(ctx_, cap * sizeof(glm::ivec2));
-    L.guide = vk::Buffer(ctx_, cap * sizeof(glm::vec4));
+    L.guide = texelBuffer(ctx_, cap * sizeof(glm::vec4), "a level's guidance");
     L.capacity = cap;
     changed = true;
   }
@@ -167,15 +208,29 @@ void Synthesizer::record(VkCommandBuffer cmd, const Rect& window, GuidanceSource
   ensureCapacity(plan, window);
   const glm::ivec2 exSize(ex.width, ex.height);
   const Params& p = params_;
-  const bool ts = timestamps_->supported();
-  uint32_t tsIndex = 0;
-  if (ts) {
-    timestamps_->reset(cmd);
-    timestamps_->write(cmd, tsIndex++);
+  // A timestamp after every pass: 2 + (init, jitter, copy) + an upsample per finer level + 8 per
+  // correction pass + the lookup.
+  uint32_t need = 2 + 3 + uint32_t(ex.levels - 1) + 1;
+  for (const LevelPlan& pl : plan) need += 8 * uint32_t(pl.passes);
+  if (!timestamps_ || need > tsCapacity_) {
+    timestamps_ = std::make_unique<vk::Timestamps>(ctx_, need);
+    tsCapacity_ = need;
   }
+  const bool ts = timestamps_->supported();
+  tsKind_.clear();
+  tsLevel_.clear();
+  auto stamp = [&](PassKind kind) {
+    if (!ts) return;
+    timestamps_->write(cmd, uint32_t(tsKind_.size()));
+    tsKind_.push_back(int(kind));
+  };
+  if (ts) timestamps_->reset(cmd);
+  tsLevel_.push_back(0);
+  stamp(kGuidancePass);
   for (int k = ex.levels - 1; k >= 0; --k) guidance.record(cmd, k, plan[k].rect, level_[k]->guide);
   vk::computeBarrier(cmd);
-  if (ts) timestamps_->write(cmd, tsIndex++);
+  stamp(kGuidancePass);
+  tsLevel_.push_back(uint32_t(tsKind_.size()) - 1);
 
   for (int k = ex.levels - 1; k >= 0; --k) {
     Level& L = *level_[k];
@@ -188,17 +243,21 @@ void Synthesizer::record(VkCommandBuffer cmd, const Rect& window, GuidanceSource
       const uint32_t blocks = uint32_t((r.w / p.initBlock) * (r.h / p.initBlock));
       init_->dispatch(cmd, L.initSet, &ip, vk::groupsFor(blocks, 64));
       vk::computeBarrier(cmd);
+      stamp(kInitPass);
       // Jitter of the initialization: state → scratch, copied back (src and dst stay distinct).
       UpsamplePush up{origin(r), size(r), origin(r), size(r), exSize, k, pl.spacing, 0, p.seed, p.jitterQ(k)};
       upsample_->dispatch(cmd, L.jitterSet, &up, gx, gy);
       vk::computeBarrier(cmd);
+      stamp(kUpsamplePass);
       vk::recordCopy(cmd, L.scratch, L.state, size_t(r.area()) * sizeof(glm::ivec2));
       vk::transferBarrier(cmd);
+      stamp(kCopyPass);
     } else {
       const Rect& pr = plan[k + 1].rect;
       UpsamplePush up{origin(r), size(r), origin(pr), size(pr), exSize, k, pl.spacing, 1, p.seed, p.jitterQ(k)};
       upsample_->dispatch(cmd, L.upSet, &up, gx, gy);
       vk::computeBarrier(cmd);
+      stamp(kUpsamplePass);
     }
     for (int pass = 0; pass < pl.passes; ++pass)
       for (const glm::ivec2 par : {glm::ivec2(0, 0), glm::ivec2(1, 1), glm::ivec2(0, 1), glm::ivec2(1, 0)}) {
@@ -208,18 +267,22 @@ void Synthesizer::record(VkCommandBuffer cmd, const Rect& window, GuidanceSource
         const uint32_t cx = vk::groupsFor(uint32_t(r.w + 1) / 2, 8), cy = vk::groupsFor(uint32_t(r.h + 1) / 2, 8);
         correct_->dispatch(cmd, L.correctSet, &cp, cx, cy);
         vk::computeBarrier(cmd);
+        stamp(kCorrectPass);
         CommitPush mp{origin(r), size(r), par};
         commit_->dispatch(cmd, L.commitSet, &mp, cx, cy);
         vk::computeBarrier(cmd);
+        stamp(kCommitPass);
       }
-    if (ts) timestamps_->write(cmd, tsIndex++);
+    tsLevel_.push_back(uint32_t(tsKind_.size()) - 1);
   }
   LookupPush lp{origin(plan[0].rect), size(plan[0].rect), origin(window), size(window), exSize,
                 int(ex.maps.size())};
   lookup_->dispatch(cmd, lookupSet_, &lp, vk::groupsFor(uint32_t(window.w), 8),
                     vk::groupsFor(uint32_t(window.h), 8));
   vk::computeBarrier(cmd);
-  if (ts) timestamps_->write(cmd, tsIndex++);
+  stamp(kLookupPass);
+  tsLevel_.push_back(uint32_t(tsKind_.size()) - 1);
+  if (!ts) tsLevel_.clear();
 }
 
 SynthesisResult Synthesizer::synthesize(const Rect& window, GuidanceSource& guidance, bool withMaps) {

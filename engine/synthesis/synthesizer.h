@@ -12,6 +12,7 @@
 #include <glm/vec4.hpp>
 
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "engine/synthesis/common.h"
@@ -54,6 +55,10 @@ class Synthesizer {
   // Device milliseconds of the last finished record(): [0] guidance upload, [1 + i] level
   // levels−1−i (coarsest first), [levels + 1] lookup. Empty without timestamp support.
   std::vector<double> lastTimings() const;
+  // Device milliseconds of the last finished record() per kind of pass, summed over levels:
+  // {"guidance", "init", "upsample", "copy", "correct", "commit", "lookup"}. Empty without
+  // timestamp support.
+  std::vector<std::pair<const char*, double>> lastPassTimings() const;
 
   // Convenience: record + submit + download.
   SynthesisResult synthesize(const Rect& window, GuidanceSource& guidance, bool withMaps = true);
@@ -79,7 +84,10 @@ class Synthesizer {
   size_t outCapacity_ = 0;
   std::unique_ptr<vk::ComputePipeline> init_, upsample_, correct_, commit_, lookup_;
   VkDescriptorSet lookupSet_ = VK_NULL_HANDLE;
-  std::unique_ptr<vk::Timestamps> timestamps_;
+  std::unique_ptr<vk::Timestamps> timestamps_;  // one after every pass (see record())
+  std::vector<int> tsKind_;      // kind (index into kPassKinds) of the interval ending at query i
+  std::vector<uint32_t> tsLevel_;  // the queries of lastTimings()' boundaries
+  uint32_t tsCapacity_ = 0;
 };
 
 // Exemplar (column, row-from-bottom) → the file convention of coordinate images: R = column,
