@@ -254,5 +254,14 @@ TEST(PptbfGpu, PointSetCacheNeverChangesAPixel) {
   const std::vector<float> a = render(huge, true);
   EXPECT_FALSE(pass.lastPointCache().used);
   EXPECT_EQ(a, render(huge, false));
+  // Zoomed out so far that the block table outgrows its first buffer (5000 world units per
+  // pixel: a block every few pixels): it grows, and a window cut from a wider one agrees.
+  const Window vast{-3000.0, 7000.0, 5000.0, W, H};
+  const std::vector<float> v = render(vast, true);
+  const Window part{-3000.0 + 5000.0 * 10, 7000.0 + 5000.0 * 4, 5000.0, 24, 16};
+  const std::vector<float> p2 = render(part, true);
+  for (int j = 0; j < part.height; ++j)
+    for (int i = 0; i < part.width; ++i)
+      ASSERT_EQ(p2[i + j * part.width], v[(i + 10) + (j + 4) * W]) << "pixel " << i << "," << j;
   test::expectNoValidationErrors();
 }

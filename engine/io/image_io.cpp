@@ -2,47 +2,15 @@
 
 #include <OpenImageIO/imageio.h>
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 #include "engine/io/atomic_file.h"
+#include "engine/io/quiet_stderr.h"
 
 namespace spt::io {
 namespace fs = std::filesystem;
 
-namespace {
-
-// Silences stderr while it lives: libpng's default error handler prints "libpng error: ..."
-// itself before OIIO reports the same failure, and a bad input must give one line. The
-// reason is not lost: OIIO's geterror() carries it into our IoError.
-class QuietStderr {
- public:
-  QuietStderr() {
-    std::fflush(stderr);
-    saved_ = ::dup(2);
-    const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
-    if (saved_ >= 0 && null >= 0) ::dup2(null, 2);
-    if (null >= 0) ::close(null);
-  }
-  ~QuietStderr() {
-    std::fflush(stderr);
-    if (saved_ >= 0) {
-      ::dup2(saved_, 2);
-      ::close(saved_);
-    }
-  }
-  QuietStderr(const QuietStderr&) = delete;
-  QuietStderr& operator=(const QuietStderr&) = delete;
-
- private:
-  int saved_ = -1;
-};
-
-}  // namespace
 
 Image readImage(const fs::path& path, size_t maxPixels, bool unassociatedAlpha, int* alphaChannel) {
   std::error_code ec;

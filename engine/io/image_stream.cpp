@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "engine/io/atomic_file.h"
+#include "engine/io/quiet_stderr.h"
 
 namespace spt::io {
 namespace fs = std::filesystem;
@@ -37,7 +38,10 @@ ImageStreamWriter::ImageStreamWriter(const fs::path& path, int width, int height
 
 ImageStreamWriter::~ImageStreamWriter() {
   if (done_) return;
-  if (impl_->out) impl_->out->close();
+  if (impl_->out) {
+    QuietStderr quiet;  // closing a PNG abandoned before its rows makes libpng print
+    impl_->out->close();
+  }
   std::error_code ec;
   fs::remove(tmp_, ec);
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "engine/pptbf/gpu_layout.h"
@@ -63,6 +64,19 @@ struct PptbfPass::Impl {
   vk::ComputePipeline pipeline, cells;
   VkDescriptorSet set, cellsSet;
   PointCacheStats lastCache{};
+
+  // Zoomed far out (a world block per few pixels), the table indexed by block needs more
+  // entries than w + h + 4: a bigger buffer and a new descriptor set; the old ones stay alive
+  // (retired) because commands recorded earlier may still use them.
+  std::vector<vk::Buffer> retired;
+  void growBlockTable(size_t bytes) {
+    if (bytes * 2 / 4 > ctx.limits().maxTexelBufferElements)
+      throw std::invalid_argument("PptbfPass: window too far zoomed out (" + std::to_string(bytes / sizeof(BlockEntry)) +
+                                  " plane blocks across it; use a smaller --scale or size)");
+    retired.push_back(std::move(blocks));
+    blocks = vk::Buffer(ctx, bytes * 2, vk::MemoryUse::Device, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
+    set = pipeline.makeSet({&uniforms, &tables, &blocks, &field, &label, &cellRects, &pointSets});
+  }
 
   // Fills the point-set cache for rows [rowBegin, rowEnd); returns whether it is used.
   bool recordPointCache(VkCommandBuffer cmd, const PlaneBlocks& blocks, const Window& window, int rowBegin,
@@ -131,7 +145,7 @@ void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, 
   std::vector<BlockEntry> table = blocks.columns;
   table.insert(table.end(), blocks.rows.begin(), blocks.rows.end());
   const size_t bytes = table.size() * sizeof(BlockEntry);
-  if (bytes > m.blocks.size()) throw std::logic_error("PptbfPass: block table overflow");
+  if (bytes > m.blocks.size()) m.growBlockTable(bytes);
 
   // Earlier dispatches in this command buffer may still read the block table.
   VkMemoryBarrier war{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
