@@ -8,6 +8,7 @@
 #include <set>
 
 #include "engine/io/image_io.h"
+#include "support/temp_dir.h"
 #include "support/run_cli.h"
 
 using spt::test::lineCount;
@@ -17,14 +18,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path tempDir() {
-  static fs::path dir = [] {
-    fs::path d = fs::temp_directory_path() / ("spt-cli-test-" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
-}
+fs::path tempDir() { return spt::test::freshTempDir("spt-cli-test"); }
 
 fs::path writeFile(const std::string& name, const std::string& content) {
   fs::path p = tempDir() / name;

@@ -16,6 +16,7 @@
 #include "engine/structure/edt_reference.h"
 #include "engine/structure/structure_io.h"
 #include "engine/structure/structure_make.h"
+#include "support/temp_dir.h"
 #include "support/run_cli.h"
 
 using spt::test::lineCount;
@@ -26,15 +27,7 @@ using namespace spt;
 
 namespace {
 
-fs::path tempDir() {
-  static fs::path dir = [] {
-    fs::path d = fs::temp_directory_path() / ("spt-structure-cli-test-" + std::to_string(::getpid()));
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
-}
+fs::path tempDir() { return spt::test::freshTempDir("spt-structure-cli-test"); }
 
 fs::path data(const std::string& rel) { return fs::path(SPT_TEST_DATA_DIR) / rel; }
 

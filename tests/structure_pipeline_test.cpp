@@ -24,6 +24,7 @@
 #include "engine/structure/structure_io.h"
 #include "engine/structure/structure_make.h"
 #include "engine/structure/structure_pipeline.h"
+#include "support/temp_dir.h"
 #include "support/gpu_env.h"
 
 namespace fs = std::filesystem;
@@ -34,15 +35,7 @@ namespace {
 
 fs::path dataDir() { return fs::path(SPT_TEST_DATA_DIR); }
 
-fs::path tempDir() {
-  static fs::path dir = [] {
-    fs::path d = fs::temp_directory_path() / ("spt-structure-pipeline-test-" + std::to_string(::getpid()));
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
-}
+fs::path tempDir() { return spt::test::freshTempDir("spt-structure-pipeline-test"); }
 
 pptbf::Params preset(const char* name) {
   const io::PresetEntry* e = io::findPreset(name);

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/io/image_io.h"
+#include "support/temp_dir.h"
 #include "support/run_cli.h"
 
 namespace fs = std::filesystem;
@@ -22,15 +23,7 @@ namespace {
 
 const std::string kData = std::string(SPT_TEST_DATA_DIR) + "/exemplars/";
 
-fs::path tempDir() {
-  static fs::path dir = [] {
-    fs::path d = fs::temp_directory_path() / ("spt-synth-cli-test-" + std::to_string(::getpid()));
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
-}
+fs::path tempDir() { return spt::test::freshTempDir("spt-synth-cli-test"); }
 
 std::vector<std::string> baseArgs(const std::string& size, const fs::path& out) {
   return {"-q", "synth", "--exemplar", kData + "asphalt/exemplar.png", "--structure", kData + "asphalt/structure.png",
