@@ -14,10 +14,32 @@
 //                                        of cells (ix0, iy0, w, h) whose keys are cached, then
 //                                        the first slot (point_cache.h CellRect)
 //   6  texel    pptbfPointSetsIn (R32_UINT) float slots (pptbf_point_cache.glsl), from pptbf_cells.comp
+//   7  texel    pptbfBordersIn (R32_UINT)   border points per (slot, k, fm) (pptbf_border_cache.glsl),
+//                                        from pptbf_borders.comp
+//   8  storage  PptbfMisses (std430)     the pixels the caches missed: an indirect dispatch
+//                                        (groups, 1, 1), the count, then pixel indices
+// Specialization constants, so that the code a variant never needs is not compiled at all (on
+// lavapipe a branch runs both of its sides, masked, so unused code still costs its time):
+//   0  kCacheOnly  the caches cover the window: a pixel they miss (a key outside its block's
+//                  rectangle, a border not cached) is appended to binding 8 instead of being
+//                  computed; the same shader with kFromList then computes those pixels in place
+//   1  kFromList   the pixels are binding 8's list (an indirect dispatch, 64 per group)
+//   2  kCellular   the file has a cellular window (ω ≠ 0)
+//   3–6            the file's mixture, window shape, L2 norms and whether its frequency is 0
+//                  (−1 / false: read from the uniforms), see PptbfPass::Impl::Variant
 // Push constants: window size, tile offset (the dispatch covers pixels tileOffset + gid), plane
 // constants (oxl, oyl, scale, rowBase, periodX, periodY), and whether the point-set cache is
-// filled (useCache; a key outside its block's rectangle is computed in place).
+// filled (useCache; a key outside its block's rectangle is computed in place), and the border
+// cache's points and sectors per slot (borderPoints = 0: no border cache).
 #extension GL_GOOGLE_include_directive : require
+
+// The per-file switches (pptbf_inputs.glsl) as specialization constants (below).
+#define PPTBF_CELLULAR kCellular
+#define PPTBF_MIXTURE (kMixture >= 0 ? kMixture : u.mixture)
+#define PPTBF_SHAPE (kShape >= 0 ? kShape : u.shape)
+#define PPTBF_WNORM (kL2 ? 2.0 : u.wnorm)
+#define PPTBF_FNORM (kL2 ? 2.0 : u.fnorm)
+#define PPTBF_FREQ_NONZERO (kFreq >= 0 ? kFreq != 0 : u.freq != 0)
 
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 
@@ -42,6 +64,19 @@ ivec4 pptbfCellRect(int b) {
 }
 int pptbfCellRectBase(int b) { return int(texelFetch(pptbfCellRectWords, 8 * b + 4).x); }
 layout(set = 0, binding = 6) uniform usamplerBuffer pptbfPointSetsIn;
+layout(set = 0, binding = 7) uniform usamplerBuffer pptbfBordersIn;
+layout(std430, set = 0, binding = 8) buffer PptbfMisses {
+    uint missGroups, missOne0, missOne1;  // VkDispatchIndirectCommand of the fix-up pass
+    uint missCount;
+    uint missPixel[];
+};
+layout(constant_id = 0) const bool kCacheOnly = false;
+layout(constant_id = 1) const bool kFromList = false;
+layout(constant_id = 2) const bool kCellular = true;
+layout(constant_id = 3) const int kMixture = -1;  // −1: u.mixture
+layout(constant_id = 4) const int kShape = -1;    // −1: u.shape
+layout(constant_id = 5) const bool kL2 = false;   // true: u.wnorm = u.fnorm = 2
+layout(constant_id = 6) const int kFreq = -1;     // −1: u.freq ≠ 0 decides; 0: u.freq = 0; 1: ≠ 0
 
 layout(push_constant) uniform PptbfPush {
     int width; int height;    // whole window, output pixels
@@ -52,14 +87,21 @@ layout(push_constant) uniform PptbfPush {
     int rowBase;              // index of the first row entry in the block table (= number of columns)
     float periodX; float periodY;
     int useCache;             // 1: the cell rectangles / point sets hold this window's point sets
+    int borderPoints;         // border cache: points per slot (0: none)
+    int borderSectors;        // border cache: sectors per point
 } pc;
+
+// Set when a cache missed this pixel (kCacheOnly): its values are then not written.
+bool gMiss = false;
 
 #include "pptbf_prng.glsl"
 #include "pptbf_point_process.glsl"
+#define PPTBF_BORDER_CACHE_READER
 #include "pptbf_window.glsl"
 #include "pptbf_feature.glsl"
 #include "pptbf_eval.glsl"
 #include "pptbf_point_cache.glsl"
+#include "pptbf_border_cache.glsl"
 
 // The P set of (x, y): from the cache when its key was precomputed, else distribute().
 void pointSetAt(float x, float y, int block) {
@@ -69,22 +111,47 @@ void pointSetAt(float x, float y, int block) {
                              pavementSubdivision());
         if (slot >= 0) {
             loadPointSet(slot);
+            if (pc.borderPoints > 0) {
+                gBorderSlot = slot;
+                gBorderCandidates = pointSetCandidates(slot);
+            }
             return;
         }
     }
-    distribute(x, y);
+    if (kCacheOnly) {
+        gMiss = true;
+        pN = 0;
+    } else {
+        distribute(x, y);
+    }
 }
 
 void main() {
-    ivec2 g = ivec2(gl_GlobalInvocationID.xy);
-    if (g.x >= pc.tileW || g.y >= pc.tileH) return;
-    int i = pc.tileX + g.x, j = pc.tileY + g.y;
-    if (i >= pc.width || j >= pc.height) return;
+    int i, j;
+    if (kFromList) {
+        uint n = gl_WorkGroupID.x * 64u + gl_LocalInvocationIndex;
+        if (n >= missCount) return;
+        uint p = missPixel[n];
+        i = int(p % uint(pc.width));
+        j = int(p / uint(pc.width));
+    } else {
+        ivec2 g = ivec2(gl_GlobalInvocationID.xy);
+        if (g.x >= pc.tileW || g.y >= pc.tileH) return;
+        i = pc.tileX + g.x;
+        j = pc.tileY + g.y;
+        if (i >= pc.width || j >= pc.height) return;
+    }
     int block;
     vec2 q = modelCoordinates(i, j, block);
     pointSetAt(q.x, q.y, block);
     vec2 r = pptbfOfPointSet(q.x, q.y);
     uint idx = uint(i) + uint(j) * uint(pc.width);
+    if (kCacheOnly && gMiss) {
+        uint n = atomicAdd(missCount, 1u);
+        missPixel[n] = idx;
+        if (n % 64u == 0u) atomicAdd(missGroups, 1u);
+        return;
+    }
     fieldOut[idx] = r.x;
     labelOut[idx] = r.y;
 }

@@ -1,6 +1,7 @@
 #version 460
 // Point-set pre-pass of shaders/pptbf.comp: one invocation per tessellation key of a block's
-// rectangle, distributeKey (pptbf-spec.md §4.1–4.8, relaxation included) written to its slot.
+// rectangle, distributeKey (pptbf-spec.md §4.1–4.8, relaxation included) written to its slot,
+// with the points that are candidates for the border cache (pptbf_point_cache.glsl).
 // Keys and slots: pptbf_point_cache.glsl; rectangles: engine/pptbf/point_cache.h.
 //
 // Bindings (set 0): 0 uniforms, 1 tables (as pptbf.comp), 2 PptbfPointSets (write).
@@ -24,6 +25,7 @@ layout(push_constant) uniform CellsPush {
 
 #include "pptbf_prng.glsl"
 #include "pptbf_point_process.glsl"
+#include "pptbf_window.glsl"
 #define PPTBF_POINT_SETS_WRITER
 #include "pptbf_point_cache.glsl"
 
@@ -31,6 +33,7 @@ void main() {
     int n = int(gl_GlobalInvocationID.x);
     if (n >= pc.count) return;
     n += pc.first;
-    distributeKey(keyOfSlot(n, pc.rect, pc.S));
-    storePointSet(pc.base + n);
+    ivec4 key = keyOfSlot(n, pc.rect, pc.S);
+    distributeKey(key);
+    storePointSet(pc.base + n, key);
 }

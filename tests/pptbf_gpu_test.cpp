@@ -202,14 +202,22 @@ TEST(PptbfGpu, TilesGiveTheSamePixels) {
   test::expectNoValidationErrors();
 }
 
-// The per-key point-set cache (point_cache.h) is a pure speed-up: with it and without it, every
-// tiling gives the same floats, in windows across block borders, far from the origin, rotated
+// The per-key point-set cache (point_cache.h), the border cache and the specialized cache-only
+// pass with its fix-up pass are a pure speed-up: with them and without them, every tiling gives
+// the same floats, in windows across block borders, far from the origin, rotated
 // or not; and it really is used for ordinary windows (else this test would compare a path
 // with itself).
 TEST(PptbfGpu, PointSetCacheNeverChangesAPixel) {
   vk::Context& ctx = test::gpu();
-  std::map<int, test::PresetFile> byTiling;  // one published file per tiling id
-  for (const auto& f : test::presetFiles()) byTiling.emplace(loadParams(f.params).tilingType(), f);
+  // One published file per tiling id, one with a cellular window (the border cache) where the
+  // tiling has one.
+  std::map<int, test::PresetFile> byTiling;
+  for (const auto& f : test::presetFiles()) {
+    const Params p = loadParams(f.params);
+    auto it = byTiling.find(p.tilingType());
+    if (it == byTiling.end()) byTiling.emplace(p.tilingType(), f);
+    else if (p.windowBlend() != 0.0f && loadParams(it->second.params).windowBlend() == 0.0f) it->second = f;
+  }
   ASSERT_GE(byTiling.size(), 10u);
   const int W = 72, H = 40;
   PptbfPass pass(ctx, W, H);
@@ -227,7 +235,7 @@ TEST(PptbfGpu, PointSetCacheNeverChangesAPixel) {
     const float* p = static_cast<const float*>(read.mapped());
     return std::vector<float>(p, p + 2 * n);
   };
-  int cached = 0, cases = 0;
+  int cached = 0, cases = 0, bordered = 0, cellular = 0, fixedUp = 0;
   for (const auto& [tiling, f] : byTiling) {
     const Params p = loadParams(f.params);
     pass.setParams(p);
@@ -240,13 +248,25 @@ TEST(PptbfGpu, PointSetCacheNeverChangesAPixel) {
     for (const Window& w : windows) {
       const std::vector<float> with = render(w, true);
       const bool used = pass.lastPointCache().used;
+      const bool borders = pass.lastPointCache().borderEntries > 0;
+      uint32_t header[4] = {0, 0, 0, 0};  // the fix-up pass: groups, 1, 1, pixels
+      vk::download(ctx, pass.missList(), header, sizeof header);
+      fixedUp += header[3] > 0;
+      EXPECT_EQ(header[0], (header[3] + 63) / 64) << f.name;
       const std::vector<float> without = render(w, false);
       ASSERT_EQ(with, without) << f.name << " (tiling " << tiling << ") at " << w.ox << "," << w.oy;
       cached += used;
+      bordered += borders;
+      cellular += p.windowBlend() != 0.0f;
       ++cases;
     }
   }
   EXPECT_EQ(cached, cases) << "the cache was skipped for ordinary windows";
+  EXPECT_GE(cellular, 15) << "too few files with a cellular window to test the border cache";
+  EXPECT_EQ(bordered, cellular) << "the border cache was skipped for files with a cellular window";
+  // Pixels the caches miss (borders of a point or sector the key's samples did not see) are
+  // computed by the fix-up pass; some windows here have them, so that path is compared too.
+  EXPECT_GT(fixedUp, 0) << "no window exercised the fix-up pass";
   // Zoomed far out (more keys than the cache holds): no cache, the same pixels.
   const Params p = loadParams(byTiling.begin()->second.params);
   pass.setParams(p);

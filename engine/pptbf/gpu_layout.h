@@ -16,6 +16,7 @@ inline constexpr uint32_t kBindingField = 3;     // storage: float[width·height
 inline constexpr uint32_t kBindingLabel = 4;     // storage: float[width·height]
 inline constexpr uint32_t kBindingCellRects = 5; // uniform texel buffer: CellRect[] (point_cache.h), per block
 inline constexpr uint32_t kBindingPointSets = 6; // uniform texel buffer: float slots (point_cache.h)
+inline constexpr uint32_t kBindingBorders = 7;   // uniform texel buffer: border points (point_cache.h)
 inline constexpr uint32_t kWorkgroupSize = 8;    // 8×8
 
 // binding 0 (std140; only 4-byte scalars, so the offsets are 4·index).
@@ -64,8 +65,10 @@ struct Push {
     int32_t rowBase;        // = PlaneBlocks::columns.size()
     float periodX, periodY;
     int32_t useCache;       // 1: the point-set cache holds this window's keys
+    int32_t borderPoints;   // border cache: points per slot (0: none)
+    int32_t borderSectors;  // border cache: sectors per point
 };
-static_assert(sizeof(Push) == 52);
+static_assert(sizeof(Push) == 60);
 static_assert(offsetof(Push, oxl) == 24);
 static_assert(offsetof(Push, rowBase) == 36);
 static_assert(offsetof(Push, periodY) == 44);
@@ -78,6 +81,14 @@ struct CellsPush {
     int32_t first, count;    // keys [first, first + count) of the rectangle
 };
 static_assert(sizeof(CellsPush) == 32);
+
+// Push constants of shaders/pptbf_borders.comp: invocations [first, first + count) over
+// (slot, k, fm), k fastest.
+struct BordersPush {
+    int32_t first, count;
+    int32_t points, sectors;  // per slot, per point
+};
+static_assert(sizeof(BordersPush) == 16);
 
 // The same per-file constants as the C++ reference (computed once on the host, so the GPU does
 // not depend on its own cos/sin/exp/pow for them).

@@ -19,7 +19,8 @@
 namespace spt::pptbf {
 
 inline constexpr int kMaxPointSetPoints = 40;                      // PPTBF_MAX_POINTS
-inline constexpr int kPointSlotFloats = 4 + 6 * kMaxPointSetPoints;  // kPointSlotFloats (GLSL)
+inline constexpr int kBorderCandidates = 8;                        // kBorderCandidates (GLSL)
+inline constexpr int kPointSlotFloats = 4 + 2 * kBorderCandidates + 6 * kMaxPointSetPoints;  // (GLSL)
 
 // One block's rectangle (two ivec4 in the shader): cells [ix0, ix0 + w) × [iy0, iy0 + h),
 // keys numbered from slot `base`, S² keys per cell.

@@ -1,7 +1,10 @@
 #include "engine/pptbf/pptbf_pass.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
+#include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -18,6 +21,11 @@ namespace {
 constexpr size_t kMaxCacheBlocks = 4096;
 size_t cacheSlots(int w, int h) { return std::clamp<size_t>(size_t(w) * h / 16, 1024, 16384); }
 constexpr int kCellsPerDispatch = 1024;  // keys per pre-pass dispatch (relaxation: ≈ 50 µs each)
+// Border cache (shaders/pptbf_borders.comp): 32 bytes per (slot, point, sector). Windows that
+// would need more compute the borders per pixel, as without it.
+constexpr size_t kMaxBorderBytes = size_t(128) << 20;
+constexpr int kBordersPerDispatch = 1 << 15;  // invocations per border dispatch (most leave at k ≥ pN)
+constexpr int kBorderEntryBytes = 8 * sizeof(float);
 
 }  // namespace
 
@@ -31,24 +39,27 @@ struct PptbfPass::Impl {
                VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT),
         field(c, size_t(w) * h * sizeof(float)),
         label(c, size_t(w) * h * sizeof(float)),
+        // Header (indirect dispatch, count) and one index per pixel of the largest window.
+        misses(c, 16 + size_t(w) * h * sizeof(uint32_t), vk::MemoryUse::Device, VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT),
         cellRects(c, kMaxCacheBlocks * sizeof(CellRect), vk::MemoryUse::Device,
                   VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT),
         slotCapacity(cacheSlots(w, h)),
         pointSets(c, slotCapacity * kPointSlotFloats * sizeof(float), vk::MemoryUse::Device,
                   VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT),
-        pipeline(c, "pptbf",
-                 {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER,
-                  VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                  VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER,
-                  VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER},
-                 sizeof(gpu::Push)),
         cells(c, "pptbf_cells",
               {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER,
                VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
-              sizeof(gpu::CellsPush)) {
+              sizeof(gpu::CellsPush)),
+        bordersPipe(c, "pptbf_borders",
+                    {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER,
+                     VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                    sizeof(gpu::BordersPush)),
+        // Grown on demand (growBorders); a small one first so that binding 7 is always valid.
+        borders(c, 64 * kBorderEntryBytes, vk::MemoryUse::Device, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT) {
     const gpu::Tables t = gpu::makeTables();
     vk::upload(c, tables, &t, sizeof t);
-    set = pipeline.makeSet({&uniforms, &tables, &blocks, &field, &label, &cellRects, &pointSets});
+    variant(Variant{});  // the general one, created up front (bench reports its creation time)
+    makeSets();
     cellsSet = cells.makeSet({&uniforms, &tables, &pointSets});
   }
   vk::Context& ctx;
@@ -58,12 +69,70 @@ struct PptbfPass::Impl {
   bool haveParams = false;
   bool cacheEnabled = true;
   int forcedTileW = 0, forcedTileH = 0;
-  vk::Buffer uniforms, tables, blocks, field, label, cellRects;
+  vk::Buffer uniforms, tables, blocks, field, label, misses, cellRects;
   size_t slotCapacity;
   vk::Buffer pointSets;
-  vk::ComputePipeline pipeline, cells;
-  VkDescriptorSet set, cellsSet;
+  vk::ComputePipeline cells, bordersPipe;
+  vk::Buffer borders;
+  VkDescriptorSet cellsSet, bordersSet;
+
+  // Variants of shaders/pptbf.comp (its specialization constants), made when first needed.
+  // The cache-only pass is also specialized to the file's switches (a few variants across the
+  // published files, each JIT-compiled once and then kept by Mesa's disk cache); the general
+  // and fix-up variants read them from the uniforms.
+  struct Variant {
+    bool cacheOnly = false, fromList = false, cellular = true;
+    int32_t mixture = -1, shape = -1;  // −1: from the uniforms
+    bool l2 = false;                   // the window and feature norms are both 2
+    int32_t freq = -1;                 // −1: from the uniforms; 0: frequency 0; 1: not 0
+    uint32_t key() const {
+      return uint32_t(cacheOnly) | uint32_t(fromList) << 1 | uint32_t(cellular) << 2 | uint32_t(mixture + 1) << 3 |
+             uint32_t(shape + 1) << 7 | uint32_t(l2) << 11 | uint32_t(freq + 1) << 12;
+    }
+    std::vector<uint32_t> specConstants() const {
+      return {cacheOnly, fromList, cellular, uint32_t(mixture), uint32_t(shape), l2, uint32_t(freq)};
+    }
+  };
+  Variant specializedFor(const gpu::Uniforms& v) const {
+    Variant r;
+    r.cacheOnly = true;
+    r.cellular = v.wblend != 0.0f;
+    if (v.mixture >= 0 && v.mixture <= 5) r.mixture = v.mixture;
+    if (v.shape >= 0 && v.shape <= 3) r.shape = v.shape;
+    r.l2 = v.wnorm == 2.0f && v.fnorm == 2.0f;
+    r.freq = v.freq != 0 ? 1 : 0;
+    return r;
+  }
+  struct Pipeline {
+    std::unique_ptr<vk::ComputePipeline> pipe;
+    VkDescriptorSet set = VK_NULL_HANDLE;
+  };
+  std::map<uint32_t, Pipeline> variants;
+  Pipeline& variant(const Variant& v) {
+    Pipeline& p = variants[v.key()];
+    if (!p.pipe) {
+      p.pipe = std::make_unique<vk::ComputePipeline>(
+          ctx, "pptbf",
+          std::vector<VkDescriptorType>{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER,
+                                        VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                                        VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER,
+                                        VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER,
+                                        VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+          uint32_t(sizeof(gpu::Push)), v.specConstants());
+      p.set = makeMainSet(*p.pipe);
+    }
+    return p;
+  }
+  VkDescriptorSet makeMainSet(vk::ComputePipeline& pipe) {
+    return pipe.makeSet({&uniforms, &tables, &blocks, &field, &label, &cellRects, &pointSets, &borders, &misses});
+  }
   PointCacheStats lastCache{};
+  int borderPoints = 0, borderSectors = 0;  // of the last recordPointCache (0: no border cache)
+
+  void makeSets() {
+    for (auto& [key, p] : variants) p.set = makeMainSet(*p.pipe);
+    bordersSet = bordersPipe.makeSet({&uniforms, &tables, &pointSets, &borders});
+  }
 
   // Zoomed far out (a world block per few pixels), the table indexed by block needs more
   // entries than w + h + 4: a bigger buffer and a new descriptor set; the old ones stay alive
@@ -75,8 +144,15 @@ struct PptbfPass::Impl {
                                   " plane blocks across it; use a smaller --scale or size)");
     retired.push_back(std::move(blocks));
     blocks = vk::Buffer(ctx, bytes * 2, vk::MemoryUse::Device, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
-    set = pipeline.makeSet({&uniforms, &tables, &blocks, &field, &label, &cellRects, &pointSets});
+    makeSets();
   }
+  // The border cache grows the same way (its size follows the window's keys and the file's sectors).
+  void growBorders(size_t bytes) {
+    retired.push_back(std::move(borders));
+    borders = vk::Buffer(ctx, bytes, vk::MemoryUse::Device, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
+    makeSets();
+  }
+  void recordBorders(VkCommandBuffer cmd, int64_t slots);
 
   // Fills the point-set cache for rows [rowBegin, rowEnd); returns whether it is used.
   bool recordPointCache(VkCommandBuffer cmd, const PlaneBlocks& blocks, const Window& window, int rowBegin,
@@ -86,6 +162,7 @@ struct PptbfPass::Impl {
 bool PptbfPass::Impl::recordPointCache(VkCommandBuffer cmd, const PlaneBlocks& pb, const Window& window,
                                        int rowBegin, int rowEnd) {
   lastCache = {};
+  borderPoints = borderSectors = 0;
   const size_t nblocks = pb.columns.size() * pb.rows.size();
   if (!cacheEnabled || nblocks > kMaxCacheBlocks) return false;
   const PointCachePlan plan = planPointCache(u, pb, window, rowBegin, rowEnd);
@@ -107,7 +184,31 @@ bool PptbfPass::Impl::recordPointCache(VkCommandBuffer cmd, const PlaneBlocks& p
   }
   vk::computeBarrier(cmd);
   lastCache.used = true;
+  recordBorders(cmd, plan.slots);
   return true;
+}
+
+void PptbfPass::Impl::recordBorders(VkCommandBuffer cmd, int64_t slots) {
+  borderPoints = borderSectors = 0;
+  if (u.wblend == 0.0f) return;  // no cellular window: no border is ever asked for
+  // Δα = 2π / 2^nexp: sectors fm = ⌊φ / Δα⌋ ∈ [0, 2^nexp] (φ may round up to 2π).
+  const int sectors = int(std::lround(2.0 * 3.14159265358979 / double(u.dalpha))) + 1;
+  const int points = kBorderCandidates;
+  const int64_t invocations = slots * points * sectors;
+  const size_t bytes = size_t(invocations) * kBorderEntryBytes;
+  if (sectors < 1 || sectors > 4097 || bytes > kMaxBorderBytes ||
+      bytes / 4 > ctx.limits().maxTexelBufferElements)
+    return;
+  if (bytes > borders.size()) growBorders(std::max(bytes, borders.size() * 2));
+  for (int64_t first = 0; first < invocations; first += kBordersPerDispatch) {
+    gpu::BordersPush push{int32_t(first), int32_t(std::min<int64_t>(kBordersPerDispatch, invocations - first)),
+                          points, sectors};
+    bordersPipe.dispatch(cmd, bordersSet, &push, vk::groupsFor(uint32_t(push.count), 64));
+  }
+  vk::computeBarrier(cmd);
+  borderPoints = points;
+  borderSectors = sectors;
+  lastCache.borderEntries = invocations;
 }
 
 PptbfPass::PptbfPass(vk::Context& ctx, int maxWidth, int maxHeight) {
@@ -162,6 +263,21 @@ void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, 
   vk::computeBarrier(cmd);
   const bool useCache = m.recordPointCache(cmd, blocks, window, rowBegin, rowEnd);
 
+  // The cache-only variant has no in-place distribute() or border march compiled in (a branch
+  // costs both sides on lavapipe); what it misses goes to the fix-up pass below.
+  const bool cellular = m.u.wblend != 0.0f;
+  const bool cacheOnly = useCache && (!cellular || m.borderPoints > 0);
+  Impl::Pipeline& main = m.variant(cacheOnly ? m.specializedFor(m.u) : Impl::Variant{});
+  if (cacheOnly) {
+    // The previous record's fix-up pass may still read the header (indirect command).
+    VkMemoryBarrier war2{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
+                         VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &war2, 0, nullptr, 0, nullptr);
+    const uint32_t header[4] = {0, 1, 1, 0};  // groups, 1, 1, count
+    vkCmdUpdateBuffer(cmd, m.misses.handle(), 0, sizeof header, header);
+    vk::transferBarrier(cmd);
+  }
+
   // Tiles: full-width bands when the window is narrow, else square-ish blocks.
   const int tileArea = tilePixels();
   int tileW = std::min(window.width, 256);
@@ -176,9 +292,28 @@ void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, 
       const int w = std::min(tileW, window.width - x);
       gpu::Push push = gpu::makePush(blocks, window, x, y, w, h);
       push.useCache = useCache ? 1 : 0;
-      m.pipeline.dispatch(cmd, m.set, &push, vk::groupsFor(uint32_t(w), gpu::kWorkgroupSize),
+      push.borderPoints = useCache ? m.borderPoints : 0;
+      push.borderSectors = useCache ? m.borderSectors : 0;
+      main.pipe->dispatch(cmd, main.set, &push, vk::groupsFor(uint32_t(w), gpu::kWorkgroupSize),
                           vk::groupsFor(uint32_t(h), gpu::kWorkgroupSize));
     }
+  }
+  if (cacheOnly) {
+    // The pixels the caches missed, in place, in one indirect dispatch (0 groups when none).
+    VkMemoryBarrier list{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+    list.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+    list.dstAccessMask = VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_SHADER_READ_BIT;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                         VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &list, 0,
+                         nullptr, 0, nullptr);
+    Impl::Variant fixUp;
+    fixUp.fromList = true;
+    Impl::Pipeline& fix = m.variant(fixUp);
+    gpu::Push push = gpu::makePush(blocks, window, 0, rowBegin, window.width, rowEnd - rowBegin);
+    push.useCache = 1;
+    push.borderPoints = m.borderPoints;
+    push.borderSectors = m.borderSectors;
+    fix.pipe->dispatchIndirect(cmd, fix.set, &push, m.misses);
   }
   vk::computeBarrier(cmd);
 }
@@ -192,7 +327,8 @@ const vk::Buffer& PptbfPass::field() const { return impl_->field; }
 const vk::Buffer& PptbfPass::label() const { return impl_->label; }
 int PptbfPass::maxWidth() const { return impl_->maxW; }
 int PptbfPass::maxHeight() const { return impl_->maxH; }
-double PptbfPass::pipelineCreateMs() const { return impl_->pipeline.createMs(); }
+double PptbfPass::pipelineCreateMs() const { return impl_->variants.at(Impl::Variant{}.key()).pipe->createMs(); }
+const vk::Buffer& PptbfPass::missList() const { return impl_->misses; }
 void PptbfPass::setPointCacheEnabled(bool enabled) { impl_->cacheEnabled = enabled; }
 PptbfPass::PointCacheStats PptbfPass::lastPointCache() const { return impl_->lastCache; }
 

@@ -36,14 +36,19 @@ class PptbfPass {
   void setTileSize(int width, int height);
   double pipelineCreateMs() const;  // vkCreateComputePipelines time (the JIT on lavapipe)
 
-  // Per-key point-set cache (point_cache.h; on by default). Off: every pixel runs distribute();
-  // the pixels are the same either way (tested).
+  // Per-key point-set cache (point_cache.h) and, for files with a cellular window, the border
+  // cache built on it (shaders/pptbf_borders.comp); on by default. Off: every pixel runs
+  // distribute() and marches its own borders; the pixels are the same either way (tested).
   void setPointCacheEnabled(bool enabled);
   struct PointCacheStats {
     bool used = false;  // the last record() filled and used the cache
     int64_t slots = 0;  // keys it planned (0 when the window has too many blocks)
+    int64_t borderEntries = 0;  // (slot, point, sector) entries of the border cache it filled (0: none)
   };
   PointCacheStats lastPointCache() const;
+  // The pixels the last record()'s cache-only pass missed and its fix-up pass computed
+  // (shaders/pptbf.comp binding 8: words 0–2 an indirect dispatch, word 3 the count), for tests.
+  const vk::Buffer& missList() const;
 
  private:
   struct Impl;

@@ -173,4 +173,13 @@ void ComputePipeline::dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const v
   vkCmdDispatch(cmd, gx, gy, gz);
 }
 
+void ComputePipeline::dispatchIndirect(VkCommandBuffer cmd, VkDescriptorSet set, const void* push,
+                                       const Buffer& args, VkDeviceSize offset) const {
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set, 0, nullptr);
+  if (pushBytes_ && push)
+    vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes_, push);
+  vkCmdDispatchIndirect(cmd, args.handle(), offset);
+}
+
 }  // namespace spt::vk

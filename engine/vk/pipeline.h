@@ -35,6 +35,10 @@ class ComputePipeline {
   void dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t groupsX,
                 uint32_t groupsY = 1, uint32_t groupsZ = 1) const;
 
+  // The same, with the group counts read from `args` at `offset` (VkDispatchIndirectCommand).
+  void dispatchIndirect(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, const Buffer& args,
+                        VkDeviceSize offset = 0) const;
+
   VkPipeline handle() const { return pipeline_; }
   VkPipelineLayout layout() const { return layout_; }
   const std::string& name() const { return name_; }

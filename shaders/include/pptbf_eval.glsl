@@ -9,7 +9,7 @@
 int mink[PPTBF_MAX_NEIGHBOURS];
 int rankNeighbours(float x, float y) {
     float D[PPTBF_MAX_POINTS];
-    for (int k = 0; k < pN; ++k) D[k] = cellDistance(k, x, y, u.wnorm, u.larp);
+    for (int k = 0; k < pN; ++k) D[k] = cellDistance(k, x, y, PPTBF_WNORM, u.larp);
     int npp = min(pN, PPTBF_MAX_NEIGHBOURS);
     for (int i = 0; i < npp; ++i) {
         int m = 0;
@@ -27,24 +27,26 @@ vec2 pptbfOfPointSet(float x, float y) {
     if (pN == 0) return vec2(0.0);
     int npp = rankNeighbours(x, y);
     int k0 = mink[0];
-    prngSeed(seedKey(pPx[k0] * 12.0 + 7.0, u.negativeKeys), seedKey(pPy[k0] * 12.0 + 1.0, u.negativeKeys), 0u);
+    seedPointDraws(k0);  // §7.1: ℓ is the first draw of the nearest point
     precise float label = 0.5 * prngNext() + 0.5;
     mVv = 0.0;
     mPmax = -1.0;
     mClosest = -100.0;
     precise float winsum = 0.0;
-    bool selecting = u.mixture == 3 || u.mixture == 4;
+    bool selecting = PPTBF_MIXTURE == 3 || PPTBF_MIXTURE == 4;
+    // §5.3 the cellular window of the nearest point, outside the loop: on SIMD CPUs (lavapipe)
+    // a branch costs both sides, so inside it would run, masked, for every rank.
+    precise float c1near = 0.0;
+    if (PPTBF_CELLULAR && u.wblend != 0.0) {
+        precise float cv = cellularWindow(k0, x, y, pointSectorRotation(k0));
+        c1near = (u.wblend * (exp((cv - 1.0) * u.sigwcell) - u.expSig)) / (1.0 - u.expSig);
+    }
     for (int r = 0; r < npp; ++r) {
         int k = mink[r];
-        prngSeed(seedKey(pPx[k] * 12.0 + 7.0, u.negativeKeys), seedKey(pPy[k] * 12.0 + 1.0, u.negativeKeys), 0u);
-        precise float alpha0 = u.dalpha * (prngNext() * 0.5 + 0.5);
+        pointSectorRotation(k);  // seeds with k's position, draws α0; J is the next draw
         int J = u.jmin + int(float(u.jmax - u.jmin) * (0.5 * prngNext() + 0.5));
         precise float gw = overlappingWindow(x - pPx[k], y - pPy[k]);
-        precise float c1 = 0.0;
-        if (r == 0 && u.wblend != 0.0) {
-            precise float cv = cellularWindow(k, x, y, alpha0);
-            c1 = (u.wblend * (exp((cv - 1.0) * u.sigwcell) - u.expSig)) / (1.0 - u.expSig);
-        }
+        precise float c1 = r == 0 ? c1near : 0.0;
         precise float c2 = (1.0 - u.wblend) * gw;
         precise float W = c1 + c2;
         winsum = winsum + W;
@@ -53,7 +55,7 @@ vec2 pptbfOfPointSet(float x, float y) {
         if (!selecting) mVv = mVv + W * feat;
     }
     precise float vv = mVv;
-    if (!selecting && u.shape == 0 && winsum > 0.0) vv = vv / winsum;
+    if (!selecting && PPTBF_SHAPE == 0 && winsum > 0.0) vv = vv / winsum;
     vv = max(vv, 0.0);
     return vec2(vv, max(label, 0.0));
 }

@@ -8,10 +8,10 @@ vec3 stringedGabor(float ddx, float ddy, float angle, float sigma) {
     precise float xp = (ddx * ca) + (ddy * sa);
     precise float y0 = ((-ddx) * sa) + (ddy * ca);
     precise float yp = y0 / u.pow2aniso;
-    precise float d2 = pnorm(xp, yp, u.fnorm);
-    if (u.fnorm > 2.0) d2 = ((u.fnorm - 2.0) * max(abs(xp), abs(yp))) + ((1.0 - (u.fnorm - 2.0)) * d2);
+    precise float d2 = pnorm(xp, yp, PPTBF_FNORM);
+    if (PPTBF_FNORM > 2.0) d2 = ((PPTBF_FNORM - 2.0) * max(abs(xp), abs(yp))) + ((1.0 - (PPTBF_FNORM - 2.0)) * d2);
     precise float ff = 1.0;
-    if (u.freq != 0) {
+    if (PPTBF_FREQ_NONZERO) {
         precise float r = sqrt((((xp * xp) * u.curvature) * u.curvature) + (yp * yp));
         ff = 0.5 + 0.5 * cos((kPiF * float(u.freq)) * r);
         ff = pow(ff, u.thickExp);
@@ -27,9 +27,9 @@ float mVv, mPmax, mClosest;
 float mixture(int k, int J, float x, float y) {
     float px = pPx[k], py = pPy[k], cx = pCx[k], cy = pCy[k], dx = pDx[k], dy = pDy[k];
     prngSeed(seedKey(px * 15.0 + 2.0, u.negativeKeys), seedKey(py * 15.0 + 5.0, u.negativeKeys), 0u);
-    if (u.mixture == 0) return 1.0;
-    precise float feat = u.mixture >= 5 ? 1.0 : 0.0;
-    for (int i = 0; i < J && u.mixture < 5; ++i) {
+    if (PPTBF_MIXTURE == 0) return 1.0;
+    precise float feat = PPTBF_MIXTURE >= 5 ? 1.0 : 0.0;
+    for (int i = 0; i < J && PPTBF_MIXTURE < 5; ++i) {
         precise float valb = prngNext();
         precise float prior = prngNext() * 0.5 + 0.5;
         precise float lx = cx + (prngNext() * 0.99) * dx;
@@ -40,17 +40,17 @@ float mixture(int k, int J, float x, float y) {
         precise float angle = u.orientation * prngNext();
         precise float sigma = u.sigcos * (1.0 + ((prngNext() + 1.0) / 2.0) * u.sigcosvar);
         vec3 kr = stringedGabor(ddx, ddy, angle, sigma);
-        if (u.mixture == 1) {
+        if (PPTBF_MIXTURE == 1) {
             precise float A = valb < 0.0 ? -0.25 + 0.75 * valb : 0.25 + 0.75 * valb;
             feat = feat + (kr.x * A) * kr.y;
-        } else if (u.mixture == 2) {
+        } else if (PPTBF_MIXTURE == 2) {
             feat = feat + kr.x * kr.y;
-        } else if (u.mixture == 3) {
+        } else if (PPTBF_MIXTURE == 3) {
             if (mPmax < prior && kr.z > 0.0 && kr.x > 0.5) {
                 mPmax = prior;
                 mVv = (2.0 * (kr.x - 0.5)) * kr.y;
             }
-        } else if (u.mixture == 4) {
+        } else if (PPTBF_MIXTURE == 4) {
             precise float w = kr.x * kr.y;
             if (mClosest < w) {
                 mVv = w;
@@ -58,8 +58,8 @@ float mixture(int k, int J, float x, float y) {
             }
         }
     }
-    if (u.mixture == 1) feat = 0.5 * feat + 0.5;
-    if (u.mixture == 2) feat = feat / float(max(u.jmax / 2, 1));
+    if (PPTBF_MIXTURE == 1) feat = 0.5 * feat + 0.5;
+    if (PPTBF_MIXTURE == 2) feat = feat / float(max(u.jmax / 2, 1));
     feat = ((feat * u.cosPhase) * u.cosPhase) + (((1.0 - feat) * u.sinPhase) * u.sinPhase);
     return feat;
 }

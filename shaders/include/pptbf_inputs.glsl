@@ -28,4 +28,26 @@ float pptbfNoise(int i) { return uintBitsToFloat(texelFetch(pptbfTables, 1024 + 
 // t: 0 SX, 1 SY, 2 DX0, 3 DY0.
 float pptbfApav(int t, int i) { return uintBitsToFloat(texelFetch(pptbfTables, 2048 + 81 * t + i).x); }
 
+// Per-file switches of the evaluation. A shader may define them first as specialization
+// constants (pptbf.comp) so that a variant compiles only the branches its file takes: on
+// lavapipe every branch runs both of its sides, masked. By default they read the uniforms.
+#ifndef PPTBF_CELLULAR
+#define PPTBF_CELLULAR true            // the cellular window may be on (u.wblend decides)
+#endif
+#ifndef PPTBF_MIXTURE
+#define PPTBF_MIXTURE u.mixture
+#endif
+#ifndef PPTBF_SHAPE
+#define PPTBF_SHAPE u.shape
+#endif
+#ifndef PPTBF_WNORM
+#define PPTBF_WNORM u.wnorm
+#endif
+#ifndef PPTBF_FNORM
+#define PPTBF_FNORM u.fnorm
+#endif
+#ifndef PPTBF_FREQ_NONZERO
+#define PPTBF_FREQ_NONZERO (u.freq != 0)
+#endif
+
 #endif

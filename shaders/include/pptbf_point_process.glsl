@@ -186,6 +186,15 @@ ivec4 pavementKey(float x, float y) {
     return ivec4(ix, iy, min(int(fx * 4.0), 3), min(int(fy * 4.0), 3));
 }
 
+// The square of model coordinates whose pavementKey is `key`: (x0, y0, side).
+vec3 keyDomain(ivec4 key) {
+    float side = 1.0;
+    if (u.base == BASE_CROSS) side = 1.0 / float(2 * u.Nx);
+    else if (u.base == BASE_BISQUARE) side = 0.2;
+    else if (u.base == BASE_APAVEMENT) side = 0.25;
+    return vec3(float(key.x) + float(key.z) * side, float(key.y) + float(key.w) * side, side);
+}
+
 // §4.1 base tessellation of a key, into cC*/cD*.
 void pavementOfKey(ivec4 key) {
     if (u.base == BASE_CROSS) paved(key.x, key.y, key.z, key.w);
