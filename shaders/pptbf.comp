@@ -27,6 +27,8 @@
 //   2  kCellular   the file has a cellular window (ω ≠ 0)
 //   3–6            the file's mixture, window shape, L2 norms and whether its frequency is 0
 //                  (−1 / false: read from the uniforms), see PptbfPass::Impl::Variant
+//   7  kBorderCache with kCacheOnly: the border cache is filled (else borders are marched in place:
+//                  files with more than 32 sectors, where caching them all costs more)
 // Push constants: window size, tile offset (the dispatch covers pixels tileOffset + gid), plane
 // constants (oxl, oyl, scale, rowBase, periodX, periodY), and whether the point-set cache is
 // filled (useCache; a key outside its block's rectangle is computed in place), and the border
@@ -77,6 +79,7 @@ layout(constant_id = 3) const int kMixture = -1;  // −1: u.mixture
 layout(constant_id = 4) const int kShape = -1;    // −1: u.shape
 layout(constant_id = 5) const bool kL2 = false;   // true: u.wnorm = u.fnorm = 2
 layout(constant_id = 6) const int kFreq = -1;     // −1: u.freq ≠ 0 decides; 0: u.freq = 0; 1: ≠ 0
+layout(constant_id = 7) const bool kBorderCache = true;  // kCacheOnly: border misses go to the list
 
 layout(push_constant) uniform PptbfPush {
     int width; int height;    // whole window, output pixels

@@ -257,12 +257,13 @@ TEST(PptbfGpu, PointSetCacheNeverChangesAPixel) {
       ASSERT_EQ(with, without) << f.name << " (tiling " << tiling << ") at " << w.ox << "," << w.oy;
       cached += used;
       bordered += borders;
-      cellular += p.windowBlend() != 0.0f;
+      // The border cache is for cellular windows of at most 32 sectors (2^nexp, nexp = arity).
+      cellular += p.windowBlend() != 0.0f && int(p.windowArity() + 0.5f) <= 5;
       ++cases;
     }
   }
   EXPECT_EQ(cached, cases) << "the cache was skipped for ordinary windows";
-  EXPECT_GE(cellular, 15) << "too few files with a cellular window to test the border cache";
+  EXPECT_GE(cellular, 9) << "too few files with a cached cellular window to test the border cache";
   EXPECT_EQ(bordered, cellular) << "the border cache was skipped for files with a cellular window";
   // Pixels the caches miss (borders of a point or sector the key's samples did not see) are
   // computed by the fix-up pass; some windows here have them, so that path is compared too.

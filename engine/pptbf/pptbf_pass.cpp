@@ -26,6 +26,10 @@ constexpr int kCellsPerDispatch = 1024;  // keys per pre-pass dispatch (relaxati
 constexpr size_t kMaxBorderBytes = size_t(128) << 20;
 constexpr int kBordersPerDispatch = 1 << 15;  // invocations per border dispatch (most leave at k ≥ pN)
 constexpr int kBorderEntryBytes = 8 * sizeof(float);
+// Sector masks have 32 bits (pptbf_point_cache.glsl); files with 2^nexp > 32 sectors (Δα < 11°)
+// march their borders in place: a point inside a key needs all its sectors, which costs more
+// than the pixels' own marches at the sizes users render.
+constexpr int kMaxBorderSectors = 33;
 
 }  // namespace
 
@@ -85,12 +89,13 @@ struct PptbfPass::Impl {
     int32_t mixture = -1, shape = -1;  // −1: from the uniforms
     bool l2 = false;                   // the window and feature norms are both 2
     int32_t freq = -1;                 // −1: from the uniforms; 0: frequency 0; 1: not 0
+    bool borderCache = true;           // cache-only: the border cache is filled (else marched in place)
     uint32_t key() const {
       return uint32_t(cacheOnly) | uint32_t(fromList) << 1 | uint32_t(cellular) << 2 | uint32_t(mixture + 1) << 3 |
-             uint32_t(shape + 1) << 7 | uint32_t(l2) << 11 | uint32_t(freq + 1) << 12;
+             uint32_t(shape + 1) << 7 | uint32_t(l2) << 11 | uint32_t(freq + 1) << 12 | uint32_t(borderCache) << 14;
     }
     std::vector<uint32_t> specConstants() const {
-      return {cacheOnly, fromList, cellular, uint32_t(mixture), uint32_t(shape), l2, uint32_t(freq)};
+      return {cacheOnly, fromList, cellular, uint32_t(mixture), uint32_t(shape), l2, uint32_t(freq), borderCache};
     }
   };
   Variant specializedFor(const gpu::Uniforms& v) const {
@@ -196,7 +201,7 @@ void PptbfPass::Impl::recordBorders(VkCommandBuffer cmd, int64_t slots) {
   const int points = kBorderCandidates;
   const int64_t invocations = slots * points * sectors;
   const size_t bytes = size_t(invocations) * kBorderEntryBytes;
-  if (sectors < 1 || sectors > 4097 || bytes > kMaxBorderBytes ||
+  if (sectors < 1 || sectors > kMaxBorderSectors || bytes > kMaxBorderBytes ||
       bytes / 4 > ctx.limits().maxTexelBufferElements)
     return;
   if (bytes > borders.size()) growBorders(std::max(bytes, borders.size() * 2));
@@ -266,8 +271,13 @@ void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, 
   // The cache-only variant has no in-place distribute() or border march compiled in (a branch
   // costs both sides on lavapipe); what it misses goes to the fix-up pass below.
   const bool cellular = m.u.wblend != 0.0f;
-  const bool cacheOnly = useCache && (!cellular || m.borderPoints > 0);
-  Impl::Pipeline& main = m.variant(cacheOnly ? m.specializedFor(m.u) : Impl::Variant{});
+  const bool cacheOnly = useCache;
+  Impl::Variant mainVariant;
+  if (cacheOnly) {
+    mainVariant = m.specializedFor(m.u);
+    mainVariant.borderCache = !cellular || m.borderPoints > 0;
+  }
+  Impl::Pipeline& main = m.variant(mainVariant);
   if (cacheOnly) {
     // The previous record's fix-up pass may still read the header (indirect command).
     VkMemoryBarrier war2{VK_STRUCTURE_TYPE_MEMORY_BARRIER};

@@ -34,7 +34,7 @@ int borderCandidatePoint(uvec2 cand, int c) {
 }
 
 #ifdef PPTBF_BORDER_CACHE_READER
-// Needs kCacheOnly and gMiss (pptbf.comp). Set by pptbf.comp when the border cache holds the pixel's point-set slot (else −1).
+// Needs kCacheOnly, kBorderCache and gMiss (pptbf.comp). Set by pptbf.comp when the border cache holds the pixel's point-set slot (else −1).
 int gBorderSlot = -1;
 uvec2 gBorderCandidates = uvec2(0u);
 
@@ -47,7 +47,7 @@ vec2 windowBorder(int k, float fm, int variant, float alpha0) {
             return uintBitsToFloat(uvec2(texelFetch(pptbfBordersIn, w).x, texelFetch(pptbfBordersIn, w + 1).x));
         }
     }
-    if (kCacheOnly) {  // the fix-up pass computes this pixel
+    if (kCacheOnly && kBorderCache) {  // the fix-up pass computes this pixel
         gMiss = true;
         return vec2(pPx[k] + 1.0, pPy[k]);
     }
