@@ -65,25 +65,22 @@ uint sectorBit(int f) { return f < 0 ? 0u : (1u << uint(min(f, 31))); }
 // Border candidates of the current P set (pptbf_border_cache.glsl): the points that are the
 // nearest one at some of 9×9 samples of the key's square (edges included), at most
 // kBorderCandidates of them, each with the mask of the sectors it needs: those seen at its
-// samples and their neighbours, or all of them when the point lies in the square (its sectors
-// all meet there). A pixel whose (point, sector) is not marked computes its borders in place.
+// samples, or all of them when the point lies in the square (its sectors all meet there). A
+// pixel whose (point, sector) is not marked goes to the fix-up pass. Marking the neighbouring
+// sectors too cost more (their borders include long outward marches) than the fix-ups it saved:
+// MetalRivets0059 at 256², 119 → 90 ms.
 void borderCandidates(ivec4 key, out uvec2 cand, out uint sectors[kBorderCandidates]) {
     cand = uvec2(0u);
     uint seen[PPTBF_MAX_POINTS];
     for (int k = 0; k < pN; ++k) seen[k] = 0u;
     if (pN == 0) return;
     vec3 d = keyDomain(key);
-    int last = int(2.0 * kPiF / u.dalpha + 0.5) - 1;
     for (int j = 0; j <= 8; ++j)
         for (int i = 0; i <= 8; ++i) {
             float x = d.x + d.z * (float(i) / 8.0), y = d.y + d.z * (float(j) / 8.0);
             int k = nearestOfPointSet(x, y);
             int fm = sectorOf(k, x, y, pointSectorRotation(k));
-            // The sector and its neighbours (cyclic: sector 0 follows the last, 2^nexp − 1, and
-            // φ rounding up to 2π gives sector 2^nexp).
-            seen[k] |= sectorBit(fm - 1) | sectorBit(fm) | sectorBit(fm + 1);
-            if (fm == 0) seen[k] |= sectorBit(last) | sectorBit(last + 1);
-            if (fm >= last) seen[k] |= sectorBit(0) | sectorBit(last + 1);
+            seen[k] |= sectorBit(fm);
         }
     int c = 0;
     for (int k = 0; k < pN; ++k) {
