@@ -223,7 +223,7 @@ TEST(PptbfGpu, PointSetCacheNeverChangesAPixel) {
   PptbfPass pass(ctx, W, H);
   vk::Buffer read(ctx, size_t(W) * H * 2 * sizeof(float), vk::MemoryUse::Readback);
   auto render = [&](const Window& w, bool cache) {
-    pass.setPointCacheEnabled(cache);
+    pass.setPointCacheEnabled(cache, true);  // small windows: the caches would be skipped
     const size_t n = size_t(w.width) * w.height;
     ctx.submit([&](VkCommandBuffer cmd) {
       pass.record(cmd, w);

@@ -30,6 +30,11 @@ constexpr int kBorderEntryBytes = 8 * sizeof(float);
 // march their borders in place: a point inside a key needs all its sectors, which costs more
 // than the pixels' own marches at the sizes users render.
 constexpr int kMaxBorderSectors = 33;
+// Pixels per key below which the point-set cache, or the border cache, is not filled: a key
+// costs about as much as a few pixels (its P set and 81 candidate samples), its borders about
+// 64 border marches (≈ 4 candidates × 4 sectors × 4), i.e. the marches of ≈ 21 pixels.
+constexpr int64_t kMinPixelsPerKey = 4;
+constexpr int64_t kMinPixelsPerBorderKey = 32;
 
 }  // namespace
 
@@ -72,6 +77,7 @@ struct PptbfPass::Impl {
   gpu::Uniforms u{};
   bool haveParams = false;
   bool cacheEnabled = true;
+  bool cacheForced = false;  // fill the caches even for windows with few pixels per key (tests)
   int forcedTileW = 0, forcedTileH = 0;
   vk::Buffer uniforms, tables, blocks, field, label, misses, cellRects;
   size_t slotCapacity;
@@ -157,7 +163,7 @@ struct PptbfPass::Impl {
     borders = vk::Buffer(ctx, bytes, vk::MemoryUse::Device, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
     makeSets();
   }
-  void recordBorders(VkCommandBuffer cmd, int64_t slots);
+  void recordBorders(VkCommandBuffer cmd, int64_t slots, int64_t pixels);
 
   // Fills the point-set cache for rows [rowBegin, rowEnd); returns whether it is used.
   bool recordPointCache(VkCommandBuffer cmd, const PlaneBlocks& blocks, const Window& window, int rowBegin,
@@ -173,6 +179,10 @@ bool PptbfPass::Impl::recordPointCache(VkCommandBuffer cmd, const PlaneBlocks& p
   const PointCachePlan plan = planPointCache(u, pb, window, rowBegin, rowEnd);
   lastCache.slots = plan.slots;
   if (plan.slots == 0 || size_t(plan.slots) > slotCapacity) return false;
+  // A key's pre-pass work (its P set, its candidates, their borders) pays only when enough
+  // pixels share it: coarse pyramid levels cover the same keys with 4^L fewer pixels.
+  const int64_t pixels = int64_t(window.width) * (rowEnd - rowBegin);
+  if (!cacheForced && pixels < kMinPixelsPerKey * plan.slots) return false;
   const size_t bytes = plan.rects.size() * sizeof(CellRect);
   for (size_t off = 0; off < bytes; off += 65536)
     vkCmdUpdateBuffer(cmd, cellRects.handle(), off, std::min<size_t>(65536, bytes - off),
@@ -189,11 +199,11 @@ bool PptbfPass::Impl::recordPointCache(VkCommandBuffer cmd, const PlaneBlocks& p
   }
   vk::computeBarrier(cmd);
   lastCache.used = true;
-  recordBorders(cmd, plan.slots);
+  recordBorders(cmd, plan.slots, pixels);
   return true;
 }
 
-void PptbfPass::Impl::recordBorders(VkCommandBuffer cmd, int64_t slots) {
+void PptbfPass::Impl::recordBorders(VkCommandBuffer cmd, int64_t slots, int64_t pixels) {
   borderPoints = borderSectors = 0;
   if (u.wblend == 0.0f) return;  // no cellular window: no border is ever asked for
   // Δα = 2π / 2^nexp: sectors fm = ⌊φ / Δα⌋ ∈ [0, 2^nexp] (φ may round up to 2π).
@@ -201,6 +211,7 @@ void PptbfPass::Impl::recordBorders(VkCommandBuffer cmd, int64_t slots) {
   const int points = kBorderCandidates;
   const int64_t invocations = slots * points * sectors;
   const size_t bytes = size_t(invocations) * kBorderEntryBytes;
+  if (!cacheForced && pixels < kMinPixelsPerBorderKey * slots) return;
   if (sectors < 1 || sectors > kMaxBorderSectors || bytes > kMaxBorderBytes ||
       bytes / 4 > ctx.limits().maxTexelBufferElements)
     return;
@@ -339,7 +350,10 @@ int PptbfPass::maxWidth() const { return impl_->maxW; }
 int PptbfPass::maxHeight() const { return impl_->maxH; }
 double PptbfPass::pipelineCreateMs() const { return impl_->variants.at(Impl::Variant{}.key()).pipe->createMs(); }
 const vk::Buffer& PptbfPass::missList() const { return impl_->misses; }
-void PptbfPass::setPointCacheEnabled(bool enabled) { impl_->cacheEnabled = enabled; }
+void PptbfPass::setPointCacheEnabled(bool enabled, bool evenForFewPixels) {
+  impl_->cacheEnabled = enabled;
+  impl_->cacheForced = evenForFewPixels;
+}
 PptbfPass::PointCacheStats PptbfPass::lastPointCache() const { return impl_->lastCache; }
 
 }  // namespace spt::pptbf

@@ -39,7 +39,9 @@ class PptbfPass {
   // Per-key point-set cache (point_cache.h) and, for files with a cellular window, the border
   // cache built on it (shaders/pptbf_borders.comp); on by default. Off: every pixel runs
   // distribute() and marches its own borders; the pixels are the same either way (tested).
-  void setPointCacheEnabled(bool enabled);
+  // Windows with few pixels per key (coarse pyramid levels) skip the caches, where filling them
+  // would cost more than it saves; `evenForFewPixels` fills them anyway (tests).
+  void setPointCacheEnabled(bool enabled, bool evenForFewPixels = false);
   struct PointCacheStats {
     bool used = false;  // the last record() filled and used the cache
     int64_t slots = 0;  // keys it planned (0 when the window has too many blocks)
