@@ -16,14 +16,14 @@
 //   6  texel    pptbfPointSetsIn (R32_UINT) float slots (pptbf_point_cache.glsl), from pptbf_cells.comp
 //   7  texel    pptbfBordersIn (R32_UINT)   border points per (slot, k, fm) (pptbf_border_cache.glsl),
 //                                        from pptbf_borders.comp
-//   8  storage  PptbfMisses (std430)     the pixels the caches missed: an indirect dispatch
-//                                        (groups, 1, 1), the count, then pixel indices
+//   8  storage  PptbfMisses (std430)     the pixels the caches missed: their count, one indirect
+//                                        dispatch (groups, 1, 1) per chunk, the pixel indices
 // Specialization constants, so that the code a variant never needs is not compiled at all (on
 // lavapipe a branch runs both of its sides, masked, so unused code still costs its time):
 //   0  kCacheOnly  the caches cover the window: a pixel they miss (a key outside its block's
 //                  rectangle, a border not cached) is appended to binding 8 instead of being
 //                  computed; the same shader with kFromList then computes those pixels in place
-//   1  kFromList   the pixels are binding 8's list (an indirect dispatch, 64 per group)
+//   1  kFromList   the pixels are binding 8's list (chunk pc.tileX, an indirect dispatch, 64 per group)
 //   2  kCellular   the file has a cellular window (ω ≠ 0)
 //   3–6            the file's mixture, window shape, L2 norms and whether its frequency is 0
 //                  (−1 / false: read from the uniforms), see PptbfPass::Impl::Variant
@@ -67,9 +67,12 @@ ivec4 pptbfCellRect(int b) {
 int pptbfCellRectBase(int b) { return int(texelFetch(pptbfCellRectWords, 8 * b + 4).x); }
 layout(set = 0, binding = 6) uniform usamplerBuffer pptbfPointSetsIn;
 layout(set = 0, binding = 7) uniform usamplerBuffer pptbfBordersIn;
+// Words 4 + 3c .. 6 + 3c: VkDispatchIndirectCommand of fix-up chunk c (pc.fixupChunk pixels of
+// the list each, so that no fix-up dispatch is longer than a tile); PptbfPass kFixupChunks.
+const uint kFixupChunks = 256u;
 layout(std430, set = 0, binding = 8) buffer PptbfMisses {
-    uint missGroups, missOne0, missOne1;  // VkDispatchIndirectCommand of the fix-up pass
-    uint missCount;
+    uint missCount, missPad0, missPad1, missPad2;
+    uint missArgs[3u * kFixupChunks];
     uint missPixel[];
 };
 layout(constant_id = 0) const bool kCacheOnly = false;
@@ -92,6 +95,7 @@ layout(push_constant) uniform PptbfPush {
     int useCache;             // 1: the cell rectangles / point sets hold this window's point sets
     int borderPoints;         // border cache: points per slot (0: none)
     int borderSectors;        // border cache: sectors per point
+    int fixupChunk;           // pixels of the miss list per fix-up dispatch (a multiple of 64)
 } pc;
 
 // Set when a cache missed this pixel (kCacheOnly): its values are then not written.
@@ -132,7 +136,7 @@ void pointSetAt(float x, float y, int block) {
 void main() {
     int i, j;
     if (kFromList) {
-        uint n = gl_WorkGroupID.x * 64u + gl_LocalInvocationIndex;
+        uint n = uint(pc.tileX) * uint(pc.fixupChunk) + gl_WorkGroupID.x * 64u + gl_LocalInvocationIndex;
         if (n >= missCount) return;
         uint p = missPixel[n];
         i = int(p % uint(pc.width));
@@ -152,7 +156,7 @@ void main() {
     if (kCacheOnly && gMiss) {
         uint n = atomicAdd(missCount, 1u);
         missPixel[n] = idx;
-        if (n % 64u == 0u) atomicAdd(missGroups, 1u);
+        if (n % 64u == 0u) atomicAdd(missArgs[3u * (n / uint(pc.fixupChunk))], 1u);
         return;
     }
     fieldOut[idx] = r.x;

@@ -249,10 +249,13 @@ TEST(PptbfGpu, PointSetCacheNeverChangesAPixel) {
       const std::vector<float> with = render(w, true);
       const bool used = pass.lastPointCache().used;
       const bool borders = pass.lastPointCache().borderEntries > 0;
-      uint32_t header[4] = {0, 0, 0, 0};  // the fix-up pass: groups, 1, 1, pixels
-      vk::download(ctx, pass.missList(), header, sizeof header);
-      fixedUp += header[3] > 0;
-      EXPECT_EQ(header[0], (header[3] + 63) / 64) << f.name;
+      // The fix-up pass: the count, then (groups, 1, 1) per chunk of the list.
+      std::vector<uint32_t> header(4 + 3 * 256);
+      vk::download(ctx, pass.missList(), header.data(), header.size() * 4);
+      uint32_t groups = 0;
+      for (int c = 0; c < 256; ++c) groups += header[4 + 3 * c];
+      fixedUp += header[0] > 0;
+      EXPECT_EQ(groups, (header[0] + 63) / 64) << f.name;
       const std::vector<float> without = render(w, false);
       ASSERT_EQ(with, without) << f.name << " (tiling " << tiling << ") at " << w.ox << "," << w.oy;
       cached += used;

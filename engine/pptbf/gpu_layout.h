@@ -67,8 +67,9 @@ struct Push {
     int32_t useCache;       // 1: the point-set cache holds this window's keys
     int32_t borderPoints;   // border cache: points per slot (0: none)
     int32_t borderSectors;  // border cache: sectors per point
+    int32_t fixupChunk;     // pixels of the miss list per fix-up dispatch (tileX: the chunk)
 };
-static_assert(sizeof(Push) == 60);
+static_assert(sizeof(Push) == 64);
 static_assert(offsetof(Push, oxl) == 24);
 static_assert(offsetof(Push, rowBase) == 36);
 static_assert(offsetof(Push, periodY) == 44);

@@ -35,6 +35,10 @@ constexpr int kMaxBorderSectors = 33;
 // 64 border marches (≈ 4 candidates × 4 sectors × 4), i.e. the marches of ≈ 21 pixels.
 constexpr int64_t kMinPixelsPerKey = 4;
 constexpr int64_t kMinPixelsPerBorderKey = 32;
+// Miss list (shaders/pptbf.comp binding 8): count, then one VkDispatchIndirectCommand per chunk
+// of the list, so that no fix-up dispatch computes more pixels than a tile.
+constexpr int kFixupChunks = 256;  // kFixupChunks (GLSL)
+constexpr size_t kMissHeaderBytes = 16 + 12 * kFixupChunks;
 
 }  // namespace
 
@@ -49,7 +53,8 @@ struct PptbfPass::Impl {
         field(c, size_t(w) * h * sizeof(float)),
         label(c, size_t(w) * h * sizeof(float)),
         // Header (indirect dispatch, count) and one index per pixel of the largest window.
-        misses(c, 16 + size_t(w) * h * sizeof(uint32_t), vk::MemoryUse::Device, VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT),
+        misses(c, kMissHeaderBytes + size_t(w) * h * sizeof(uint32_t), vk::MemoryUse::Device,
+               VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT),
         cellRects(c, kMaxCacheBlocks * sizeof(CellRect), vk::MemoryUse::Device,
                   VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT),
         slotCapacity(cacheSlots(w, h)),
@@ -294,13 +299,18 @@ void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, 
     VkMemoryBarrier war2{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
     vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
                          VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &war2, 0, nullptr, 0, nullptr);
-    const uint32_t header[4] = {0, 1, 1, 0};  // groups, 1, 1, count
-    vkCmdUpdateBuffer(cmd, m.misses.handle(), 0, sizeof header, header);
+    std::vector<uint32_t> header(kMissHeaderBytes / 4, 1u);  // count, pad, then (0, 1, 1) per chunk
+    header[0] = 0;
+    for (int c = 0; c < kFixupChunks; ++c) header[4 + 3 * c] = 0;
+    vkCmdUpdateBuffer(cmd, m.misses.handle(), 0, kMissHeaderBytes, header.data());
     vk::transferBarrier(cmd);
   }
 
   // Tiles: full-width bands when the window is narrow, else square-ish blocks.
   const int tileArea = tilePixels();
+  // Fix-up chunks: a tile's pixels each (a multiple of 64), more for windows beyond 256 tiles.
+  const int64_t bandPixels = int64_t(window.width) * (rowEnd - rowBegin);
+  const int chunk = int(std::max<int64_t>(tileArea, (bandPixels + kFixupChunks - 1) / kFixupChunks) + 63) / 64 * 64;
   int tileW = std::min(window.width, 256);
   int tileH = std::max(8, (tileArea / tileW) / 8 * 8);
   if (m.forcedTileW > 0 && m.forcedTileH > 0) {
@@ -315,6 +325,7 @@ void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, 
       push.useCache = useCache ? 1 : 0;
       push.borderPoints = useCache ? m.borderPoints : 0;
       push.borderSectors = useCache ? m.borderSectors : 0;
+      push.fixupChunk = chunk;
       main.pipe->dispatch(cmd, main.set, &push, vk::groupsFor(uint32_t(w), gpu::kWorkgroupSize),
                           vk::groupsFor(uint32_t(h), gpu::kWorkgroupSize));
     }
@@ -330,11 +341,15 @@ void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, 
     Impl::Variant fixUp;
     fixUp.fromList = true;
     Impl::Pipeline& fix = m.variant(fixUp);
-    gpu::Push push = gpu::makePush(blocks, window, 0, rowBegin, window.width, rowEnd - rowBegin);
-    push.useCache = 1;
-    push.borderPoints = m.borderPoints;
-    push.borderSectors = m.borderSectors;
-    fix.pipe->dispatchIndirect(cmd, fix.set, &push, m.misses);
+    const int64_t pixels = int64_t(window.width) * (rowEnd - rowBegin);
+    for (int c = 0; int64_t(c) * chunk < pixels; ++c) {
+      gpu::Push push = gpu::makePush(blocks, window, c, rowBegin, window.width, rowEnd - rowBegin);
+      push.useCache = 1;
+      push.borderPoints = m.borderPoints;
+      push.borderSectors = m.borderSectors;
+      push.fixupChunk = chunk;
+      fix.pipe->dispatchIndirect(cmd, fix.set, &push, m.misses, 16 + 12 * VkDeviceSize(c));
+    }
   }
   vk::computeBarrier(cmd);
 }

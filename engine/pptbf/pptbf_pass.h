@@ -49,7 +49,8 @@ class PptbfPass {
   };
   PointCacheStats lastPointCache() const;
   // The pixels the last record()'s cache-only pass missed and its fix-up pass computed
-  // (shaders/pptbf.comp binding 8: words 0–2 an indirect dispatch, word 3 the count), for tests.
+  // (shaders/pptbf.comp binding 8: word 0 the count, words 4 + 3c .. 6 + 3c the indirect
+  // dispatch of chunk c < 256), for tests.
   const vk::Buffer& missList() const;
 
  private:
