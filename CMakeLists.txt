@@ -32,6 +32,18 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(glm REQUIRED)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+# FLANN (libflann-dev): the synthesis uses its header-only kd-tree (engine/synthesis/patch_index),
+# whose index classes call LZ4 (for saving indexes), so liblz4 is linked, not libflann_cpp.
+# Not through FLANN's own CMake package: Debian's links libflann_cpp_s.a whole-archive.
+find_path(FLANN_INCLUDE_DIR flann/algorithms/kdtree_single_index.h)
+pkg_check_modules(LZ4 IMPORTED_TARGET liblz4)
+if(NOT FLANN_INCLUDE_DIR OR NOT LZ4_FOUND)
+  message(FATAL_ERROR "FLANN headers or liblz4 not found: install libflann-dev (it brings liblz4-dev), "
+                      "e.g. with scripts/bootstrap.sh")
+endif()
+add_library(spt_flann INTERFACE)
+target_include_directories(spt_flann SYSTEM INTERFACE ${FLANN_INCLUDE_DIR})
+target_link_libraries(spt_flann INTERFACE PkgConfig::LZ4)
 
 add_subdirectory(shaders)
 add_subdirectory(engine)

@@ -29,4 +29,4 @@ add_custom_command(OUTPUT ${SPT_PRESETS_CPP}
 target_sources(spt_io PRIVATE ${SPT_PRESETS_CPP})
 spt_engine_room(spt_pptbf pptbf spt_vk spt_io glm::glm)
 spt_engine_room(spt_structure structure spt_pptbf spt_vk spt_io)
-spt_engine_room(spt_synthesis synthesis spt_structure spt_pptbf spt_vk spt_io)
+spt_engine_room(spt_synthesis synthesis spt_structure spt_pptbf spt_vk spt_io spt_flann)

@@ -2,18 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <numeric>
 #include <thread>
 
 #include "engine/synthesis/exemplar.h"
 #include "engine/synthesis/linalg.h"
+#include "engine/synthesis/patch_index.h"
 
 namespace spt::synthesis {
 namespace {
 
-constexpr int kPatchDims = 75;  // 5×5 RGB
-constexpr int kTreeDims = 12;   // PCA dims the kd-tree splits on (exact search in full dims)
+constexpr int kPatchDims = 75;   // 5×5 RGB
+constexpr int kSelfExclude = 4;  // exemplar self-energy: the patches overlapping its own are not "other"
 
 void patchAt(const std::vector<glm::vec4>& img, int w, int x, int y, float* out) {
   for (int dy = -2; dy <= 2; ++dy)
@@ -23,111 +23,76 @@ void patchAt(const std::vector<glm::vec4>& img, int w, int x, int y, float* out)
     }
 }
 
-// Exact nearest-neighbour search over all 5×5 patches of an image: a kd-tree on a 12-D PCA
-// projection (a lower bound of the full distance) pruned against the best full distance.
-class PatchIndex {
+// Exact nearest 5×5 patch of an image (all positions 2 px from the border), by FLANN's kd-tree
+// (patch_index.h). The tree holds the patches rotated into their principal axes: a rotation
+// keeps every distance, and FLANN splits on the widest dimension, which then is a leading
+// component, where patches differ most (in the plain RGB dims the search was ~8× slower). The
+// squared distance of the hit is summed again in double from the image, so the metric does not
+// depend on the rotation's or FLANN's float rounding.
+class NearestPatch {
  public:
-  PatchIndex(const std::vector<glm::vec4>& img, int w, int h) : w_(w) {
-    for (int y = 2; y < h - 2; ++y)
-      for (int x = 2; x < w - 2; ++x) pos_.push_back({x, y});
-    const size_t n = pos_.size();
-    full_.resize(n * kPatchDims);
-    for (size_t i = 0; i < n; ++i) patchAt(img, w, pos_[i].x, pos_[i].y, &full_[i * kPatchDims]);
-    Covariance cov(kPatchDims);
-    for (size_t i = 0; i < n; i += 7) cov.add(&full_[i * kPatchDims]);
-    mean_ = cov.mean();
-    const auto ev = leadingEigenvectors(cov.matrix(), kPatchDims, kTreeDims);
-    basis_.assign(ev.begin(), ev.end());
-    proj_.resize(n * kTreeDims);
-    for (size_t i = 0; i < n; ++i) project(&full_[i * kPatchDims], &proj_[i * kTreeDims]);
-    order_.resize(n);
-    std::iota(order_.begin(), order_.end(), 0);
-    nodes_.reserve(2 * n / 8 + 16);
-    build(0, int(n));
-  }
+  NearestPatch(const std::vector<glm::vec4>& img, int w, int h)
+      : img_(img), w_(w), index_(rotatedPatches(img, w, h), kPatchDims, positions(w, h)) {}
 
-  void project(const float* v, float* out) const {
-    for (int e = 0; e < kTreeDims; ++e) {
-      double s = 0.0;
-      for (int d = 0; d < kPatchDims; ++d) s += basis_[size_t(e) * kPatchDims + d] * (v[d] - mean_[d]);
-      out[e] = float(s);
-    }
-  }
-
-  // Squared distance to the nearest patch not within Chebyshev distance `exclude` of `skip`.
-  double nearest(const float* q, glm::ivec2 skip = {-1000, -1000}, int exclude = -1) const {
-    float pq[kTreeDims];
-    project(q, pq);
-    double best = std::numeric_limits<double>::max();
-    search(0, q, pq, skip, exclude, best);
-    return best;
+  // Squared distance to the nearest patch not within Chebyshev distance `exclude` of `skip`
+  // (exclude < 0: any patch).
+  double dist2(const float* q, glm::ivec2 skip, int exclude, std::vector<PatchIndex<float>::Hit>& hits) const {
+    float rq[kPatchDims];
+    rotate(q, rq);
+    index_.nearest(rq, 1, skip, exclude, hits);
+    if (hits.empty()) return 0.0;
+    const glm::ivec2 p = index_.position(hits[0].row);
+    float f[kPatchDims];
+    patchAt(img_, w_, p.x, p.y, f);
+    double s = 0.0;
+    for (int d = 0; d < kPatchDims; ++d) s += double(f[d] - q[d]) * (f[d] - q[d]);
+    return s;
   }
 
  private:
-  struct Node {
-    int begin, end, dim = -1, left = -1, right = -1;
-    float split = 0.0f;
-  };
-
-  int build(int begin, int end) {
-    const int id = int(nodes_.size());
-    nodes_.push_back({begin, end});
-    if (end - begin <= 8) return id;
-    float lo[kTreeDims], hi[kTreeDims];
-    std::fill(lo, lo + kTreeDims, std::numeric_limits<float>::max());
-    std::fill(hi, hi + kTreeDims, -std::numeric_limits<float>::max());
-    for (int i = begin; i < end; ++i)
-      for (int d = 0; d < kTreeDims; ++d) {
-        const float v = proj_[size_t(order_[i]) * kTreeDims + d];
-        lo[d] = std::min(lo[d], v);
-        hi[d] = std::max(hi[d], v);
-      }
-    int dim = 0;
-    for (int d = 1; d < kTreeDims; ++d)
-      if (hi[d] - lo[d] > hi[dim] - lo[dim]) dim = d;
-    const int mid = (begin + end) / 2;
-    std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end, [&](int a, int b) {
-      return proj_[size_t(a) * kTreeDims + dim] < proj_[size_t(b) * kTreeDims + dim];
-    });
-    const float split = proj_[size_t(order_[mid]) * kTreeDims + dim];
-    const int l = build(begin, mid), r = build(mid, end);
-    nodes_[id].dim = dim;
-    nodes_[id].split = split;
-    nodes_[id].left = l;
-    nodes_[id].right = r;
-    return id;
+  static std::vector<glm::ivec2> positions(int w, int h) {
+    std::vector<glm::ivec2> pos;
+    for (int y = 2; y < h - 2; ++y)
+      for (int x = 2; x < w - 2; ++x) pos.push_back({x, y});
+    return pos;
   }
 
-  void search(int id, const float* q, const float* pq, glm::ivec2 skip, int exclude, double& best) const {
-    const Node& nd = nodes_[id];
-    if (nd.dim < 0) {
-      for (int i = nd.begin; i < nd.end; ++i) {
-        const int k = order_[i];
-        if (exclude >= 0 && std::abs(pos_[k].x - skip.x) <= exclude && std::abs(pos_[k].y - skip.y) <= exclude)
-          continue;
-        double lb = 0.0;
-        const float* p = &proj_[size_t(k) * kTreeDims];
-        for (int d = 0; d < kTreeDims; ++d) lb += double(p[d] - pq[d]) * (p[d] - pq[d]);
-        if (lb >= best) continue;
-        double s = 0.0;
-        const float* f = &full_[size_t(k) * kPatchDims];
-        for (int d = 0; d < kPatchDims && s < best; ++d) s += double(f[d] - q[d]) * (f[d] - q[d]);
-        best = std::min(best, s);
-      }
-      return;
+  std::vector<float> rotatedPatches(const std::vector<glm::vec4>& img, int w, int h) {
+    const std::vector<glm::ivec2> pos = positions(w, h);
+    std::vector<float> rows(pos.size() * kPatchDims);
+    for (size_t i = 0; i < pos.size(); ++i) patchAt(img, w, pos[i].x, pos[i].y, &rows[i * kPatchDims]);
+    Covariance cov(kPatchDims);
+    for (size_t i = 0; i < pos.size(); i += 7) cov.add(&rows[i * kPatchDims]);
+    const std::vector<double> mean = cov.mean();
+    const std::vector<double> axes = leadingEigenvectors(cov.matrix(), kPatchDims, kPatchDims);
+    for (int d = 0; d < kPatchDims; ++d) {
+      mean_[d] = float(mean[d]);
+      for (int e = 0; e < kPatchDims; ++e) axesT_[d * kPatchDims + e] = float(axes[size_t(e) * kPatchDims + d]);
     }
-    const double diff = double(pq[nd.dim]) - nd.split;
-    const int first = diff < 0 ? nd.left : nd.right, second = diff < 0 ? nd.right : nd.left;
-    search(first, q, pq, skip, exclude, best);
-    if (diff * diff < best) search(second, q, pq, skip, exclude, best);
+    float r[kPatchDims];
+    for (size_t i = 0; i < pos.size(); ++i) {
+      rotate(&rows[i * kPatchDims], r);
+      std::copy_n(r, kPatchDims, &rows[i * kPatchDims]);
+    }
+    return rows;
   }
 
+  // out = axes · (v − mean), as a sum of columns (the loop the compiler vectorizes).
+  void rotate(const float* v, float* out) const {
+    std::fill_n(out, kPatchDims, 0.0f);
+    for (int d = 0; d < kPatchDims; ++d) {
+      const float c = v[d] - mean_[d];
+      const float* col = &axesT_[d * kPatchDims];
+      for (int e = 0; e < kPatchDims; ++e) out[e] += col[e] * c;
+    }
+  }
+
+  const std::vector<glm::vec4>& img_;
   int w_;
-  std::vector<glm::ivec2> pos_;
-  std::vector<float> full_, proj_;
-  std::vector<double> mean_, basis_;
-  std::vector<int> order_;
-  std::vector<Node> nodes_;
+  // Declared before index_: rotatedPatches() sets them while index_ is being built.
+  float mean_[kPatchDims];
+  float axesT_[kPatchDims * kPatchDims];  // [d][e]: component d of principal axis e
+  PatchIndex<float> index_;
 };
 
 int find(std::vector<int>& parent, int i) {
@@ -186,7 +151,7 @@ double colourEmd(const std::vector<glm::vec4>& out, const std::vector<glm::vec4>
 
 void patchEnergy(const std::vector<glm::vec4>& out, int w, int h, const std::vector<glm::vec4>& ex, int ew,
                  int eh, int samples, double& outputEnergy, double& exemplarEnergy, int threads) {
-  PatchIndex index(ex, ew, eh);
+  const NearestPatch index(ex, ew, eh);
   auto grid = [&](int W, int H) {
     std::vector<glm::ivec2> pts;
     const int step = std::max(1, int(std::sqrt(double(W - 4) * (H - 4) / samples)));
@@ -200,9 +165,10 @@ void patchEnergy(const std::vector<glm::vec4>& out, int w, int h, const std::vec
     for (int t = 0; t < threads; ++t)
       pool.emplace_back([&, t] {
         float q[kPatchDims];
+        std::vector<PatchIndex<float>::Hit> hits;
         for (size_t i = t; i < pts.size(); i += threads) {
           patchAt(img, W, pts[i].x, pts[i].y, q);
-          const double d2 = self ? index.nearest(q, pts[i], 4) : index.nearest(q);
+          const double d2 = index.dist2(q, pts[i], self ? kSelfExclude : -1, hits);
           sum[t] += std::sqrt(d2 / kPatchDims);
         }
       });
