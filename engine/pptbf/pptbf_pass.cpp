@@ -144,6 +144,13 @@ struct PptbfPass::Impl {
   }
   PointCacheStats lastCache{};
   int borderPoints = 0, borderSectors = 0;  // of the last recordPointCache (0: no border cache)
+  // The miss list's header as each cache-only pass starts it: count 0, then (0, 1, 1) per chunk.
+  const std::vector<uint32_t> missHeaderReset = [] {
+    std::vector<uint32_t> h(kMissHeaderBytes / 4, 1u);
+    h[0] = 0;
+    for (int c = 0; c < kFixupChunks; ++c) h[4 + 3 * c] = 0;
+    return h;
+  }();
 
   void makeSets() {
     for (auto& [key, p] : variants) p.set = makeMainSet(*p.pipe);
@@ -287,7 +294,7 @@ void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, 
   // The cache-only variant has no in-place distribute() or border march compiled in (a branch
   // costs both sides on lavapipe); what it misses goes to the fix-up pass below.
   const bool cellular = m.u.wblend != 0.0f;
-  const bool cacheOnly = useCache;
+  const bool cacheOnly = useCache;  // every cached window takes the cache-only pass
   Impl::Variant mainVariant;
   if (cacheOnly) {
     mainVariant = m.specializedFor(m.u);
@@ -299,10 +306,7 @@ void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, 
     VkMemoryBarrier war2{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
     vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
                          VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &war2, 0, nullptr, 0, nullptr);
-    std::vector<uint32_t> header(kMissHeaderBytes / 4, 1u);  // count, pad, then (0, 1, 1) per chunk
-    header[0] = 0;
-    for (int c = 0; c < kFixupChunks; ++c) header[4 + 3 * c] = 0;
-    vkCmdUpdateBuffer(cmd, m.misses.handle(), 0, kMissHeaderBytes, header.data());
+    vkCmdUpdateBuffer(cmd, m.misses.handle(), 0, kMissHeaderBytes, m.missHeaderReset.data());
     vk::transferBarrier(cmd);
   }
 
@@ -331,7 +335,8 @@ void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, 
     }
   }
   if (cacheOnly) {
-    // The pixels the caches missed, in place, in one indirect dispatch (0 groups when none).
+    // The pixels the caches missed, in place: one indirect dispatch per chunk of the list
+    // (0 groups when none).
     VkMemoryBarrier list{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
     list.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
     list.dstAccessMask = VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_SHADER_READ_BIT;
@@ -341,8 +346,7 @@ void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, 
     Impl::Variant fixUp;
     fixUp.fromList = true;
     Impl::Pipeline& fix = m.variant(fixUp);
-    const int64_t pixels = int64_t(window.width) * (rowEnd - rowBegin);
-    for (int c = 0; int64_t(c) * chunk < pixels; ++c) {
+    for (int c = 0; int64_t(c) * chunk < bandPixels; ++c) {
       gpu::Push push = gpu::makePush(blocks, window, c, rowBegin, window.width, rowEnd - rowBegin);
       push.useCache = 1;
       push.borderPoints = m.borderPoints;
