@@ -22,17 +22,19 @@
 // lavapipe a branch runs both of its sides, masked, so unused code still costs its time):
 //   0  kCacheOnly  the caches cover the window: a pixel they miss (a key outside its block's
 //                  rectangle, a border not cached) is appended to binding 8 instead of being
-//                  computed; the same shader with kFromList then computes those pixels in place
-//   1  kFromList   the pixels are binding 8's list (chunk pc.tileX, an indirect dispatch, 64 per group)
-//   2  kCellular   the file has a cellular window (ω ≠ 0)
-//   3–6            the file's mixture, window shape, L2 norms and whether its frequency is 0
+//                  computed; a fix-up dispatch (pc.fromList) then computes those pixels in place
+//   1  kCellular   the file has a cellular window (ω ≠ 0)
+//   2–5            the file's mixture, window shape, L2 norms and whether its frequency is 0
 //                  (−1 / false: read from the uniforms), see PptbfPass::Impl::Variant
-//   7  kBorderCache with kCacheOnly: the border cache is filled (else borders are marched in place:
+//   6  kBorderCache with kCacheOnly: the border cache is filled (else borders are marched in place:
 //                  files with more than 32 sectors, where caching them all costs more)
+//   7  kInPlace    no cache is read (windows with few pixels per key: coarse pyramid levels; and
+//                  the fix-up lists): every pixel draws its own P set and marches its own borders
 // Push constants: window size, tile offset (the dispatch covers pixels tileOffset + gid), plane
 // constants (oxl, oyl, scale, rowBase, periodX, periodY), and whether the point-set cache is
-// filled (useCache; a key outside its block's rectangle is computed in place), and the border
-// cache's points and sectors per slot (borderPoints = 0: no border cache).
+// filled (useCache; a key outside its block's rectangle is computed in place), the border
+// cache's points and sectors per slot (borderPoints = 0: no border cache), and whether the
+// dispatch computes chunk tileX of binding 8's list (fromList; an indirect dispatch, 64 per group).
 #extension GL_GOOGLE_include_directive : require
 
 // The per-file switches (pptbf_inputs.glsl) as specialization constants (below).
@@ -76,13 +78,13 @@ layout(std430, set = 0, binding = 8) buffer PptbfMisses {
     uint missPixel[];
 };
 layout(constant_id = 0) const bool kCacheOnly = false;
-layout(constant_id = 1) const bool kFromList = false;
-layout(constant_id = 2) const bool kCellular = true;
-layout(constant_id = 3) const int kMixture = -1;  // −1: u.mixture
-layout(constant_id = 4) const int kShape = -1;    // −1: u.shape
-layout(constant_id = 5) const bool kL2 = false;   // true: u.wnorm = u.fnorm = 2
-layout(constant_id = 6) const int kFreq = -1;     // −1: u.freq ≠ 0 decides; 0: u.freq = 0; 1: ≠ 0
-layout(constant_id = 7) const bool kBorderCache = true;  // kCacheOnly: border misses go to the list
+layout(constant_id = 1) const bool kCellular = true;
+layout(constant_id = 2) const int kMixture = -1;  // −1: u.mixture
+layout(constant_id = 3) const int kShape = -1;    // −1: u.shape
+layout(constant_id = 4) const bool kL2 = false;   // true: u.wnorm = u.fnorm = 2
+layout(constant_id = 5) const int kFreq = -1;     // −1: u.freq ≠ 0 decides; 0: u.freq = 0; 1: ≠ 0
+layout(constant_id = 6) const bool kBorderCache = true;  // kCacheOnly: border misses go to the list
+layout(constant_id = 7) const bool kInPlace = false;     // no cache is read
 
 layout(push_constant) uniform PptbfPush {
     int width; int height;    // whole window, output pixels
@@ -96,6 +98,7 @@ layout(push_constant) uniform PptbfPush {
     int borderPoints;         // border cache: points per slot (0: none)
     int borderSectors;        // border cache: sectors per point
     int fixupChunk;           // pixels of the miss list per fix-up dispatch (a multiple of 64)
+    int fromList;             // 1: a fix-up dispatch, the pixels of list chunk tileX
 } pc;
 
 // Set when a cache missed this pixel (kCacheOnly): its values are then not written.
@@ -112,6 +115,10 @@ bool gMiss = false;
 
 // The P set of (x, y): from the cache when its key was precomputed, else distribute().
 void pointSetAt(float x, float y, int block) {
+    if (kInPlace) {
+        distribute(x, y);
+        return;
+    }
     if (pc.useCache != 0) {
         ivec4 key = pavementKey(x, y);
         int slot = pointSlot(key, pptbfCellRect(block), pptbfCellRectBase(block),
@@ -135,7 +142,7 @@ void pointSetAt(float x, float y, int block) {
 
 void main() {
     int i, j;
-    if (kFromList) {
+    if (pc.fromList != 0) {
         uint n = uint(pc.tileX) * uint(pc.fixupChunk) + gl_WorkGroupID.x * 64u + gl_LocalInvocationIndex;
         if (n >= missCount) return;
         uint p = missPixel[n];

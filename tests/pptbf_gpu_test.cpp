@@ -202,9 +202,9 @@ TEST(PptbfGpu, TilesGiveTheSamePixels) {
   test::expectNoValidationErrors();
 }
 
-// The per-key point-set cache (point_cache.h), the border cache and the specialized cache-only
-// pass with its fix-up pass are a pure speed-up: with them and without them, every tiling gives
-// the same floats, in windows across block borders, far from the origin, rotated
+// The per-key point-set cache (point_cache.h), the border cache and the passes specialized to
+// the file (cache-only with its fix-up pass, in place) are a pure speed-up: with them and with
+// the general shader alone, every tiling gives the same floats, in windows across block borders, far from the origin, rotated
 // or not; and it really is used for ordinary windows (else this test would compare a path
 // with itself).
 TEST(PptbfGpu, PointSetCacheNeverChangesAPixel) {
@@ -222,8 +222,9 @@ TEST(PptbfGpu, PointSetCacheNeverChangesAPixel) {
   const int W = 72, H = 40;
   PptbfPass pass(ctx, W, H);
   vk::Buffer read(ctx, size_t(W) * H * 2 * sizeof(float), vk::MemoryUse::Readback);
-  auto render = [&](const Window& w, bool cache) {
+  auto render = [&](const Window& w, bool cache, bool specialized = true) {
     pass.setPointCacheEnabled(cache, true);  // small windows: the caches would be skipped
+    pass.setSpecialized(specialized);
     const size_t n = size_t(w.width) * w.height;
     ctx.submit([&](VkCommandBuffer cmd) {
       pass.record(cmd, w);
@@ -256,8 +257,9 @@ TEST(PptbfGpu, PointSetCacheNeverChangesAPixel) {
       for (int c = 0; c < 256; ++c) groups += header[4 + 3 * c];
       fixedUp += header[0] > 0;
       EXPECT_EQ(groups, (header[0] + 63) / 64) << f.name;
-      const std::vector<float> without = render(w, false);
+      const std::vector<float> without = render(w, false, false);  // the general shader, in place
       ASSERT_EQ(with, without) << f.name << " (tiling " << tiling << ") at " << w.ox << "," << w.oy;
+      ASSERT_EQ(render(w, false), without) << f.name << ": the specialized in-place pass differs";
       cached += used;
       bordered += borders;
       // The border cache is for cellular windows of at most 32 sectors (2^nexp, nexp = arity).
@@ -277,7 +279,7 @@ TEST(PptbfGpu, PointSetCacheNeverChangesAPixel) {
   const Window huge{0.0, 0.0, 150.0, W, H};
   const std::vector<float> a = render(huge, true);
   EXPECT_FALSE(pass.lastPointCache().used);
-  EXPECT_EQ(a, render(huge, false));
+  EXPECT_EQ(a, render(huge, false, false));
   // Zoomed out so far that the block table outgrows its first buffer (5000 world units per
   // pixel: a block every few pixels): it grows, and a window cut from a wider one agrees.
   const Window vast{-3000.0, 7000.0, 5000.0, W, H};

@@ -43,6 +43,43 @@ TEST(VkEngine, DispatchScalesBufferWithPushAndSpecConstants) {
   test::expectNoValidationErrors();
 }
 
+// Pipelines with the same shader, bindings, push size and specialization share one compiled
+// program (a JIT compile each on lavapipe); a different specialization is its own program, and
+// each pipeline still computes with its own constant and its own descriptor sets.
+TEST(VkEngine, PipelinesShareCompiledPrograms) {
+  vk::Context& ctx = test::gpu();
+  const std::vector<VkDescriptorType> b{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER};
+  vk::ComputePipeline a(ctx, "scale_buffer", b, 8, {std::bit_cast<uint32_t>(1.25f)});
+  const size_t programs = ctx.programCount();
+  vk::ComputePipeline same(ctx, "scale_buffer", b, 8, {std::bit_cast<uint32_t>(1.25f)});
+  EXPECT_EQ(ctx.programCount(), programs);
+  EXPECT_EQ(same.handle(), a.handle());
+  EXPECT_EQ(same.createMs(), 0.0);
+  vk::ComputePipeline other(ctx, "scale_buffer", b, 8, {std::bit_cast<uint32_t>(-2.0f)});
+  EXPECT_EQ(ctx.programCount(), programs + 1);
+  EXPECT_NE(other.handle(), a.handle());
+  const uint32_t n = 256;
+  std::vector<float> host(n, 1.0f);
+  vk::Buffer x(ctx, n * sizeof(float)), y(ctx, n * sizeof(float));
+  vk::upload(ctx, x, host.data(), n * sizeof(float));
+  vk::upload(ctx, y, host.data(), n * sizeof(float));
+  VkDescriptorSet sx = same.makeSet({&x}), sy = other.makeSet({&y});
+  struct { uint32_t count; float factor; } push{n, 2.0f};
+  ctx.submit([&](VkCommandBuffer cmd) {
+    same.dispatch(cmd, sx, &push, vk::groupsFor(n, 64));
+    other.dispatch(cmd, sy, &push, vk::groupsFor(n, 64));
+    vk::computeBarrier(cmd);
+  });
+  std::vector<float> ox(n), oy(n);
+  vk::download(ctx, x, ox.data(), n * sizeof(float));
+  vk::download(ctx, y, oy.data(), n * sizeof(float));
+  for (uint32_t i = 0; i < n; ++i) {
+    ASSERT_EQ(ox[i], 2.0f + 1.25f) << i;
+    ASSERT_EQ(oy[i], 2.0f - 2.0f) << i;
+  }
+  test::expectNoValidationErrors();
+}
+
 TEST(VkEngine, HostVisibleBuffersAreMapped) {
   vk::Context& ctx = test::gpu();
   vk::Buffer up(ctx, 64, vk::MemoryUse::Upload);

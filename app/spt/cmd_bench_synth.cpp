@@ -132,6 +132,7 @@ struct Run {
   double analysisS = 0, guideS = 0, firstS = 0, warmS = 0;
   synthesis::SynthesisResult result;
   std::vector<std::pair<const char*, double>> passMs;  // device time per kind of pass, last warm run
+  std::vector<std::pair<const char*, double>> firstPassMs;  // the same, first run (PPTBF evaluated)
   std::vector<double> levelMs;                          // device time per level, last warm run
 };
 
@@ -148,6 +149,7 @@ Run runCase(vk::Context& ctx, const SynthJob& job, const LoadedInputs& in, int r
   t = nowSeconds();
   r.result = r.syn->synthesize(w, *r.guide, true);
   r.firstS = nowSeconds() - t;
+  r.firstPassMs = r.syn->lastPassTimings();
   std::vector<double> warm;
   for (int i = 0; i < repeats; ++i) {
     t = nowSeconds();
@@ -271,6 +273,12 @@ void runBenchSynth(const BenchSynthArgs& a, const Globals& g) {
         std::printf(" %s %.1f", name, ms);
         total += ms;
       }
+      std::printf("; total %.1f\n  RGB device ms per pass (first run):", total);
+      total = 0;
+      for (const auto& [name, ms] : rgb.firstPassMs) {
+        std::printf(" %s %.1f", name, ms);
+        total += ms;
+      }
       std::printf("; total %.1f\n  RGB device ms per level (guidance, coarsest .. finest, lookup):", total);
       for (double ms : rgb.levelMs) std::printf(" %.1f", ms);
       std::printf("\n");
@@ -289,6 +297,11 @@ void runBenchSynth(const BenchSynthArgs& a, const Globals& g) {
                      {"rgb_device_ms_per_pass", [&] {
                         json j = json::object();
                         for (const auto& [name, ms] : rgb.passMs) j[name] = ms;
+                        return j;
+                      }()},
+                     {"rgb_device_ms_per_pass_first_run", [&] {
+                        json j = json::object();
+                        for (const auto& [name, ms] : rgb.firstPassMs) j[name] = ms;
                         return j;
                       }()},
                      {"rgb_device_ms_per_level", rgb.levelMs},

@@ -78,6 +78,7 @@ void runRender(const RenderArgs& a, const Globals& g) {
   pptbf::FieldImage img = renderer.render(params, window, !a.labels.empty(),
                                           [&](uint64_t done, uint64_t) { bar.set(done); }, keys);
   bar.finish();
+  const double deviceMs = renderer.lastDeviceMs();  // the window's, before the statistics render
 
   // The threshold value comes from the statistics window, so every window thresholds alike.
   pptbf::ThresholdStats st;
@@ -115,7 +116,7 @@ void runRender(const RenderArgs& a, const Globals& g) {
   }
   if (!g.quiet)
     std::fprintf(stderr, "spt: rendered %dx%d on %s (%.1f ms on the device)\n", W, H,
-                 ctx.deviceName().c_str(), renderer.lastDeviceMs());
+                 ctx.deviceName().c_str(), deviceMs);
 }
 
 }  // namespace

@@ -68,8 +68,9 @@ struct Push {
     int32_t borderPoints;   // border cache: points per slot (0: none)
     int32_t borderSectors;  // border cache: sectors per point
     int32_t fixupChunk;     // pixels of the miss list per fix-up dispatch (tileX: the chunk)
+    int32_t fromList;       // 1: a fix-up dispatch (the pixels of the list's chunk tileX)
 };
-static_assert(sizeof(Push) == 64);
+static_assert(sizeof(Push) == 68);
 static_assert(offsetof(Push, oxl) == 24);
 static_assert(offsetof(Push, rowBase) == 36);
 static_assert(offsetof(Push, periodY) == 44);

@@ -72,7 +72,6 @@ struct PptbfPass::Impl {
         borders(c, 64 * kBorderEntryBytes, vk::MemoryUse::Device, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT) {
     const gpu::Tables t = gpu::makeTables();
     vk::upload(c, tables, &t, sizeof t);
-    variant(Variant{});  // the general one, created up front (bench reports its creation time)
     makeSets();
     cellsSet = cells.makeSet({&uniforms, &tables, &pointSets});
   }
@@ -83,6 +82,7 @@ struct PptbfPass::Impl {
   bool haveParams = false;
   bool cacheEnabled = true;
   bool cacheForced = false;  // fill the caches even for windows with few pixels per key (tests)
+  bool specialize = true;    // main passes specialized to the file (else the general shader, tests)
   int forcedTileW = 0, forcedTileH = 0;
   vk::Buffer uniforms, tables, blocks, field, label, misses, cellRects;
   size_t slotCapacity;
@@ -91,27 +91,32 @@ struct PptbfPass::Impl {
   vk::Buffer borders;
   VkDescriptorSet cellsSet, bordersSet;
 
-  // Variants of shaders/pptbf.comp (its specialization constants), made when first needed.
-  // The cache-only pass is also specialized to the file's switches (a few variants across the
-  // published files, each JIT-compiled once and then kept by Mesa's disk cache); the general
-  // and fix-up variants read them from the uniforms.
+  // Variants of shaders/pptbf.comp (its specialization constants), made when first needed and
+  // shared through the Context (vk::ComputeProgram). The main passes are specialized to the
+  // file's switches: cache-only where the caches are filled, else in place; the in-place one
+  // also runs the fix-up lists when it exists (coarse pyramid levels made it), else the general
+  // shader does, which reads the switches from the uniforms (one program for every file).
   struct Variant {
-    bool cacheOnly = false, fromList = false, cellular = true;
+    bool cacheOnly = false, cellular = true;
     int32_t mixture = -1, shape = -1;  // −1: from the uniforms
     bool l2 = false;                   // the window and feature norms are both 2
     int32_t freq = -1;                 // −1: from the uniforms; 0: frequency 0; 1: not 0
     bool borderCache = true;           // cache-only: the border cache is filled (else marched in place)
+    bool inPlace = false;              // no cache is read
     uint32_t key() const {
-      return uint32_t(cacheOnly) | uint32_t(fromList) << 1 | uint32_t(cellular) << 2 | uint32_t(mixture + 1) << 3 |
-             uint32_t(shape + 1) << 7 | uint32_t(l2) << 11 | uint32_t(freq + 1) << 12 | uint32_t(borderCache) << 14;
+      return uint32_t(cacheOnly) | uint32_t(cellular) << 1 | uint32_t(mixture + 1) << 2 | uint32_t(shape + 1) << 6 |
+             uint32_t(l2) << 10 | uint32_t(freq + 1) << 11 | uint32_t(borderCache) << 13 | uint32_t(inPlace) << 14;
     }
     std::vector<uint32_t> specConstants() const {
-      return {cacheOnly, fromList, cellular, uint32_t(mixture), uint32_t(shape), l2, uint32_t(freq), borderCache};
+      return {cacheOnly, cellular, uint32_t(mixture), uint32_t(shape), l2, uint32_t(freq), borderCache, inPlace};
     }
   };
-  Variant specializedFor(const gpu::Uniforms& v) const {
+  // The file's switches folded in; cache-only (else in place, for windows that fill no cache).
+  Variant specializedFor(const gpu::Uniforms& v, bool cacheOnly) const {
     Variant r;
-    r.cacheOnly = true;
+    r.cacheOnly = cacheOnly;
+    r.inPlace = !cacheOnly;
+    r.borderCache = false;
     r.cellular = v.wblend != 0.0f;
     if (v.mixture >= 0 && v.mixture <= 5) r.mixture = v.mixture;
     if (v.shape >= 0 && v.shape <= 3) r.shape = v.shape;
@@ -176,6 +181,8 @@ struct PptbfPass::Impl {
     makeSets();
   }
   void recordBorders(VkCommandBuffer cmd, int64_t slots, int64_t pixels);
+  // Δα = 2π / 2^nexp: sectors fm = ⌊φ / Δα⌋ ∈ [0, 2^nexp] (φ may round up to 2π).
+  int borderSectorCount() const { return int(std::lround(2.0 * 3.14159265358979 / double(u.dalpha))) + 1; }
 
   // Fills the point-set cache for rows [rowBegin, rowEnd); returns whether it is used.
   bool recordPointCache(VkCommandBuffer cmd, const PlaneBlocks& blocks, const Window& window, int rowBegin,
@@ -195,6 +202,10 @@ bool PptbfPass::Impl::recordPointCache(VkCommandBuffer cmd, const PlaneBlocks& p
   // pixels share it: coarse pyramid levels cover the same keys with 4^L fewer pixels.
   const int64_t pixels = int64_t(window.width) * (rowEnd - rowBegin);
   if (!cacheForced && pixels < kMinPixelsPerKey * plan.slots) return false;
+  // A cellular window whose borders would be marched in place: the point sets alone save no time
+  // there (measured at 18-62 pixels per key on four cellular files, ±5 %), and the in-place
+  // variant, which the fix-up pass needs anyway, spares a third JIT-compiled variant.
+  if (!cacheForced && u.wblend != 0.0f && pixels < kMinPixelsPerBorderKey * plan.slots && borderSectorCount() <= kMaxBorderSectors) return false;
   const size_t bytes = plan.rects.size() * sizeof(CellRect);
   for (size_t off = 0; off < bytes; off += 65536)
     vkCmdUpdateBuffer(cmd, cellRects.handle(), off, std::min<size_t>(65536, bytes - off),
@@ -218,8 +229,7 @@ bool PptbfPass::Impl::recordPointCache(VkCommandBuffer cmd, const PlaneBlocks& p
 void PptbfPass::Impl::recordBorders(VkCommandBuffer cmd, int64_t slots, int64_t pixels) {
   borderPoints = borderSectors = 0;
   if (u.wblend == 0.0f) return;  // no cellular window: no border is ever asked for
-  // Δα = 2π / 2^nexp: sectors fm = ⌊φ / Δα⌋ ∈ [0, 2^nexp] (φ may round up to 2π).
-  const int sectors = int(std::lround(2.0 * 3.14159265358979 / double(u.dalpha))) + 1;
+  const int sectors = borderSectorCount();
   const int points = kBorderCandidates;
   const int64_t invocations = slots * points * sectors;
   const size_t bytes = size_t(invocations) * kBorderEntryBytes;
@@ -294,11 +304,11 @@ void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, 
   // The cache-only variant has no in-place distribute() or border march compiled in (a branch
   // costs both sides on lavapipe); what it misses goes to the fix-up pass below.
   const bool cellular = m.u.wblend != 0.0f;
-  const bool cacheOnly = useCache;  // every cached window takes the cache-only pass
-  Impl::Variant mainVariant;
-  if (cacheOnly) {
-    mainVariant = m.specializedFor(m.u);
-    mainVariant.borderCache = !cellular || m.borderPoints > 0;
+  const bool cacheOnly = useCache && m.specialize;  // a cached window takes the cache-only pass
+  Impl::Variant mainVariant;  // the general shader unless specialized
+  if (m.specialize) {
+    mainVariant = m.specializedFor(m.u, cacheOnly);
+    mainVariant.borderCache = cacheOnly && (!cellular || m.borderPoints > 0);
   }
   Impl::Pipeline& main = m.variant(mainVariant);
   if (cacheOnly) {
@@ -343,15 +353,14 @@ void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, 
     vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                          VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &list, 0,
                          nullptr, 0, nullptr);
-    Impl::Variant fixUp;
-    fixUp.fromList = true;
-    Impl::Pipeline& fix = m.variant(fixUp);
+    Impl::Pipeline& fix = m.variant(m.specializedFor(m.u, false));  // in place
     for (int c = 0; int64_t(c) * chunk < bandPixels; ++c) {
       gpu::Push push = gpu::makePush(blocks, window, c, rowBegin, window.width, rowEnd - rowBegin);
       push.useCache = 1;
       push.borderPoints = m.borderPoints;
       push.borderSectors = m.borderSectors;
       push.fixupChunk = chunk;
+      push.fromList = 1;
       fix.pipe->dispatchIndirect(cmd, fix.set, &push, m.misses, 16 + 12 * VkDeviceSize(c));
     }
   }
@@ -367,8 +376,13 @@ const vk::Buffer& PptbfPass::field() const { return impl_->field; }
 const vk::Buffer& PptbfPass::label() const { return impl_->label; }
 int PptbfPass::maxWidth() const { return impl_->maxW; }
 int PptbfPass::maxHeight() const { return impl_->maxH; }
-double PptbfPass::pipelineCreateMs() const { return impl_->variants.at(Impl::Variant{}.key()).pipe->createMs(); }
+double PptbfPass::pipelineCreateMs() const {
+  double ms = impl_->cells.createMs() + impl_->bordersPipe.createMs();
+  for (const auto& [key, p] : impl_->variants) ms += p.pipe->createMs();
+  return ms;
+}
 const vk::Buffer& PptbfPass::missList() const { return impl_->misses; }
+void PptbfPass::setSpecialized(bool specialized) { impl_->specialize = specialized; }
 void PptbfPass::setPointCacheEnabled(bool enabled, bool evenForFewPixels) {
   impl_->cacheEnabled = enabled;
   impl_->cacheForced = evenForFewPixels;

@@ -34,7 +34,9 @@ class PptbfPass {
   int tilePixels() const;
   // Forces the dispatch tile size (0, 0 = automatic); tiles never change the pixels.
   void setTileSize(int width, int height);
-  double pipelineCreateMs() const;  // vkCreateComputePipelines time (the JIT on lavapipe)
+  // vkCreateComputePipelines time of the pipelines this pass made so far (the JIT on lavapipe;
+  // 0 for those the Context had already compiled).
+  double pipelineCreateMs() const;
 
   // Per-key point-set cache (point_cache.h) and, for files with a cellular window, the border
   // cache built on it (shaders/pptbf_borders.comp); on by default. Off: every pixel runs
@@ -42,6 +44,10 @@ class PptbfPass {
   // Windows with few pixels per key (coarse pyramid levels) skip the caches, where filling them
   // would cost more than it saves; `evenForFewPixels` fills them anyway (tests).
   void setPointCacheEnabled(bool enabled, bool evenForFewPixels = false);
+  // Main passes specialized to the file's switches (cache-only, or in place when no cache is
+  // filled), on by default. Off: the general shader, which reads the switches from the uniforms
+  // and computes cache misses in place (tests compare the two, bit for bit).
+  void setSpecialized(bool specialized);
   struct PointCacheStats {
     bool used = false;  // the last record() filled and used the cache
     int64_t slots = 0;  // keys it planned (0 when the window has too many blocks)

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "engine/vk/check.h"
+#include "engine/vk/pipeline.h"
 
 namespace spt::vk {
 namespace {
@@ -74,6 +75,7 @@ Context::~Context() { destroy(); }
 void Context::destroy() {
   if (device_) {
     vkDeviceWaitIdle(device_);
+    programs_.clear();  // before the device (no ComputePipeline outlives its Context)
     if (pipelineCache_) {
       try { savePipelineCache(); } catch (const std::exception& e) {
         std::fprintf(stderr, "spt: warning: pipeline cache not saved: %s\n", e.what());
@@ -358,6 +360,26 @@ void Context::savePipelineCache() const {
   }
   fs::rename(tmp, path, ec);
   if (ec) fs::remove(tmp, ec);
+}
+
+std::shared_ptr<const ComputeProgram> Context::program(
+    const std::string& key, const std::function<std::shared_ptr<const ComputeProgram>()>& make) {
+  std::lock_guard<std::mutex> lock(programsMutex_);
+  auto& p = programs_[key];
+  if (!p) {
+    try {
+      p = make();
+    } catch (...) {
+      programs_.erase(key);
+      throw;
+    }
+  }
+  return p;
+}
+
+size_t Context::programCount() const {
+  std::lock_guard<std::mutex> lock(programsMutex_);
+  return programs_.size();
 }
 
 }  // namespace spt::vk

@@ -1,16 +1,21 @@
 #pragma once
 // Context: owns the Vulkan instance, the chosen physical device, the logical device, one
-// compute queue, a command pool for one-shot submissions and a persistent pipeline cache.
+// compute queue, a command pool for one-shot submissions, a persistent pipeline cache and the
+// compiled compute programs its ComputePipelines share (pipeline.h).
 // No global state: everything GPU-side in spt hangs off one Context.
 #include <vulkan/vulkan.h>
 
 #include <atomic>
 #include <functional>
+#include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
 
 namespace spt::vk {
+
+class ComputeProgram;
 
 struct ContextOptions {
   // Validation layer + debug messenger. Default: on when SPT_VALIDATION=1 in the environment.
@@ -65,6 +70,12 @@ class Context {
   // Writes the pipeline cache to disk now (also done by the destructor).
   void savePipelineCache() const;
 
+  // The compiled program stored under `key` (shader, bindings, push size, specialization), made
+  // by `make` the first time; kept until the Context is destroyed (see ComputeProgram).
+  std::shared_ptr<const ComputeProgram> program(const std::string& key,
+                                                const std::function<std::shared_ptr<const ComputeProgram>()>& make);
+  size_t programCount() const;
+
  private:
   static VKAPI_ATTR VkBool32 VKAPI_CALL debugCallback(
       VkDebugUtilsMessageSeverityFlagBitsEXT severity, VkDebugUtilsMessageTypeFlagsEXT type,
@@ -93,6 +104,8 @@ class Context {
   std::atomic<uint32_t> validationErrors_{0};
   mutable std::mutex messagesMutex_;
   std::vector<std::string> messages_;
+  mutable std::mutex programsMutex_;
+  std::map<std::string, std::shared_ptr<const ComputeProgram>> programs_;
 };
 
 }  // namespace spt::vk

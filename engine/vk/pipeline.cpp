@@ -14,38 +14,36 @@ namespace {
 constexpr uint32_t kSetsPerPool = 32;
 }
 
-ComputePipeline::ComputePipeline(Context& ctx, std::string_view shaderName,
-                                 std::vector<VkDescriptorType> bindings,
-                                 uint32_t pushConstantBytes, std::vector<uint32_t> specConstants)
-    : device_(ctx.device()), name_(shaderName), bindings_(std::move(bindings)),
-      pushBytes_(pushConstantBytes) {
+ComputeProgram::ComputeProgram(Context& ctx, std::string_view shaderName,
+                               const std::vector<VkDescriptorType>& bindings, uint32_t pushConstantBytes,
+                               const std::vector<uint32_t>& specConstants)
+    : device_(ctx.device()) {
   try {
     const auto words = shaders::spirv(shaderName);
     VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
     mi.codeSize = words.size() * sizeof(uint32_t);
     mi.pCode = words.data();
-    check(vkCreateShaderModule(device_, &mi, nullptr, &module_), "vkCreateShaderModule");
+    check(vkCreateShaderModule(device_, &mi, nullptr, &module), "vkCreateShaderModule");
 
-    std::vector<VkDescriptorSetLayoutBinding> lb(bindings_.size());
-    for (size_t i = 0; i < bindings_.size(); ++i) {
+    std::vector<VkDescriptorSetLayoutBinding> lb(bindings.size());
+    for (size_t i = 0; i < bindings.size(); ++i) {
       lb[i].binding = uint32_t(i);
-      lb[i].descriptorType = bindings_[i];
+      lb[i].descriptorType = bindings[i];
       lb[i].descriptorCount = 1;
       lb[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
     }
     VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     li.bindingCount = uint32_t(lb.size());
     li.pBindings = lb.data();
-    check(vkCreateDescriptorSetLayout(device_, &li, nullptr, &setLayout_),
-          "vkCreateDescriptorSetLayout");
+    check(vkCreateDescriptorSetLayout(device_, &li, nullptr, &setLayout), "vkCreateDescriptorSetLayout");
 
-    VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes_};
+    VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, pushConstantBytes};
     VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     pl.setLayoutCount = 1;
-    pl.pSetLayouts = &setLayout_;
-    pl.pushConstantRangeCount = pushBytes_ ? 1 : 0;
+    pl.pSetLayouts = &setLayout;
+    pl.pushConstantRangeCount = pushConstantBytes ? 1 : 0;
     pl.pPushConstantRanges = &range;
-    check(vkCreatePipelineLayout(device_, &pl, nullptr, &layout_), "vkCreatePipelineLayout");
+    check(vkCreatePipelineLayout(device_, &pl, nullptr, &layout), "vkCreatePipelineLayout");
 
     std::vector<VkSpecializationMapEntry> entries(specConstants.size());
     for (size_t i = 0; i < entries.size(); ++i)
@@ -56,18 +54,57 @@ ComputePipeline::ComputePipeline(Context& ctx, std::string_view shaderName,
     VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
     ci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
     ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-    ci.stage.module = module_;
+    ci.stage.module = module;
     ci.stage.pName = "main";
     ci.stage.pSpecializationInfo = specConstants.empty() ? nullptr : &spec;
-    ci.layout = layout_;
+    ci.layout = layout;
     const auto t0 = std::chrono::steady_clock::now();
-    check(vkCreateComputePipelines(device_, ctx.pipelineCache(), 1, &ci, nullptr, &pipeline_),
-          ("vkCreateComputePipelines(" + name_ + ")").c_str());
-    createMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    check(vkCreateComputePipelines(device_, ctx.pipelineCache(), 1, &ci, nullptr, &pipeline),
+          ("vkCreateComputePipelines(" + std::string(shaderName) + ")").c_str());
+    createMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   } catch (...) {
     destroy();
     throw;
   }
+}
+
+ComputeProgram::~ComputeProgram() { destroy(); }
+
+void ComputeProgram::destroy() {
+  if (pipeline) vkDestroyPipeline(device_, pipeline, nullptr);
+  if (layout) vkDestroyPipelineLayout(device_, layout, nullptr);
+  if (setLayout) vkDestroyDescriptorSetLayout(device_, setLayout, nullptr);
+  if (module) vkDestroyShaderModule(device_, module, nullptr);
+  pipeline = VK_NULL_HANDLE;
+  layout = VK_NULL_HANDLE;
+  setLayout = VK_NULL_HANDLE;
+  module = VK_NULL_HANDLE;
+}
+
+namespace {
+// The program map's key: everything that goes into the compiled pipeline.
+std::string programKey(std::string_view name, const std::vector<VkDescriptorType>& bindings, uint32_t push,
+                       const std::vector<uint32_t>& spec) {
+  std::string k(name);
+  k += "|b";
+  for (VkDescriptorType t : bindings) k += "," + std::to_string(int(t));
+  k += "|p" + std::to_string(push) + "|s";
+  for (uint32_t v : spec) k += "," + std::to_string(v);
+  return k;
+}
+}  // namespace
+
+ComputePipeline::ComputePipeline(Context& ctx, std::string_view shaderName,
+                                 std::vector<VkDescriptorType> bindings,
+                                 uint32_t pushConstantBytes, std::vector<uint32_t> specConstants)
+    : device_(ctx.device()), name_(shaderName), bindings_(std::move(bindings)),
+      pushBytes_(pushConstantBytes) {
+  bool made = false;
+  program_ = ctx.program(programKey(name_, bindings_, pushBytes_, specConstants), [&] {
+    made = true;
+    return std::make_shared<const ComputeProgram>(ctx, name_, bindings_, pushBytes_, specConstants);
+  });
+  createMs_ = made ? program_->createMs : 0.0;
 }
 
 ComputePipeline::~ComputePipeline() { destroy(); }
@@ -77,14 +114,7 @@ void ComputePipeline::destroy() {
   views_.clear();
   for (VkDescriptorPool p : pools_) vkDestroyDescriptorPool(device_, p, nullptr);
   pools_.clear();
-  if (pipeline_) vkDestroyPipeline(device_, pipeline_, nullptr);
-  if (layout_) vkDestroyPipelineLayout(device_, layout_, nullptr);
-  if (setLayout_) vkDestroyDescriptorSetLayout(device_, setLayout_, nullptr);
-  if (module_) vkDestroyShaderModule(device_, module_, nullptr);
-  pipeline_ = VK_NULL_HANDLE;
-  layout_ = VK_NULL_HANDLE;
-  setLayout_ = VK_NULL_HANDLE;
-  module_ = VK_NULL_HANDLE;
+  program_.reset();
 }
 
 VkDescriptorSet ComputePipeline::makeSet(const std::vector<const Buffer*>& buffers) {
@@ -108,7 +138,7 @@ VkDescriptorSet ComputePipeline::makeSet(const std::vector<const Buffer*>& buffe
   VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
   ai.descriptorPool = pools_.back();
   ai.descriptorSetCount = 1;
-  ai.pSetLayouts = &setLayout_;
+  ai.pSetLayouts = &program_->setLayout;
   VkDescriptorSet set;
   check(vkAllocateDescriptorSets(device_, &ai, &set), "vkAllocateDescriptorSets");
   ++setsInPool_;
@@ -166,19 +196,19 @@ void ComputePipeline::updateSet(VkDescriptorSet set, const std::vector<const Buf
 
 void ComputePipeline::dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push,
                                uint32_t gx, uint32_t gy, uint32_t gz) const {
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
-  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set, 0, nullptr);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, program_->pipeline);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, program_->layout, 0, 1, &set, 0, nullptr);
   if (pushBytes_ && push)
-    vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes_, push);
+    vkCmdPushConstants(cmd, program_->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes_, push);
   vkCmdDispatch(cmd, gx, gy, gz);
 }
 
 void ComputePipeline::dispatchIndirect(VkCommandBuffer cmd, VkDescriptorSet set, const void* push,
                                        const Buffer& args, VkDeviceSize offset) const {
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
-  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set, 0, nullptr);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, program_->pipeline);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, program_->layout, 0, 1, &set, 0, nullptr);
   if (pushBytes_ && push)
-    vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes_, push);
+    vkCmdPushConstants(cmd, program_->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes_, push);
   vkCmdDispatchIndirect(cmd, args.handle(), offset);
 }
 

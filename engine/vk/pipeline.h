@@ -4,8 +4,14 @@
 // descriptor pool; sets made with makeSet() live as long as the pipeline. A texel-buffer binding
 // (VK_DESCRIPTOR_TYPE_UNIFORM/STORAGE_TEXEL_BUFFER) gets an R32_UINT view of the whole buffer, owned
 // by the pipeline (the buffer needs the matching usage bit and at most maxTexelBufferElements texels).
+//
+// The compiled part (ComputeProgram: shader module, layouts, VkPipeline) is shared through the
+// Context by every ComputePipeline with the same shader, bindings, push size and specialization:
+// on lavapipe each vkCreateComputePipelines is a JIT compile (≈0.2 s for pptbf.comp even when
+// Mesa's disk cache hits), and a synthesis makes a PPTBF pass per pyramid level.
 #include <vulkan/vulkan.h>
 
+#include <memory>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -15,6 +21,26 @@ namespace spt::vk {
 
 class Context;
 class Buffer;
+
+// Immutable once made; destroyed with its last owner (the Context's program map or a pipeline).
+class ComputeProgram {
+ public:
+  ComputeProgram(Context& ctx, std::string_view shaderName, const std::vector<VkDescriptorType>& bindings,
+                 uint32_t pushConstantBytes, const std::vector<uint32_t>& specConstants);
+  ~ComputeProgram();
+  ComputeProgram(const ComputeProgram&) = delete;
+  ComputeProgram& operator=(const ComputeProgram&) = delete;
+
+  VkShaderModule module = VK_NULL_HANDLE;
+  VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
+  VkPipelineLayout layout = VK_NULL_HANDLE;
+  VkPipeline pipeline = VK_NULL_HANDLE;
+  double createMs = 0;  // time vkCreateComputePipelines took
+
+ private:
+  void destroy();
+  VkDevice device_;
+};
 
 class ComputePipeline {
  public:
@@ -39,10 +65,11 @@ class ComputePipeline {
   void dispatchIndirect(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, const Buffer& args,
                         VkDeviceSize offset = 0) const;
 
-  VkPipeline handle() const { return pipeline_; }
-  VkPipelineLayout layout() const { return layout_; }
+  VkPipeline handle() const { return program_->pipeline; }
+  VkPipelineLayout layout() const { return program_->layout; }
   const std::string& name() const { return name_; }
-  double createMs() const { return createMs_; }  // time vkCreateComputePipelines took
+  // Time vkCreateComputePipelines took for this pipeline; 0 when its program was already compiled.
+  double createMs() const { return createMs_; }
 
  private:
   void destroy();
@@ -50,10 +77,7 @@ class ComputePipeline {
   std::string name_;
   std::vector<VkDescriptorType> bindings_;
   uint32_t pushBytes_;
-  VkShaderModule module_ = VK_NULL_HANDLE;
-  VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
-  VkPipelineLayout layout_ = VK_NULL_HANDLE;
-  VkPipeline pipeline_ = VK_NULL_HANDLE;
+  std::shared_ptr<const ComputeProgram> program_;
   std::vector<VkDescriptorPool> pools_;
   std::vector<std::pair<VkDescriptorSet, VkBufferView>> views_;  // texel-buffer views, per set
   uint32_t setsInPool_ = 0;

@@ -34,11 +34,12 @@ int borderCandidatePoint(uvec2 cand, int c) {
 }
 
 #ifdef PPTBF_BORDER_CACHE_READER
-// Needs kCacheOnly, kBorderCache and gMiss (pptbf.comp). Set by pptbf.comp when the border cache holds the pixel's point-set slot (else −1).
+// Needs kCacheOnly, kBorderCache, kInPlace and gMiss (pptbf.comp). Set by pptbf.comp when the border cache holds the pixel's point-set slot (else −1).
 int gBorderSlot = -1;
 uvec2 gBorderCandidates = uvec2(0u);
 
 vec2 windowBorder(int k, float fm, int variant, float alpha0) {
+    if (kInPlace) return sectorBorder(k, fm, variant, alpha0);
     int f = int(fm);
     if (gBorderSlot >= 0 && f < pc.borderSectors) {
         int c = borderCandidateIndex(gBorderCandidates, k);
