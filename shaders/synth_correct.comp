@@ -31,12 +31,16 @@ layout(std140, set = 0, binding = 5) uniform Proj { ivec4 proj[kNbhTaps * 8]; };
 layout(set = 0, binding = 6) uniform usamplerBuffer tguide;
 // k-coherence sets of every level: kcoh[(level·w·h + u.y·w + u.x)·kStride + j] = x | y << 16.
 layout(set = 0, binding = 7) uniform usamplerBuffer kcoh;
+// k-coherence candidates per source (Params::kCoherence clamped to the analysis' k). A
+// specialization constant: on lavapipe a loop body runs at least once, masked, so a push
+// constant 0 would still cost a candidate per source.
+layout(constant_id = 0) const int kCount = 0;
 
 layout(push_constant) uniform Push {
   ivec2 origin; ivec2 size; ivec2 exSize; ivec2 parity;
   int level; int spacing; uint seed; int pass;
   int randomSamples; int randomRadius; int guidanceQ; int lambdaQ; int penaltyQ;
-  int kCount; int kStride; int kPenaltyQ;
+  int kStride; int kPenaltyQ;
 } pc;
 
 int gLevelBase;
@@ -139,7 +143,7 @@ void main() {
       if (cc < bestCost) { bestCost = cc; best = u; }
     }
     int kb = exIndex(u) * pc.kStride;
-    for (int j = 0; j < pc.kCount; ++j) {
+    for (int j = 0; j < kCount; ++j) {
       uint v = texelFetch(kcoh, kb + j).r;
       ivec2 k = ivec2(int(v & 0xffffu), int(v >> 16));
       uint cc = cost(k);

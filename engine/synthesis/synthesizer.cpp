@@ -31,7 +31,7 @@ struct CorrectPush {
   int level, spacing;
   uint32_t seed;
   int pass, randomSamples, randomRadius, guidanceQ, lambdaQ, penaltyQ;
-  int kCount, kStride, kPenaltyQ;
+  int kStride, kPenaltyQ;
 };
 struct CommitPush {
   glm::ivec2 origin, size, parity;
@@ -122,9 +122,7 @@ Synthesizer::Synthesizer(vk::Context& ctx, std::shared_ptr<const ExemplarAnalysi
   maps_ = deviceBuffer(ctx, maps);
   init_ = std::make_unique<vk::ComputePipeline>(ctx, "synth_init", std::vector{kSB, kTB, kTB}, sizeof(InitPush));
   upsample_ = std::make_unique<vk::ComputePipeline>(ctx, "synth_upsample", std::vector{kSB, kSB}, sizeof(UpsamplePush));
-  correct_ = std::make_unique<vk::ComputePipeline>(ctx, "synth_correct",
-                                                   std::vector{kTB, kSB, kTB, kTB, kTB, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, kTB, kTB},
-                                                   sizeof(CorrectPush));
+  makeCorrectPipeline();
   commit_ = std::make_unique<vk::ComputePipeline>(ctx, "synth_commit", std::vector{kSB, kSB}, sizeof(CommitPush));
   lookup_ = std::make_unique<vk::ComputePipeline>(ctx, "synth_lookup", std::vector{kSB, kSB, kSB, kSB}, sizeof(LookupPush));
   for (int k = 0; k < ex.levels; ++k) level_.push_back(std::make_unique<Level>());
@@ -147,6 +145,18 @@ std::vector<std::pair<const char*, double>> Synthesizer::lastPassTimings() const
 }
 
 Synthesizer::~Synthesizer() = default;
+
+int Synthesizer::kCount() const { return std::clamp(params_.kCoherence, 0, ex_->kCoherence); }
+
+// synth_correct is specialized to the k-coherence count (its loop is compiled out at 0); a new
+// count makes a new pipeline, and the levels' sets are made again from it.
+void Synthesizer::makeCorrectPipeline() {
+  correctK_ = kCount();
+  correct_ = std::make_unique<vk::ComputePipeline>(
+      ctx_, "synth_correct", std::vector{kTB, kSB, kTB, kTB, kTB, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, kTB, kTB},
+      sizeof(CorrectPush), std::vector<uint32_t>{uint32_t(correctK_)});
+  for (auto& L : level_) L->correctSet = VK_NULL_HANDLE;
+}
 
 void Synthesizer::setParams(const Params& p) {
   if (p.initBlock != ex_->initBlock)
@@ -205,6 +215,10 @@ void Synthesizer::bindSets() {
 void Synthesizer::record(VkCommandBuffer cmd, const Rect& window, GuidanceSource& guidance) {
   const ExemplarAnalysis& ex = *ex_;
   const auto plan = planLevels(window, params_, ex.levels);
+  if (kCount() != correctK_) {
+    makeCorrectPipeline();
+    bindSets();
+  }
   ensureCapacity(plan, window);
   const glm::ivec2 exSize(ex.width, ex.height);
   const Params& p = params_;
@@ -263,7 +277,7 @@ void Synthesizer::record(VkCommandBuffer cmd, const Rect& window, GuidanceSource
       for (const glm::ivec2 par : {glm::ivec2(0, 0), glm::ivec2(1, 1), glm::ivec2(0, 1), glm::ivec2(1, 0)}) {
         CorrectPush cp{origin(r), size(r), exSize, par, k, pl.spacing, p.seed, pass,
                        p.randomSamples, p.randomRadius, p.guidanceQ(k, ex.levels), p.lambdaQ(), p.penaltyQ(),
-                       std::clamp(p.kCoherence, 0, ex.kCoherence), ex.kCoherence, p.kPenaltyQ()};
+                       ex.kCoherence, p.kPenaltyQ()};
         const uint32_t cx = vk::groupsFor(uint32_t(r.w + 1) / 2, 8), cy = vk::groupsFor(uint32_t(r.h + 1) / 2, 8);
         correct_->dispatch(cmd, L.correctSet, &cp, cx, cy);
         vk::computeBarrier(cmd);

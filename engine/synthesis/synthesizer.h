@@ -83,6 +83,9 @@ class Synthesizer {
   vk::Buffer outCoords_, outMaps_;
   size_t outCapacity_ = 0;
   std::unique_ptr<vk::ComputePipeline> init_, upsample_, correct_, commit_, lookup_;
+  int correctK_ = -1;  // the k-coherence count correct_ is specialized to
+  int kCount() const;
+  void makeCorrectPipeline();
   VkDescriptorSet lookupSet_ = VK_NULL_HANDLE;
   std::unique_ptr<vk::Timestamps> timestamps_;  // one after every pass (see record())
   std::vector<int> tsKind_;      // kind (index into kPassKinds) of the interval ending at query i
