@@ -11,15 +11,16 @@
 // j < kCount); then the random walk around the best.
 // Reads `state`, writes `scratch` (synth_commit copies the class back). Mirror: reference.cpp.
 // Written with vectors and a uniform projection matrix so software rasterizers stay fast; every
-// read-only input is a uniform texel buffer (R32_UINT): on lavapipe a texel fetch is one vector
-// gather while a storage-buffer load is a loop over the lanes. The exemplar data are packed by
-// the host (Synthesizer) into 16-bit halves: app 2 words, nbh 4 words, eguide 1 word per pixel.
+// read-only input is a uniform texel buffer: on lavapipe a texel fetch is one vector gather while
+// a storage-buffer load is a loop over the lanes, and a pixel's words come in one fetch (views of
+// 2 or 4 words per texel). The exemplar data are packed by the host (Synthesizer) into 16-bit
+// halves: app 2 words, nbh 4 words, eguide 1 word per pixel.
 #extension GL_GOOGLE_include_directive : require
 #include "synth_common.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
-// state: ivec2 per pixel (x, y words); app: words {a.x | a.y << 16, a.z | a.w << 16};
-// nbh: 4 words of two int16 (dimensions 2j, 2j + 1); eguide: code | label << 16 (int16 each).
+// Texel formats (Synthesizer): state RG32 (x, y) per pixel; app RG32 {a.x | a.y << 16, a.z | a.w << 16};
+// nbh RGBA32, 4 words of two int16 (dimensions 2j, 2j + 1); eguide R32, code | label << 16 (int16 each).
 layout(set = 0, binding = 0) uniform usamplerBuffer state;
 layout(std430, set = 0, binding = 1) writeonly buffer Scratch { ivec2 scratch[]; };
 layout(set = 0, binding = 2) uniform usamplerBuffer app;
@@ -27,7 +28,7 @@ layout(set = 0, binding = 3) uniform usamplerBuffer nbh;
 layout(set = 0, binding = 4) uniform usamplerBuffer eguide;
 // This level's projection, transposed: proj[(t·4 + c)·2 + h] = rows 4h..4h+3 at tap t, channel c.
 layout(std140, set = 0, binding = 5) uniform Proj { ivec4 proj[kNbhTaps * 8]; };
-// tguide: vec4 per pixel (float bits; x, y, z used).
+// tguide: RGBA32, vec4 per pixel (float bits; x, y, z used).
 layout(set = 0, binding = 6) uniform usamplerBuffer tguide;
 // k-coherence sets of every level: kcoh[(level·w·h + u.y·w + u.x)·kStride + j] = x | y << 16.
 layout(set = 0, binding = 7) uniform usamplerBuffer kcoh;
@@ -51,10 +52,7 @@ bool anyGuide;
 
 ivec2 clampEx(ivec2 u) { return clamp(u, ivec2(0), pc.exSize - 1); }
 int exIndex(ivec2 u) { return gLevelBase + u.y * pc.exSize.x + u.x; }
-ivec2 S(ivec2 q) {
-  int i = 2 * synthRectIndex(q, pc.origin, pc.size);
-  return ivec2(texelFetch(state, i).r, texelFetch(state, i + 1).r);
-}
+ivec2 S(ivec2 q) { return ivec2(texelFetch(state, synthRectIndex(q, pc.origin, pc.size)).rg); }
 // The two signed 16-bit halves of a word.
 ivec2 lohi(uint w) { return ivec2(bitfieldExtract(int(w), 0, 16), bitfieldExtract(int(w), 16, 16)); }
 ivec4 lohi2(uint a, uint b) { return ivec4(lohi(a), lohi(b)); }
@@ -71,9 +69,9 @@ uint guideAt(ivec2 u, int tc, int tl, int tw) {
 }
 
 uint cost(ivec2 u) {  // u already clamped
-  int i = 4 * exIndex(u);
-  ivec4 n0 = lohi2(texelFetch(nbh, i).r, texelFetch(nbh, i + 1).r);
-  ivec4 n1 = lohi2(texelFetch(nbh, i + 2).r, texelFetch(nbh, i + 3).r);
+  uvec4 w = texelFetch(nbh, exIndex(u));
+  ivec4 n0 = lohi2(w.x, w.y);
+  ivec4 n1 = lohi2(w.z, w.w);
   uint c = sq4(nS0 - n0) + sq4(nS1 - n1);
   if (anyGuide) {
     int d = 2 * pc.spacing;
@@ -86,11 +84,23 @@ uint cost(ivec2 u) {  // u already clamped
   return c;
 }
 
+// The k-coherence set of source u (kCount of them, penalized).
+void kCoherenceCandidates(ivec2 u, inout ivec2 best, inout uint bestCost) {
+  int kb = exIndex(u) * pc.kStride;
+  for (int j = 0; j < kCount; ++j) {
+    uint v = texelFetch(kcoh, kb + j).r;
+    ivec2 k = ivec2(int(v & 0xffffu), int(v >> 16));
+    uint cc = cost(k);
+    cc += (cc >> 4) * uint(pc.kPenaltyQ);
+    if (cc < bestCost) { bestCost = cc; best = k; }
+  }
+}
+
 void target(ivec2 q, out int code, out int label, out int weight) {
-  int i = 4 * synthRectIndex(q, pc.origin, pc.size);
-  code = synthCode(uintBitsToFloat(texelFetch(tguide, i).r));
-  label = synthLabel(uintBitsToFloat(texelFetch(tguide, i + 1).r));
-  weight = synthChi(uintBitsToFloat(texelFetch(tguide, i + 2).r)) * pc.guidanceQ;
+  vec4 t = uintBitsToFloat(texelFetch(tguide, synthRectIndex(q, pc.origin, pc.size)));
+  code = synthCode(t.x);
+  label = synthLabel(t.y);
+  weight = synthChi(t.z) * pc.guidanceQ;
 }
 
 void main() {
@@ -109,8 +119,8 @@ void main() {
     ivec2 dt = ivec2(t % 5 - 2, t / 5 - 2);
     ivec2 st = S(p + dt);
     if (abs(dt.x) <= 1 && abs(dt.y) <= 1) s3[(dt.y + 1) * 3 + dt.x + 1] = st;
-    int ai = 2 * exIndex(st);
-    ivec4 a = lohi2(texelFetch(app, ai).r, texelFetch(app, ai + 1).r);
+    uvec2 aw = texelFetch(app, exIndex(st)).rg;
+    ivec4 a = lohi2(aw.x, aw.y);
     acc0 += proj[t * 8 + 0] * a.x + proj[t * 8 + 2] * a.y + proj[t * 8 + 4] * a.z + proj[t * 8 + 6] * a.w;
     acc1 += proj[t * 8 + 1] * a.x + proj[t * 8 + 3] * a.y + proj[t * 8 + 5] * a.z + proj[t * 8 + 7] * a.w;
   }
@@ -125,31 +135,25 @@ void main() {
   target(p + ivec2(0, -2), c, l, w); tCodeA.w = c; tLabelA.w = l; tWeightA.w = w;
   anyGuide = tWeight0 != 0 || any(notEqual(tWeightA, ivec4(0)));
 
-  // Coherence sources and their k-coherence sets (self first: ties keep it).
+  // Coherence sources and their k-coherence sets (self first: ties keep it). The d = 0 source
+  // is outside the loop: its own cost is the pixel's (a masked call would still cost its time).
   ivec2 best = s3[4];
   uint bestCost = cost(best);
   ivec2 src[9];
-  int nSrc = 0;
-  for (int t = 0; t < 9; ++t) {
-    int n = t == 0 ? 4 : (t <= 4 ? t - 1 : t);  // 4 (d = 0), then 0..8 without 4
+  src[0] = clampEx(s3[4]);
+  int nSrc = 1;
+  kCoherenceCandidates(src[0], best, bestCost);
+  for (int t = 1; t < 9; ++t) {
+    int n = t <= 4 ? t - 1 : t;  // the 3×3 neighbours 0..8 without the centre 4
     ivec2 d = ivec2(n % 3 - 1, n / 3 - 1);
     ivec2 u = clampEx(s3[n] - pc.spacing * d);
     bool seen = false;
     for (int j = 0; j < nSrc; ++j) seen = seen || all(equal(src[j], u));
     if (seen) continue;
     src[nSrc++] = u;
-    if (t != 0) {
-      uint cc = cost(u);
-      if (cc < bestCost) { bestCost = cc; best = u; }
-    }
-    int kb = exIndex(u) * pc.kStride;
-    for (int j = 0; j < kCount; ++j) {
-      uint v = texelFetch(kcoh, kb + j).r;
-      ivec2 k = ivec2(int(v & 0xffffu), int(v >> 16));
-      uint cc = cost(k);
-      cc += (cc >> 4) * uint(pc.kPenaltyQ);
-      if (cc < bestCost) { bestCost = cc; best = k; }
-    }
+    uint cc = cost(u);
+    if (cc < bestCost) { bestCost = cc; best = u; }
+    kCoherenceCandidates(u, best, bestCost);
   }
   // Random walk around the best, radius halved per sample.
   for (int i = 0; i < pc.randomSamples; ++i) {

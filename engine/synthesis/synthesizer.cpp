@@ -155,6 +155,11 @@ void Synthesizer::makeCorrectPipeline() {
   correct_ = std::make_unique<vk::ComputePipeline>(
       ctx_, "synth_correct", std::vector{kTB, kSB, kTB, kTB, kTB, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, kTB, kTB},
       sizeof(CorrectPush), std::vector<uint32_t>{uint32_t(correctK_)});
+  // A pixel's words in one fetch (state, app: 2; nbh, tguide: 4).
+  correct_->setTexelFormat(0, VK_FORMAT_R32G32_UINT);
+  correct_->setTexelFormat(2, VK_FORMAT_R32G32_UINT);
+  correct_->setTexelFormat(3, VK_FORMAT_R32G32B32A32_UINT);
+  correct_->setTexelFormat(6, VK_FORMAT_R32G32B32A32_UINT);
   for (auto& L : level_) L->correctSet = VK_NULL_HANDLE;
 }
 

@@ -98,7 +98,7 @@ ComputePipeline::ComputePipeline(Context& ctx, std::string_view shaderName,
                                  std::vector<VkDescriptorType> bindings,
                                  uint32_t pushConstantBytes, std::vector<uint32_t> specConstants)
     : device_(ctx.device()), name_(shaderName), bindings_(std::move(bindings)),
-      pushBytes_(pushConstantBytes) {
+      texelFormats_(bindings_.size(), VK_FORMAT_R32_UINT), pushBytes_(pushConstantBytes) {
   bool made = false;
   program_ = ctx.program(programKey(name_, bindings_, pushBytes_, specConstants), [&] {
     made = true;
@@ -115,6 +115,13 @@ void ComputePipeline::destroy() {
   for (VkDescriptorPool p : pools_) vkDestroyDescriptorPool(device_, p, nullptr);
   pools_.clear();
   program_.reset();
+}
+
+void ComputePipeline::setTexelFormat(uint32_t binding, VkFormat format) {
+  if (binding >= bindings_.size() || (bindings_[binding] != VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER &&
+                                      bindings_[binding] != VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER))
+    throw std::logic_error(name_ + ": binding " + std::to_string(binding) + " is not a texel buffer");
+  texelFormats_[binding] = format;
 }
 
 VkDescriptorSet ComputePipeline::makeSet(const std::vector<const Buffer*>& buffers) {
@@ -167,7 +174,7 @@ void ComputePipeline::updateSet(VkDescriptorSet set, const std::vector<const Buf
           bindings_[i] == VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER) {
         VkBufferViewCreateInfo vi{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
         vi.buffer = buffers[i]->handle();
-        vi.format = VK_FORMAT_R32_UINT;
+        vi.format = texelFormats_[i];
         vi.range = VK_WHOLE_SIZE;
         check(vkCreateBufferView(device_, &vi, nullptr, &views[i]), "vkCreateBufferView");
         writes[i].pTexelBufferView = &views[i];

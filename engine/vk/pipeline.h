@@ -2,7 +2,8 @@
 // ComputePipeline: one embedded SPIR-V compute shader with its descriptor-set layout (set 0,
 // binding i = bindings[i]), push-constant range and specialization constants. It owns a
 // descriptor pool; sets made with makeSet() live as long as the pipeline. A texel-buffer binding
-// (VK_DESCRIPTOR_TYPE_UNIFORM/STORAGE_TEXEL_BUFFER) gets an R32_UINT view of the whole buffer, owned
+// (VK_DESCRIPTOR_TYPE_UNIFORM/STORAGE_TEXEL_BUFFER) gets a view of the whole buffer (R32_UINT unless
+// setTexelFormat says otherwise), owned
 // by the pipeline (the buffer needs the matching usage bit and at most maxTexelBufferElements texels).
 //
 // The compiled part (ComputeProgram: shader module, layouts, VkPipeline) is shared through the
@@ -52,6 +53,10 @@ class ComputePipeline {
   ComputePipeline(const ComputePipeline&) = delete;
   ComputePipeline& operator=(const ComputePipeline&) = delete;
 
+  // The view format of texel-buffer binding `binding` in the sets made from now on (default
+  // VK_FORMAT_R32_UINT), e.g. R32G32B32A32_UINT to fetch 4 words in one texelFetch.
+  void setTexelFormat(uint32_t binding, VkFormat format);
+
   // A descriptor set with binding i -> buffers[i] (whole buffer).
   VkDescriptorSet makeSet(const std::vector<const Buffer*>& buffers);
   // Points an existing set's bindings at other buffers (not while a submission uses it).
@@ -76,6 +81,7 @@ class ComputePipeline {
   VkDevice device_;
   std::string name_;
   std::vector<VkDescriptorType> bindings_;
+  std::vector<VkFormat> texelFormats_;
   uint32_t pushBytes_;
   std::shared_ptr<const ComputeProgram> program_;
   std::vector<VkDescriptorPool> pools_;
