@@ -96,17 +96,14 @@ int automaticLevels(int width, int height) {
   return levels;
 }
 
-void projectNeighbourhood(const int32_t* proj, const int32_t* const taps[kNbhTaps],
-                          int32_t out[kNbhDims]) {
-  int32_t acc[kNbhDims] = {};
-  for (int t = 0; t < kNbhTaps; ++t) {
-    const int32_t* a = taps[t];
-    for (int k = 0; k < kNbhDims; ++k) {
-      const int32_t* p = proj + (size_t(k) * kNbhTaps + t) * kAppDims;
-      acc[k] += p[0] * a[0] + p[1] * a[1] + p[2] * a[2] + p[3] * a[3];
-    }
+void projectNeighbourhood(const int16_t* proj, const int16_t* a, int32_t out[kNbhDims]) {
+  constexpr int D = kNbhTaps * kAppDims;
+  for (int k = 0; k < kNbhDims; ++k) {
+    const int16_t* p = proj + size_t(k) * D;
+    int32_t acc = 0;
+    for (int i = 0; i < D; ++i) acc += int32_t(p[i]) * int32_t(a[i]);  // 16 × 16 → 32 (pmaddwd)
+    out[k] = acc >> kProjShift;
   }
-  for (int k = 0; k < kNbhDims; ++k) out[k] = acc[k] >> kProjShift;
 }
 
 std::shared_ptr<const ExemplarAnalysis> analyzeExemplar(const ExemplarInput& in, int threads) {
@@ -176,7 +173,8 @@ std::shared_ptr<const ExemplarAnalysis> analyzeExemplar(const ExemplarInput& in,
       ex->foreground[i] = code[i] > 0.0f ? 1 : 0;
     }
 
-  // Stack levels.
+  // Stack levels: the filter chain (sequential), then each level's neighbourhood PCA (levels in
+  // parallel: independent of the thread count), then the projections and k-coherence sets.
   ex->level.resize(ex->levels);
   std::vector<float> app = app0, dist = code;
   for (int k = 0; k < ex->levels; ++k) {
@@ -194,12 +192,16 @@ std::shared_ptr<const ExemplarAnalysis> analyzeExemplar(const ExemplarInput& in,
       L.guide[2 * i] = int32_t(std::floor(std::clamp(dist[i], -1.0f, 1.0f) * 1024.0f + 0.5f));
       L.guide[2 * i + 1] = int32_t(std::floor(label[i] * 1024.0f + 0.5f));
     }
+  }
+  auto tapOf = [&](const ExemplarLevel& L, int sp, int x, int y, int t) {
+    const int dx = t % 5 - 2, dy = t / 5 - 2;
+    const int xx = std::clamp(x + sp * dx, 0, w - 1), yy = std::clamp(y + sp * dy, 0, h - 1);
+    return &L.app[(size_t(yy) * w + xx) * kAppDims];
+  };
+  parallelRows(ex->levels, threads, [&](int k) {
     // Neighbourhood PCA on a regular subsample (~16k neighbourhoods).
-    auto tap = [&](int x, int y, int t) {
-      const int dx = t % 5 - 2, dy = t / 5 - 2;
-      const int xx = std::clamp(x + sp * dx, 0, w - 1), yy = std::clamp(y + sp * dy, 0, h - 1);
-      return &L.app[(size_t(yy) * w + xx) * kAppDims];
-    };
+    ExemplarLevel& L = ex->level[k];
+    const int sp = 1 << k;
     const int D = kNbhTaps * kAppDims;
     Covariance cov(D);
     const int stride = std::max(1, int(std::sqrt(double(n) / 16384.0)));
@@ -207,19 +209,28 @@ std::shared_ptr<const ExemplarAnalysis> analyzeExemplar(const ExemplarInput& in,
     for (int y = 0; y < h; y += stride)
       for (int x = 0; x < w; x += stride) {
         for (int t = 0; t < kNbhTaps; ++t)
-          for (int c = 0; c < kAppDims; ++c) v[t * kAppDims + c] = float(tap(x, y, t)[c]) / kAppScale;
+          for (int c = 0; c < kAppDims; ++c) v[t * kAppDims + c] = float(tapOf(L, sp, x, y, t)[c]) / kAppScale;
         cov.add(v.data());
       }
     const auto ev = leadingEigenvectors(cov.matrix(), D, kNbhDims);
     L.proj.resize(size_t(kNbhDims) * D);
     for (size_t i = 0; i < L.proj.size(); ++i)
       L.proj[i] = int32_t(std::lround(std::clamp(ev[i], -1.0, 1.0) * kProjScale));
+  });
+  for (int k = 0; k < ex->levels; ++k) {
+    ExemplarLevel& L = ex->level[k];
+    const int sp = 1 << k;
     L.nbh.resize(n * kNbhDims);
+    // |proj| ≤ kProjScale and |app| ≤ kAppClamp fit 16 bits; the sums are the same integers.
+    std::vector<int16_t> proj16(L.proj.begin(), L.proj.end());
     parallelRows(h, threads, [&](int y) {
-      const int32_t* taps[kNbhTaps];
+      int16_t a[kNbhTaps * kAppDims];
       for (int x = 0; x < w; ++x) {
-        for (int t = 0; t < kNbhTaps; ++t) taps[t] = tap(x, y, t);
-        projectNeighbourhood(L.proj.data(), taps, &L.nbh[(size_t(y) * w + x) * kNbhDims]);
+        for (int t = 0; t < kNbhTaps; ++t) {
+          const int32_t* v = tapOf(L, sp, x, y, t);
+          for (int c = 0; c < kAppDims; ++c) a[t * kAppDims + c] = int16_t(v[c]);
+        }
+        projectNeighbourhood(proj16.data(), a, &L.nbh[(size_t(y) * w + x) * kNbhDims]);
       }
     });
     const auto tk = std::chrono::steady_clock::now();

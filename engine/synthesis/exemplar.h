@@ -82,8 +82,9 @@ struct ExemplarAnalysis {
 // wrong size) and analyses it. Uses up to `threads` CPU threads.
 std::shared_ptr<const ExemplarAnalysis> analyzeExemplar(const ExemplarInput& input, int threads = 2);
 
-// The projection of one neighbourhood (the integer formula the GPU uses): taps[t] are the 25
-// appearance vectors in tap order t = (dy+2)·5 + (dx+2).
-void projectNeighbourhood(const int32_t* proj, const int32_t* const taps[kNbhTaps], int32_t out[kNbhDims]);
+// The projection of one neighbourhood (the integer formula the GPU uses): a[t·4 + c] is channel c
+// of the appearance vector at tap t = (dy+2)·5 + (dx+2); proj[k·100 + t·4 + c] the projection
+// (ExemplarLevel::proj in 16 bits: |entries| ≤ kProjScale, |appearance| ≤ kAppClamp).
+void projectNeighbourhood(const int16_t* proj, const int16_t* a, int32_t out[kNbhDims]);
 
 }  // namespace spt::synthesis
