@@ -39,7 +39,7 @@ ProceduralGuidanceSettings settings(double eps = 0.03, float chi = 1.0f) {
 // The host computation of one level's guidance.
 std::vector<glm::vec4> hostGuidance(vk::Context& ctx, const pptbf::Params& params, const ProceduralGuidance& g,
                                     int level, const Rect& rect) {
-  const int pad = g.pad();
+  const int pad = g.pad(level);
   const pptbf::Window w = structure::paddedWindow(g.levelWindow(level, rect), pad);
   pptbf::FieldRenderer renderer(ctx);
   const pptbf::FieldImage f = renderer.render(params, w, true);
@@ -50,12 +50,12 @@ std::vector<glm::vec4> hostGuidance(vk::Context& ctx, const pptbf::Params& param
   const structure::Grid<uint32_t> bin32 = structure::thresholdGrid(field, s.threshold);
   structure::Binary bin(w.width, w.height);
   for (size_t i = 0; i < bin.size(); ++i) bin.data[i] = bin32.data[i] ? 1 : 0;
-  const structure::Grid<float> d = structure::jfaSignedDistance(bin, g.settings().jfa);
+  const structure::Grid<float> d = structure::jfaSignedDistance(bin, g.levelJfa(level));
   structure::GuidanceParams gp;
   gp.nLabels = s.nLabels;
   gp.chi = s.chi;
   gp.band = s.band;
-  gp.codeRange = float(g.settings().jfa.clamp);
+  gp.codeRange = float(g.levelJfa(level).clamp);
   std::vector<glm::vec4> out(size_t(rect.area()));
   for (int y = 0; y < rect.h; ++y)
     for (int x = 0; x < rect.w; ++x) {

@@ -94,7 +94,16 @@ structure::StructureSettings ProceduralGuidance::structureSettings() const {
   return structure::makeSettings(*threshold_, settings_.epsilon, settings_.chi, settings_.nLabels);
 }
 
-int ProceduralGuidance::pad() const { return structure::jfaPadding(settings_.jfa); }
+structure::JfaConfig ProceduralGuidance::levelJfa(int level) const {
+  // The code saturates where (|d| − ½)·2^level + ½ ≥ range: distances from
+  // ⌈(range − ½)/2^level + ½⌉ on all give code ±1, so the jump flood may stop there.
+  structure::JfaConfig c = settings_.jfa;
+  const double need = std::ceil((double(settings_.code.range) - 0.5) / double(int64_t(1) << level) + 0.5);
+  c.clamp = std::min(c.clamp, std::max(1, int(need)));
+  return c;
+}
+
+int ProceduralGuidance::pad(int level) const { return structure::jfaPadding(levelJfa(level)); }
 
 pptbf::Window ProceduralGuidance::levelWindow(int level, const Rect& rect) const {
   const double sp = double(int64_t(1) << level), s = settings_.scale;
@@ -109,7 +118,7 @@ pptbf::Window ProceduralGuidance::levelWindow(int level, const Rect& rect) const
 
 ProceduralGuidance::Entry& ProceduralGuidance::entry(int level, const Rect& rect) {
   auto& e = entries_[{level, rect.w, rect.h}];
-  if (!e) e = std::make_unique<Entry>(ctx_, *pack_, params_, rect.w, rect.h, settings_.jfa);
+  if (!e) e = std::make_unique<Entry>(ctx_, *pack_, params_, rect.w, rect.h, levelJfa(level));
   return *e;
 }
 

@@ -86,7 +86,11 @@ class ProceduralGuidance : public GuidanceSource {
 
   // The unpadded PPTBF window of a level's rect (see Geometry above).
   pptbf::Window levelWindow(int level, const Rect& rect) const;
-  int pad() const;
+  // The jump flood of a level: settings().jfa with its clamp lowered to where the level's
+  // distance code saturates (coarse levels: 2^level finer pixels per level pixel), and the
+  // padding it needs. Same codes as the full clamp; far fewer PPTBF pixels at coarse levels.
+  structure::JfaConfig levelJfa(int level) const;
+  int pad(int level) const;
   long long pptbfEvaluations() const { return pptbfEvaluations_; }
   long long structureRecords() const { return structureRecords_; }
 
