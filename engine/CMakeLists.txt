@@ -30,3 +30,8 @@ target_sources(spt_io PRIVATE ${SPT_PRESETS_CPP})
 spt_engine_room(spt_pptbf pptbf spt_vk spt_io glm::glm)
 spt_engine_room(spt_structure structure spt_pptbf spt_vk spt_io)
 spt_engine_room(spt_synthesis synthesis spt_structure spt_pptbf spt_vk spt_io spt_flann)
+
+# The exemplar analysis' integer dot products (16 × 16 → 32 bits) vectorize only at -O3 with
+# GCC 12 (-O2's cost model keeps the reduction scalar: 2.3× slower analysis). Exact integers,
+# so the level changes no result.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/synthesis/exemplar.cpp PROPERTIES COMPILE_OPTIONS -O3)

@@ -129,7 +129,7 @@ struct Run {
   std::shared_ptr<const synthesis::ExemplarAnalysis> ex;
   std::unique_ptr<synthesis::ProceduralGuidance> guide;
   std::unique_ptr<synthesis::Synthesizer> syn;
-  double analysisS = 0, guideS = 0, firstS = 0, warmS = 0;
+  double analysisS = 0, guideS = 0, guideOwnS = 0, firstS = 0, warmS = 0;
   synthesis::SynthesisResult result;
   std::vector<std::pair<const char*, double>> passMs;  // device time per kind of pass, last warm run
   std::vector<std::pair<const char*, double>> firstPassMs;  // the same, first run (PPTBF evaluated)
@@ -138,13 +138,15 @@ struct Run {
 
 Run runCase(vk::Context& ctx, const SynthJob& job, const LoadedInputs& in, int repeats) {
   Run r;
+  // As spt synth: the analysis and the guidance set-up overlap (prepareSynthesis).
+  PreparedSynthesis p = prepareSynthesis(ctx, job, in);
+  r.ex = p.exemplar;
+  r.guide = std::move(p.guidance);
+  r.analysisS = p.analysisSeconds;
+  r.guideOwnS = p.guidanceSeconds;
   double t = nowSeconds();
-  r.ex = synthesis::analyzeExemplar(exemplarInput(job, in), 2);
-  r.analysisS = nowSeconds() - t;
-  t = nowSeconds();
-  r.guide = std::make_unique<synthesis::ProceduralGuidance>(ctx, job.params, guidanceSettings(job));
   r.syn = std::make_unique<synthesis::Synthesizer>(ctx, r.ex, job.synth);
-  r.guideS = nowSeconds() - t;
+  r.guideS = p.wallSeconds - p.analysisSeconds + (nowSeconds() - t);  // beyond the analysis
   const synthesis::Rect w{job.originX, job.originY, job.width, job.height};
   t = nowSeconds();
   r.result = r.syn->synthesize(w, *r.guide, true);
@@ -262,8 +264,8 @@ void runBenchSynth(const BenchSynthArgs& a, const Globals& g) {
     const double tThr = rerun("threshold", [&] { rgb.guide->setForegroundFraction(std::min(1.0, job.threshold + 0.05)); });
     std::printf("speed %dx%d from %dx%d RGB on %s (%d levels)\n", size, size, rgb.ex->width, rgb.ex->height,
                 ctx.deviceName().c_str(), rgb.ex->levels);
-    std::printf("  RGB      end to end %.2f s (analysis %.2f, guidance set-up %.2f, first synthesis %.2f); warm synthesis %.2f s\n",
-                rgbEnd, rgb.analysisS, rgb.guideS, rgb.firstS, rgb.warmS);
+    std::printf("  RGB      end to end %.2f s (analysis %.2f, guidance set-up %.2f beyond it (%.2f of its own, overlapped), first synthesis %.2f); warm synthesis %.2f s\n",
+                rgbEnd, rgb.analysisS, rgb.guideS, rgb.guideOwnS, rgb.firstS, rgb.warmS);
     std::printf("  5 maps   end to end %.2f s (analysis %.2f, first synthesis %.2f); warm synthesis %.2f s; ratio %.2f (warm %.2f)\n",
                 matEnd, mat.analysisS, mat.firstS, mat.warmS, matEnd / rgbEnd, mat.warmS / rgb.warmS);
     if (!rgb.passMs.empty()) {
@@ -289,6 +291,7 @@ void runBenchSynth(const BenchSynthArgs& a, const Globals& g) {
                      {"exemplar", "asphalt (RGB)"},
                      {"levels", rgb.ex->levels},
                      {"rgb", {{"end_to_end_s", rgbEnd}, {"analysis_s", rgb.analysisS}, {"guidance_setup_s", rgb.guideS},
+                              {"guidance_setup_own_s", rgb.guideOwnS},
                               {"first_synthesis_s", rgb.firstS}, {"warm_synthesis_s", rgb.warmS}}},
                      {"five_maps", {{"end_to_end_s", matEnd}, {"analysis_s", mat.analysisS}, {"first_synthesis_s", mat.firstS},
                                     {"warm_synthesis_s", mat.warmS}, {"ratio_end_to_end", matEnd / rgbEnd},

@@ -29,6 +29,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <fstream>
 #include <memory>
 #include <optional>
@@ -407,10 +408,11 @@ void runSynth(const SynthArgs& a, const Globals& g, CLI::App* cmd) {
                     "a " + std::to_string(W) + "x" + std::to_string(H) + " synthesis");
 
   const double t0 = nowSeconds();
-  auto ex = synthesis::analyzeExemplar(exemplarInput(job, in), 2);
   job.synth.levels = 0;  // automatic (recorded as the analysis's level count below)
   vk::Context ctx(contextOptions(g));
-  synthesis::ProceduralGuidance guide(ctx, job.params, guidanceSettings(job));
+  PreparedSynthesis prepared = prepareSynthesis(ctx, job, in);
+  const auto& ex = prepared.exemplar;
+  synthesis::ProceduralGuidance& guide = *prepared.guidance;
   synthesis::Params sp = job.synth;
   synthesis::Synthesizer syn(ctx, ex, sp);
 
@@ -503,6 +505,23 @@ void runSynth(const SynthArgs& a, const Globals& g, CLI::App* cmd) {
 }
 
 }  // namespace
+
+PreparedSynthesis prepareSynthesis(vk::Context& ctx, const SynthJob& job, const LoadedInputs& in) {
+  PreparedSynthesis p;
+  const double t0 = nowSeconds();
+  // The future's destructor waits for the set-up even when the analysis throws.
+  auto setUp = std::async(std::launch::async, [&] {
+    const double t = nowSeconds();
+    auto g = std::make_unique<synthesis::ProceduralGuidance>(ctx, job.params, guidanceSettings(job));
+    p.guidanceSeconds = nowSeconds() - t;
+    return g;
+  });
+  p.exemplar = synthesis::analyzeExemplar(exemplarInput(job, in), 2);
+  p.analysisSeconds = nowSeconds() - t0;
+  p.guidance = setUp.get();
+  p.wallSeconds = nowSeconds() - t0;
+  return p;
+}
 
 double nowSeconds() {
   using namespace std::chrono;

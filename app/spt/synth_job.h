@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -66,5 +67,15 @@ LoadedInputs loadInputs(const SynthJob& job, bool verifyHashes);
 synthesis::ExemplarInput exemplarInput(const SynthJob& job, const LoadedInputs& in);
 synthesis::ProceduralGuidanceSettings guidanceSettings(const SynthJob& job);
 double nowSeconds();
+
+// The exemplar analysis (host threads) and the guidance set-up (the PPTBF pipelines and the
+// statistics window: driver work on `ctx`) run at the same time; only the set-up uses ctx, and
+// neither touches the other's data. Seconds: each part's own, and the wall time of both.
+struct PreparedSynthesis {
+  std::shared_ptr<const synthesis::ExemplarAnalysis> exemplar;
+  std::unique_ptr<synthesis::ProceduralGuidance> guidance;
+  double analysisSeconds = 0, guidanceSeconds = 0, wallSeconds = 0;
+};
+PreparedSynthesis prepareSynthesis(vk::Context& ctx, const SynthJob& job, const LoadedInputs& in);
 
 }  // namespace spt::cli
