@@ -73,7 +73,7 @@ struct Params {
   int passesFinest = 1;        // correction passes at the finest level
   float jitter = 0.1f;         // jitter strength r (L–H): offset ⌊h·r·H + ½⌋, H ∈ [−1, 1]²
   float jitterFinest = 0.0f;   // jitter at the finest level
-  int randomSamples = 2;       // random-walk candidates per correction
+  int randomSamples = 1;       // random-walk candidates per correction (1: patch energy −4 to −5 % vs 2, all limits kept)
   int randomRadius = 8;        // first random-walk radius in level pixels (×spacing), halved per sample
   float randomPenalty = 1.0f;   // κ: random-walk candidates cost ×(1 + κ) (coherence preference, ≤ 2)
   float guidanceWeight = 4.0f; // w: weight of a guidance sample against the appearance SSD (≤ 16)
