@@ -94,8 +94,8 @@ struct PptbfPass::Impl {
   // Variants of shaders/pptbf.comp (its specialization constants), made when first needed and
   // shared through the Context (vk::ComputeProgram). The main passes are specialized to the
   // file's switches: cache-only where the caches are filled, else in place; the in-place one
-  // also runs the fix-up lists when it exists (coarse pyramid levels made it), else the general
-  // shader does, which reads the switches from the uniforms (one program for every file).
+  // also runs the cache-only pass's fix-up lists. The general shader, which reads the switches
+  // from the uniforms, runs only with setSpecialized(false) (tests compare against it).
   struct Variant {
     bool cacheOnly = false, cellular = true;
     int32_t mixture = -1, shape = -1;  // −1: from the uniforms
@@ -205,7 +205,9 @@ bool PptbfPass::Impl::recordPointCache(VkCommandBuffer cmd, const PlaneBlocks& p
   // A cellular window whose borders would be marched in place: the point sets alone save no time
   // there (measured at 18-62 pixels per key on four cellular files, ±5 %), and the in-place
   // variant, which the fix-up pass needs anyway, spares a third JIT-compiled variant.
-  if (!cacheForced && u.wblend != 0.0f && pixels < kMinPixelsPerBorderKey * plan.slots && borderSectorCount() <= kMaxBorderSectors) return false;
+  if (!cacheForced && u.wblend != 0.0f && pixels < kMinPixelsPerBorderKey * plan.slots &&
+      borderSectorCount() <= kMaxBorderSectors)
+    return false;
   const size_t bytes = plan.rects.size() * sizeof(CellRect);
   for (size_t off = 0; off < bytes; off += 65536)
     vkCmdUpdateBuffer(cmd, cellRects.handle(), off, std::min<size_t>(65536, bytes - off),
