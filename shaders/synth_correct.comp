@@ -3,9 +3,11 @@
 // class of ABSOLUTE positions, the best exemplar coordinate among the k-coherence candidates
 // (Tong et al. 2002; Lefebvre–Hoppe 2005 §3.3) and a random walk, by the cost
 //   |Ñ_S(p) − Ñ_E(u)|² (8-D PCA of the 5×5 appearance neighbourhood)
-//   + Σ over the cross {0, ±2x, ±2y}: χ·w·((Δcode)² + λ·[labels differ]),
-// random-walk candidates ×(1 + κ), k-coherence ones ×(1 + kPenalty). Candidates, in this order (ties keep the earlier one): the
-// pixel's own coordinate S(p), then for each coherence source u = S(p + d) − spacing·d (d = 0
+//   + Σ over the cross {0, ±2x, ±2y}: χ·w·((Δcode)² + λ·[labels differ])
+//   + χ·σ·[the structure (code sign) at u differs from the target's at p],
+// saturated at kCostCap, then ×(1 + κc·(25 − a)/25) with a the 5×5 taps whose coordinate
+// continues u (coherence preference), random-walk candidates ×(1 + κ), k-coherence ones
+// ×(1 + kPenalty). Candidates, in this order (ties keep the earlier one): the pixel's own coordinate S(p), then for each coherence source u = S(p + d) − spacing·d (d = 0
 // first, then the 3×3 neighbours in row order; a source equal to an earlier one is skipped): u
 // itself (not for d = 0) and its k-coherence set (the analysis' similar positions, kcoh[u][j],
 // j < kCount); then the random walk around the best.
@@ -41,14 +43,19 @@ layout(push_constant) uniform Push {
   ivec2 origin; ivec2 size; ivec2 exSize; ivec2 parity;
   int level; int spacing; uint seed; int pass;
   int randomSamples; int randomRadius; int guidanceQ; int lambdaQ; int penaltyQ;
-  int kStride; int kPenaltyQ;
+  int kStride; int kPenaltyQ; int coherenceQ; int signQ;
 } pc;
 
 int gLevelBase;
 ivec4 nS0, nS1;
 ivec4 tCodeA, tLabelA, tWeightA;  // cross samples 1..4
 int tCode0, tLabel0, tWeight0;     // centre
+int tSign0;                        // χ·σQ at the centre (the structure term)
 bool anyGuide;
+// The source each 5×5 tap continues, S(p + t) − spacing·t, packed x | y << 16 (one compare;
+// |x|, |y| < 2^15, so packing keeps equality).
+int r5[kNbhTaps];
+int packXY(ivec2 v) { return (v.x & 0xffff) | (v.y << 16); }
 
 ivec2 clampEx(ivec2 u) { return clamp(u, ivec2(0), pc.exSize - 1); }
 int exIndex(ivec2 u) { return gLevelBase + u.y * pc.exSize.x + u.x; }
@@ -68,6 +75,13 @@ uint guideAt(ivec2 u, int tc, int tl, int tw) {
   return synthGuideTerm(tc, tl, tw, eg.x, eg.y, pc.lambdaQ);
 }
 
+// c ×(1 + κc·(25 − a)/25), a = the taps of the 5×5 whose coordinate continues u.
+uint coherencePenalized(ivec2 u, uint c) {
+  int a = 0, pu = packXY(u);
+  for (int t = 0; t < kNbhTaps; ++t) a += int(r5[t] == pu);
+  return c + (c >> 4) * synthCoherenceMul(pc.coherenceQ, a);
+}
+
 uint cost(ivec2 u) {  // u already clamped
   uvec4 w = texelFetch(nbh, exIndex(u));
   ivec4 n0 = lohi2(w.x, w.y);
@@ -75,13 +89,15 @@ uint cost(ivec2 u) {  // u already clamped
   uint c = sq4(nS0 - n0) + sq4(nS1 - n1);
   if (anyGuide) {
     int d = 2 * pc.spacing;
-    if (tWeight0 != 0) c += guideAt(u, tCode0, tLabel0, tWeight0);
+    ivec2 eg = lohi(texelFetch(eguide, exIndex(u)).r);  // the centre sample, u is clamped
+    if (tWeight0 != 0) c += synthGuideTerm(tCode0, tLabel0, tWeight0, eg.x, eg.y, pc.lambdaQ);
+    if (tSign0 != 0 && (eg.x > 0) != (tCode0 > 0)) c += uint(tSign0);
     if (tWeightA.x != 0) c += guideAt(u + ivec2(d, 0), tCodeA.x, tLabelA.x, tWeightA.x);
     if (tWeightA.y != 0) c += guideAt(u + ivec2(-d, 0), tCodeA.y, tLabelA.y, tWeightA.y);
     if (tWeightA.z != 0) c += guideAt(u + ivec2(0, d), tCodeA.z, tLabelA.z, tWeightA.z);
     if (tWeightA.w != 0) c += guideAt(u + ivec2(0, -d), tCodeA.w, tLabelA.w, tWeightA.w);
   }
-  return c;
+  return coherencePenalized(u, min(c, kCostCap));
 }
 
 // The k-coherence set of source u (kCount of them, penalized).
@@ -96,11 +112,12 @@ void kCoherenceCandidates(ivec2 u, inout ivec2 best, inout uint bestCost) {
   }
 }
 
-void target(ivec2 q, out int code, out int label, out int weight) {
+void target(ivec2 q, out int code, out int label, out int weight, out int chi) {
   vec4 t = uintBitsToFloat(texelFetch(tguide, synthRectIndex(q, pc.origin, pc.size)));
   code = synthCode(t.x);
   label = synthLabel(t.y);
-  weight = synthChi(t.z) * pc.guidanceQ;
+  chi = synthChi(t.z);
+  weight = chi * pc.guidanceQ;
 }
 
 void main() {
@@ -118,6 +135,7 @@ void main() {
   for (int t = 0; t < kNbhTaps; ++t) {
     ivec2 dt = ivec2(t % 5 - 2, t / 5 - 2);
     ivec2 st = S(p + dt);
+    r5[t] = packXY(st - pc.spacing * dt);
     if (abs(dt.x) <= 1 && abs(dt.y) <= 1) s3[(dt.y + 1) * 3 + dt.x + 1] = st;
     uvec2 aw = texelFetch(app, exIndex(st)).rg;
     ivec4 a = lohi2(aw.x, aw.y);
@@ -127,13 +145,14 @@ void main() {
   nS0 = acc0 >> 12;
   nS1 = acc1 >> 12;
 
-  int c, l, w;
-  target(p, tCode0, tLabel0, tWeight0);
-  target(p + ivec2(2, 0), c, l, w);  tCodeA.x = c; tLabelA.x = l; tWeightA.x = w;
-  target(p + ivec2(-2, 0), c, l, w); tCodeA.y = c; tLabelA.y = l; tWeightA.y = w;
-  target(p + ivec2(0, 2), c, l, w);  tCodeA.z = c; tLabelA.z = l; tWeightA.z = w;
-  target(p + ivec2(0, -2), c, l, w); tCodeA.w = c; tLabelA.w = l; tWeightA.w = w;
-  anyGuide = tWeight0 != 0 || any(notEqual(tWeightA, ivec4(0)));
+  int c, l, w, x;
+  target(p, tCode0, tLabel0, tWeight0, x);
+  tSign0 = x * pc.signQ;
+  target(p + ivec2(2, 0), c, l, w, x);  tCodeA.x = c; tLabelA.x = l; tWeightA.x = w;
+  target(p + ivec2(-2, 0), c, l, w, x); tCodeA.y = c; tLabelA.y = l; tWeightA.y = w;
+  target(p + ivec2(0, 2), c, l, w, x);  tCodeA.z = c; tLabelA.z = l; tWeightA.z = w;
+  target(p + ivec2(0, -2), c, l, w, x); tCodeA.w = c; tLabelA.w = l; tWeightA.w = w;
+  anyGuide = tWeight0 != 0 || tSign0 != 0 || any(notEqual(tWeightA, ivec4(0)));
 
   // Coherence sources and their k-coherence sets (self first: ties keep it). The d = 0 source
   // is outside the loop: its own cost is the pixel's (a masked call would still cost its time).

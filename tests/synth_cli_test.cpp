@@ -30,6 +30,11 @@ std::vector<std::string> baseArgs(const std::string& size, const fs::path& out) 
           "--params", kData + "asphalt/pptbf_params.txt", "--size", size, "--out", out.string()};
 }
 
+void writeFile(const fs::path& p, const std::string& text) {
+  std::ofstream f(p, std::ios::binary);
+  f << text;
+}
+
 std::string bytes(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
   return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
@@ -103,6 +108,30 @@ TEST(SynthCli, RecipeReRunReproducesIdenticalFiles) {
                            (tempDir() / "x").string()});
   EXPECT_EQ(bad.exitCode, 2);
   EXPECT_FALSE(fs::exists(tempDir() / "x"));
+}
+
+TEST(SynthCli, RecipeSynthesisTermsAreRangeCheckedAndOptional) {
+  const fs::path& o = bigRun();
+  nlohmann::json r = nlohmann::json::parse(bytes(o / "recipe.json"));
+  EXPECT_EQ(r["synthesis"]["coherence_penalty"], 8.0);
+  EXPECT_EQ(r["synthesis"]["sign_weight"], 16.0);
+  const fs::path edited = tempDir() / "edited.json";
+  r["synthesis"]["sign_weight"] = 40.0;
+  writeFile(edited, r.dump());
+  const auto bad = runSpt({"-q", "synth", "--recipe", edited.string(), "--out", (tempDir() / "y").string()});
+  EXPECT_EQ(bad.exitCode, 2);
+  EXPECT_NE(bad.err.find("synthesis.sign_weight = 40.0 is outside [0.0, 32.0]"), std::string::npos) << bad.err;
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+  EXPECT_FALSE(fs::exists(tempDir() / "y"));
+  // A recipe from before the terms existed runs with them off: different coordinates, same size.
+  r["synthesis"].erase("sign_weight");
+  r["synthesis"].erase("coherence_penalty");
+  writeFile(edited, r.dump());
+  const fs::path old = tempDir() / "old";
+  const auto ok = runSpt({"-q", "synth", "--recipe", edited.string(), "--out", old.string()});
+  ASSERT_EQ(ok.exitCode, 0) << ok.err;
+  EXPECT_EQ(nlohmann::json::parse(bytes(old / "recipe.json"))["synthesis"]["coherence_penalty"], 0.0);
+  EXPECT_NE(bytes(o / "coords.exr"), bytes(old / "coords.exr"));
 }
 
 TEST(SynthCli, AWindowAloneEqualsTheSameWindowCutFromALargerSynthesis) {

@@ -1,7 +1,13 @@
-// Synthesis quality and speed on the asphalt and cells exemplars, the target structure being a
-// thresholded PPTBF (the authors' published binaries, tiled over the plane by mirroring).
-// Prints the metrics and timings; SPT_SYNTH_SIZE=1024 for the product's 1024² case (default
-// 512² to keep CTest short), SPT_SYNTH_DUMP=dir writes the albedo and coordinate images.
+// Synthesis quality on the asphalt and cells exemplars as issue 5 measures it (`spt bench synth
+// --quality`): each exemplar with its own structure and PPTBF parameter file, the target being the
+// procedural guidance (thresholded PPTBF of the same window) at the product's default scale
+// (400 / exemplar width), χ = 1, ε = 0.02, at 1024² — and also at a far, negative window, so the
+// defaults are not tuned to one window. Asserts the issue's targets: adherence ≥ 0.95, patch energy
+// ratio ≤ the peer's (Embark texture-synthesis guided: asphalt 0.62, cells 0.50), largest verbatim
+// region ≤ 1 %, colour EMD ≤ 0.03.
+// SPT_SYNTH_SIZE=N another size, SPT_SYNTH_PARAMS="key=value,..." other synthesis parameters,
+// SPT_SYNTH_DUMP=dir writes the albedo and coordinate images, SPT_SYNTH_NO_VALIDATION=1 times
+// without the validation layer.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -13,8 +19,10 @@
 #include <string>
 
 #include "engine/io/image_io.h"
+#include "engine/pptbf/params.h"
 #include "engine/synthesis/exemplar.h"
 #include "engine/synthesis/guidance.h"
+#include "engine/synthesis/procedural_guidance.h"
 #include "engine/synthesis/quality.h"
 #include "engine/synthesis/synthesizer.h"
 #include "engine/vk/context.h"
@@ -57,7 +65,7 @@ void dump(const std::string& dir, const std::string& name, const SynthesisResult
   io::writeImage(dir + "/" + name + "_coords.exr", c, io::PixelType::F32);
 }
 
-void runCase(const std::string& name, const std::string& target) {
+void runCase(const std::string& name, glm::ivec2 origin, double peerEnergy) {
   // SPT_SYNTH_NO_VALIDATION=1: a context without the validation layer, for honest timings.
   static std::unique_ptr<vk::Context> plain;
   if (std::getenv("SPT_SYNTH_NO_VALIDATION") && !plain) {
@@ -67,12 +75,13 @@ void runCase(const std::string& name, const std::string& target) {
   }
   vk::Context& ctx = plain ? *plain : test::gpu();
   const char* sizeEnv = std::getenv("SPT_SYNTH_SIZE");
-  const int size = sizeEnv ? std::atoi(sizeEnv) : 512;
+  const int size = sizeEnv ? std::atoi(sizeEnv) : 1024;
   const char* dumpEnv = std::getenv("SPT_SYNTH_DUMP");
   auto t0 = std::chrono::steady_clock::now();
   ExemplarInput in;
   in.maps.push_back({name + "/exemplar.png", io::readImage(kData + "/exemplars/" + name + "/exemplar.png")});
-  in.guidance = exemplarGuidanceFromBinary(loadBinary(kData + "/exemplars/" + name + "/structure.png"));
+  const CodeParams code{};  // the product's distance code (spt synth's recipe default)
+  in.guidance = exemplarGuidanceFromBinary(loadBinary(kData + "/exemplars/" + name + "/structure.png"), code);
   in.guidanceName = name + "/structure.png";
   if (const char* e = std::getenv("SPT_SYNTH_ANALYSIS")) {  // "k,checks"
     in.kCoherence = std::atoi(e);
@@ -80,8 +89,14 @@ void runCase(const std::string& name, const std::string& target) {
   }
   auto ex = analyzeExemplar(in);
   const double tAnalysis = seconds(t0);
-  const auto fn = tiledBinaryGuidance(loadBinary(kData + "/reference/" + target));
-  HostGuidance guide(ctx, fn);
+  const pptbf::Params pp = pptbf::loadParams(kData + "/exemplars/" + name + "/pptbf_params.txt");
+  ProceduralGuidanceSettings gs;
+  gs.scale = quantizeScale(400.0 / ex->width);  // spt synth's default scale
+  gs.foregroundFraction = pp.threshold;
+  gs.epsilon = 0.02;
+  gs.chi = 1.0f;
+  gs.code = code;
+  ProceduralGuidance guide(ctx, pp, gs);
   Params params;
   if (const char* e = std::getenv("SPT_SYNTH_PARAMS")) {  // "key=value,key=value"
     std::string all = e;
@@ -107,12 +122,14 @@ void runCase(const std::string& name, const std::string& target) {
       else if (k == "kCoherence") params.kCoherence = int(v);
       else if (k == "kCoherencePenalty") params.kCoherencePenalty = float(v);
       else if (k == "guidanceWeightFinest") params.guidanceWeightFinest = float(v);
+      else if (k == "coherencePenalty") params.coherencePenalty = float(v);
+      else if (k == "signWeight") params.signWeight = float(v);
       else ADD_FAILURE() << "unknown parameter " << k;
       pos = end + 1;
     }
   }
   Synthesizer syn(ctx, ex, params);
-  const Rect window{-1234, 5678, size, size};
+  const Rect window{origin.x, origin.y, size, size};
   t0 = std::chrono::steady_clock::now();
   const auto r = syn.synthesize(window, guide);
   const double tFirst = seconds(t0);
@@ -127,25 +144,31 @@ void runCase(const std::string& name, const std::string& target) {
   std::printf("[speed] device ms: guidance %.0f", syn.lastTimings().empty() ? 0.0 : syn.lastTimings()[0]);
   for (size_t i = 1; i < syn.lastTimings().size(); ++i) std::printf(" | %.0f", syn.lastTimings()[i]);
   std::printf("\n");
-  std::vector<glm::vec4> tg;
-  fn(0, window, tg);
   if (std::getenv("SPT_SYNTH_NO_QUALITY")) return;
+  // The target guidance of the window (the finest level's rect is the window plus padding).
+  const Rect r0 = planLevels(window, params, syn.levels())[0].rect;
+  const std::vector<glm::vec4> g0 = guide.read(0, r0);
+  std::vector<glm::vec4> tg(size_t(window.area()));
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x)
+      tg[size_t(y) * size + x] = g0[size_t(window.y0 - r0.y0 + y) * r0.w + (window.x0 - r0.x0 + x)];
   const auto q = measureQuality(r.coords, r.maps[0], size, size, tg, *ex);
-  std::printf("[quality] %s %dx%d from %dx%d (%d levels): adherence %.4f  patch energy ratio %.3f (%.4f / %.4f)  "
+  std::printf("[quality] %s %dx%d at (%d, %d) from %dx%d (%d levels): adherence %.4f  patch energy ratio %.3f (%.4f / %.4f)  "
               "largest verbatim %.4f%%  colour EMD %.4f\n",
-              name.c_str(), size, size, ex->width, ex->height, ex->levels, q.structureAdherence,
+              name.c_str(), size, size, origin.x, origin.y, ex->width, ex->height, ex->levels, q.structureAdherence,
               q.patchEnergyRatio, q.patchEnergy, q.exemplarPatchEnergy, 100.0 * q.largestVerbatim, q.colourEmd);
   if (dumpEnv) dump(dumpEnv, name, r, ex->height);
   EXPECT_GE(q.structureAdherence, 0.95);
   EXPECT_LE(q.largestVerbatim, 0.01);
   EXPECT_LE(q.colourEmd, 0.03);
-  // The product target is the peer's (Embark guided: asphalt 0.62, cells 0.50); reached so far with
-  // the defaults: ≈ 0.77–0.80 (see the engine report). This bound only catches regressions.
-  EXPECT_LE(q.patchEnergyRatio, 0.85);
+  EXPECT_LE(q.patchEnergyRatio, peerEnergy);
   test::expectNoValidationErrors();
 }
 
 }  // namespace
 
-TEST(SynthesisQuality, Asphalt) { runCase("asphalt", "cells/cracked_asphalt_160796_seg_scrop_pptbf_binary.png"); }
-TEST(SynthesisQuality, Cells) { runCase("cells", "cells/20181215_153153_seg_scrop_pptbf_binary.png"); }
+// The bench's window (origin 0, 0) and a far, negative one.
+TEST(SynthesisQuality, Asphalt) { runCase("asphalt", {0, 0}, 0.62); }
+TEST(SynthesisQuality, AsphaltFarWindow) { runCase("asphalt", {-12345, 67890}, 0.62); }
+TEST(SynthesisQuality, Cells) { runCase("cells", {0, 0}, 0.50); }
+TEST(SynthesisQuality, CellsFarWindow) { runCase("cells", {-12345, 67890}, 0.50); }

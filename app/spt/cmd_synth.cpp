@@ -94,10 +94,21 @@ json synthParamsJson(const synthesis::Params& p) {
               {"random_radius", p.randomRadius},
               {"random_penalty", p.randomPenalty},
               {"guidance_weight", p.guidanceWeight},
-              {"label_weight", p.labelWeight}};
+              {"label_weight", p.labelWeight},
+              {"coherence_penalty", p.coherencePenalty},
+              {"sign_weight", p.signWeight}};
 }
 
-synthesis::Params synthParamsFrom(const json& j) {
+// A recipe's number in [lo, hi], or a one-line error naming the file and field.
+float rangedField(const json& j, const char* key, float lo, float hi, const fs::path& file) {
+  const float v = j.at(key).get<float>();
+  if (!(v >= lo && v <= hi))
+    throw InputError(file.string() + ": synthesis." + key + " = " + j.at(key).dump() + " is outside [" +
+                     json(lo).dump() + ", " + json(hi).dump() + "]");
+  return v;
+}
+
+synthesis::Params synthParamsFrom(const json& j, const fs::path& file) {
   synthesis::Params p;
   p.seed = j.at("seed").get<uint32_t>();
   p.levels = j.at("levels").get<int>();
@@ -112,6 +123,9 @@ synthesis::Params synthParamsFrom(const json& j) {
   p.randomPenalty = j.at("random_penalty").get<float>();
   p.guidanceWeight = j.at("guidance_weight").get<float>();
   p.labelWeight = j.at("label_weight").get<float>();
+  // Recipes written before these terms existed reproduce their run with the terms off.
+  p.coherencePenalty = j.contains("coherence_penalty") ? rangedField(j, "coherence_penalty", 0, 8, file) : 0.0f;
+  p.signWeight = j.contains("sign_weight") ? rangedField(j, "sign_weight", 0, 32, file) : 0.0f;
   return p;
 }
 
@@ -191,7 +205,7 @@ SynthJob SynthJob::fromRecipe(const fs::path& file) {
     job.code.range = j.at("distance_code").at("range").get<float>();
     job.code.power = j.at("distance_code").at("power").get<float>();
     job.tile = j.at("tile").get<int>();
-    job.synth = synthParamsFrom(j.at("synthesis"));
+    job.synth = synthParamsFrom(j.at("synthesis"), file);
   } catch (const json::exception& e) {
     throw InputError(file.string() + ": incomplete recipe (" + std::string(e.what()).substr(0, 120) + ")");
   }

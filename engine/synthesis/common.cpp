@@ -33,6 +33,13 @@ int Params::kPenaltyQ() const {
   return int(std::lround(std::clamp(kCoherencePenalty, 0.0f, 2.0f) * 16.0f));
 }
 
+int Params::coherenceQ() const {
+  return int(std::lround(std::clamp(coherencePenalty, 0.0f, 8.0f) * 16.0f));
+}
+int Params::signQ() const {
+  return int(std::lround(std::clamp(signWeight, 0.0f, 32.0f) * 4096.0f));
+}
+
 int Params::guidanceQ(int level, int levels) const {
   if (guidanceWeightFinest < 0.0f || levels <= 1) return guidanceQ();
   const double w0 = std::clamp(guidanceWeight, 0.0f, 16.0f), w1 = std::clamp(guidanceWeightFinest, 0.0f, 16.0f);

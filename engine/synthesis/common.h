@@ -18,6 +18,9 @@ inline constexpr int kAppClamp = 2047;
 inline constexpr int kProjScale = 4096;  // projection entries × 4096, sums >> 12
 inline constexpr int kProjShift = 12;
 inline constexpr int kDiffClamp = 8191;  // per-dim neighbourhood difference clamp before squaring
+// A correction cost saturates here before the coherence penalty: ×(1 + 8) and then ×(1 + 2) keep
+// it inside 32 bits.
+inline constexpr uint32_t kCostCap = (1u << 27) - 1u;
 inline constexpr int kCodeScale = 1024;  // distance and label codes: [−1, 1] → [−1024, 1024]
 inline constexpr int kChiScale = 256;    // χ: [0, 1] → [0, 256]
 inline constexpr int kSubPassRadius = 2;  // a correction sub-pass reads the state within 2 px
@@ -71,16 +74,25 @@ struct Params {
   int initCandidates = 96;     // exemplar positions tried per block
   int passesCoarse = 2;        // correction passes at every level but the finest
   int passesFinest = 1;        // correction passes at the finest level
-  float jitter = 0.1f;         // jitter strength r (L–H): offset ⌊h·r·H + ½⌋, H ∈ [−1, 1]²
+  float jitter = 0.12f;        // jitter strength r (L–H): offset ⌊h·r·H + ½⌋, H ∈ [−1, 1]²; breaks up the
+                               // large verbatim regions the coherence penalty would grow (0.1: asphalt 0.73 %)
   float jitterFinest = 0.0f;   // jitter at the finest level
   int randomSamples = 1;       // random-walk candidates per correction (1: patch energy −4 to −5 % vs 2, all limits kept)
   int randomRadius = 8;        // first random-walk radius in level pixels (×spacing), halved per sample
   float randomPenalty = 1.0f;   // κ: random-walk candidates cost ×(1 + κ) (coherence preference, ≤ 2)
   float guidanceWeight = 4.0f; // w: weight of a guidance sample against the appearance SSD (≤ 16)
-  float labelWeight = 0.5f;    // λ: label mismatch cost, in squared distance-code units (≤ 4)
+  float labelWeight = 0.1f;    // λ: label mismatch cost, in squared distance-code units (≤ 4; 0.5: patch
+                               // energy +8 to +10 %, the sign term keeps the structure instead)
   int kCoherence = 0;          // k-coherence candidates per coherence source (≤ the analysis' k; 0 = plain
                                // coherence; measured: k = 4 raises adherence but worsens the patch energy)
   float kCoherencePenalty = 0.5f;  // k-coherence candidates cost ×(1 + this) (coherence preference, ≤ 2)
+  // Coherence preference (Ashikhmin 2001, graded): a correction candidate u costs
+  // ×(1 + κc·(25 − a)/25), a = the 5×5 taps t whose coordinate continues u (S(p + t) = u + h·t).
+  // Without it the correction leaves ~5 px patches and the patch energy stays ≈ 0.71.
+  float coherencePenalty = 8.0f;  // κc, ≤ 8
+  // Structure term: a candidate whose exemplar structure (sign of the distance code) at u differs
+  // from the target's at p costs χ·σ more, in the units of w·(Δcode)² (what adherence measures).
+  float signWeight = 16.0f;  // σ, ≤ 32
   float guidanceWeightFinest = -1.0f;  // w of the correction at the finest level (< 0: guidanceWeight);
                                        // levels between: geometric (or linear, with a 0) blend
 
@@ -92,6 +104,8 @@ struct Params {
   int lambdaQ() const;            // λ × 2^20, in [0, 2^22]
   int penaltyQ() const;           // κ × 16, in [0, 32]
   int kPenaltyQ() const;          // k-coherence penalty × 16, in [0, 32]
+  int coherenceQ() const;         // κc × 16, in [0, 128]
+  int signQ() const;              // σ × 4096, in [0, 2^17] (× χ(×256): the cost)
   int guidanceQ(int level, int levels) const;  // the correction's w × 16 at `level`
 };
 

@@ -25,6 +25,7 @@ uint32_t guideTerm(int tCode, int tLabel, int weight, int eCode, int eLabel, int
   const uint32_t t = uint32_t(dd * dd) + (tLabel != eLabel ? uint32_t(lambdaQ) : 0u);
   return ((t >> 8) * uint32_t(weight)) >> 4;
 }
+uint32_t coherenceMul(int coherenceQ, int a) { return uint32_t((coherenceQ * (25 - a) * 41) >> 10); }
 uint32_t sq(int d) {
   const int c = std::clamp(d, -kDiffClamp, kDiffClamp);
   return uint32_t(c * c);
@@ -101,7 +102,7 @@ void correctionSubPass(const ExemplarAnalysis& ex, const Params& p, const LevelP
   const Rect& r = plan.rect;
   const ExemplarLevel& L = ex.level[plan.level];
   const int sp = plan.spacing;
-  const int gq = p.guidanceQ(plan.level, ex.levels), lq = p.lambdaQ();
+  const int gq = p.guidanceQ(plan.level, ex.levels), lq = p.lambdaQ(), cq = p.coherenceQ(), sq0 = p.signQ();
   const int kCount = std::clamp(p.kCoherence, 0, ex.kCoherence);
   auto S = [&](ivec2 q) { return st.s[rectIndex(q, r)]; };
   auto exIndex = [&](ivec2 u) { return size_t(u.y) * ex.width + u.x; };
@@ -121,23 +122,29 @@ void correctionSubPass(const ExemplarAnalysis& ex, const Params& p, const LevelP
       }
       int nS[kNbhDims];
       for (int k = 0; k < kNbhDims; ++k) nS[k] = acc[k] >> kProjShift;
-      int tCode[5], tLabel[5], tWeight[5];
+      int tCode[5], tLabel[5], tWeight[5], tSign = 0;
       for (int s = 0; s < 5; ++s) {
         const glm::vec4& g = tg[rectIndex(pos + kCross[s], r)];
         tCode[s] = code(g.x);
         tLabel[s] = labelQ(g.y);
         tWeight[s] = chiQ(g.z) * gq;
+        if (s == 0) tSign = chiQ(g.z) * sq0;
       }
+      ivec2 s5[kNbhTaps];
+      for (int t = 0; t < kNbhTaps; ++t) s5[t] = S(pos + ivec2(t % 5 - 2, t / 5 - 2));
       auto cost = [&](ivec2 u) {
         const int32_t* e = &L.nbh[exIndex(u) * kNbhDims];
         uint32_t c = 0;
         for (int k = 0; k < kNbhDims; ++k) c += sq(nS[k] - e[k]);
         for (int s = 0; s < 5; ++s) {
-          if (tWeight[s] == 0) continue;
           const int32_t* eg = &L.guide[2 * exIndex(clampEx(ex, u + sp * kCross[s]))];
-          c += guideTerm(tCode[s], tLabel[s], tWeight[s], eg[0], eg[1], lq);
+          if (tWeight[s] != 0) c += guideTerm(tCode[s], tLabel[s], tWeight[s], eg[0], eg[1], lq);
+          if (s == 0 && tSign != 0 && (eg[0] > 0) != (tCode[0] > 0)) c += uint32_t(tSign);
         }
-        return c;
+        c = std::min(c, kCostCap);
+        int a = 0;  // taps whose coordinate continues u
+        for (int t = 0; t < kNbhTaps; ++t) a += s5[t] == u + sp * ivec2(t % 5 - 2, t / 5 - 2) ? 1 : 0;
+        return c + (c >> 4) * coherenceMul(cq, a);
       };
       ivec2 best = S(pos);
       uint32_t bestCost = cost(best);

@@ -31,7 +31,7 @@ struct CorrectPush {
   int level, spacing;
   uint32_t seed;
   int pass, randomSamples, randomRadius, guidanceQ, lambdaQ, penaltyQ;
-  int kStride, kPenaltyQ;
+  int kStride, kPenaltyQ, coherenceQ, signQ;
 };
 struct CommitPush {
   glm::ivec2 origin, size, parity;
@@ -282,7 +282,7 @@ void Synthesizer::record(VkCommandBuffer cmd, const Rect& window, GuidanceSource
       for (const glm::ivec2 par : {glm::ivec2(0, 0), glm::ivec2(1, 1), glm::ivec2(0, 1), glm::ivec2(1, 0)}) {
         CorrectPush cp{origin(r), size(r), exSize, par, k, pl.spacing, p.seed, pass,
                        p.randomSamples, p.randomRadius, p.guidanceQ(k, ex.levels), p.lambdaQ(), p.penaltyQ(),
-                       ex.kCoherence, p.kPenaltyQ()};
+                       ex.kCoherence, p.kPenaltyQ(), p.coherenceQ(), p.signQ()};
         const uint32_t cx = vk::groupsFor(uint32_t(r.w + 1) / 2, 8), cy = vk::groupsFor(uint32_t(r.h + 1) / 2, 8);
         correct_->dispatch(cmd, L.correctSet, &cp, cx, cy);
         vk::computeBarrier(cmd);

@@ -6,6 +6,7 @@
 const int kNbhDims = 8;
 const int kNbhTaps = 25;
 const int kDiffClamp = 8191;
+const uint kCostCap = (1u << 27) - 1u;
 const uint kSaltInit = 1u;
 const uint kSaltJitter = 2u;
 const uint kSaltRandom = 16u;
@@ -36,6 +37,9 @@ uint synthGuideTerm(int tCode, int tLabel, int weight, int eCode, int eLabel, in
   uint t = uint(dd * dd) + (tLabel != eLabel ? uint(lambdaQ) : 0u);
   return ((t >> 8) * uint(weight)) >> 4;
 }
+
+// The coherence penalty factor ×16: κc(×16)·(25 − a)/25, a = coherent taps of 25 (≤ 128).
+uint synthCoherenceMul(int coherenceQ, int a) { return uint((coherenceQ * (25 - a) * 41) >> 10); }
 
 uint synthSq(int d) {
   int c = clamp(d, -kDiffClamp, kDiffClamp);
