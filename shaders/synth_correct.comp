@@ -7,10 +7,11 @@
 //   + χ·σ·[the structure (code sign) at u differs from the target's at p],
 // saturated at kCostCap, then ×(1 + κc·(25 − a)/25) with a the 5×5 taps whose coordinate
 // continues u (coherence preference), random-walk candidates ×(1 + κ), k-coherence ones
-// ×(1 + kPenalty). Candidates, in this order (ties keep the earlier one): the pixel's own coordinate S(p), then for each coherence source u = S(p + d) − spacing·d (d = 0
-// first, then the 3×3 neighbours in row order; a source equal to an earlier one is skipped): u
-// itself (not for d = 0) and its k-coherence set (the analysis' similar positions, kcoh[u][j],
-// j < kCount); then the random walk around the best.
+// ×(1 + kPenalty). Candidates, in this order (ties keep the earlier one): the pixel's own
+// coordinate S(p), then for each coherence source u = S(p + d) − spacing·d (d = 0 first, then the
+// 3×3 neighbours in row order; a source equal to an earlier one is skipped): u itself (not for
+// d = 0) and its k-coherence set (the analysis' similar positions, kcoh[u][j], j < kCount); then
+// the random walk around the best.
 // Reads `state`, writes `scratch` (synth_commit copies the class back). Mirror: reference.cpp.
 // Written with vectors and a uniform projection matrix so software rasterizers stay fast; every
 // read-only input is a uniform texel buffer: on lavapipe a texel fetch is one vector gather while
