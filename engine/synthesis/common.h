@@ -78,7 +78,8 @@ struct Params {
                                // large verbatim regions the coherence penalty would grow (0.1: asphalt 0.73 %)
   float jitterFinest = 0.0f;   // jitter at the finest level
   int randomSamples = 1;       // random-walk candidates per correction (1: patch energy −4 to −5 % vs 2, all limits kept)
-  int randomRadius = 8;        // first random-walk radius in level pixels (×spacing), halved per sample
+  int randomRadius = 16;       // first random-walk radius in level pixels (×spacing), halved per sample
+                               // (8: cells patch energy +0.02, adherence +0.01)
   float randomPenalty = 1.0f;   // κ: random-walk candidates cost ×(1 + κ) (coherence preference, ≤ 2)
   float guidanceWeight = 4.0f; // w: weight of a guidance sample against the appearance SSD (≤ 16)
   float labelWeight = 0.1f;    // λ: label mismatch cost, in squared distance-code units (≤ 4; 0.5: patch
