@@ -53,8 +53,8 @@ ivec4 tCodeA, tLabelA, tWeightA;  // cross samples 1..4
 int tCode0, tLabel0, tWeight0;     // centre
 int tSign0;                        // χ·σQ at the centre (the structure term)
 bool anyGuide;
-// The source each 5×5 tap continues, S(p + t) − spacing·t, packed x | y << 16 (one compare;
-// |x|, |y| < 2^15, so packing keeps equality).
+// The source each 5×5 tap continues, S(p + t) − spacing·t, packed x | y << 16 for one compare
+// (x and y each span less than 2^16 values, so the packing keeps equality).
 int r5[kNbhTaps];
 int packXY(ivec2 v) { return (v.x & 0xffff) | (v.y << 16); }
 
