@@ -145,13 +145,7 @@ void runCase(const std::string& name, glm::ivec2 origin, double peerEnergy) {
   for (size_t i = 1; i < syn.lastTimings().size(); ++i) std::printf(" | %.0f", syn.lastTimings()[i]);
   std::printf("\n");
   if (std::getenv("SPT_SYNTH_NO_QUALITY")) return;
-  // The target guidance of the window (the finest level's rect is the window plus padding).
-  const Rect r0 = planLevels(window, params, syn.levels())[0].rect;
-  const std::vector<glm::vec4> g0 = guide.read(0, r0);
-  std::vector<glm::vec4> tg(size_t(window.area()));
-  for (int y = 0; y < size; ++y)
-    for (int x = 0; x < size; ++x)
-      tg[size_t(y) * size + x] = g0[size_t(window.y0 - r0.y0 + y) * r0.w + (window.x0 - r0.x0 + x)];
+  const auto tg = guide.readWindow(planLevels(window, params, syn.levels())[0].rect, window);
   const auto q = measureQuality(r.coords, r.maps[0], size, size, tg, *ex);
   std::printf("[quality] %s %dx%d at (%d, %d) from %dx%d (%d levels): adherence %.4f  patch energy ratio %.3f (%.4f / %.4f)  "
               "largest verbatim %.4f%%  colour EMD %.4f\n",

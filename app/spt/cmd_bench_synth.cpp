@@ -165,12 +165,7 @@ Run runCase(vk::Context& ctx, const SynthJob& job, const LoadedInputs& in, int r
 }
 
 std::vector<glm::vec4> targetGuidance(Run& r, const synthesis::Rect& w) {
-  const synthesis::Rect r0 = synthesis::planLevels(w, r.syn->params(), r.syn->levels())[0].rect;
-  const std::vector<glm::vec4> g = r.guide->read(0, r0);
-  std::vector<glm::vec4> out(size_t(w.area()));
-  for (int y = 0; y < w.h; ++y)
-    for (int x = 0; x < w.w; ++x) out[size_t(y) * w.w + x] = g[size_t(w.y0 - r0.y0 + y) * r0.w + (w.x0 - r0.x0 + x)];
-  return out;
+  return r.guide->readWindow(synthesis::planLevels(w, r.syn->params(), r.syn->levels())[0].rect, w);
 }
 
 json qualityJson(const synthesis::QualityReport& q) {

@@ -152,4 +152,14 @@ std::vector<glm::vec4> ProceduralGuidance::read(int level, const Rect& rect) {
   return v;
 }
 
+std::vector<glm::vec4> ProceduralGuidance::readWindow(const Rect& rect, const Rect& window) {
+  if (!rect.contains(window)) throw std::invalid_argument("procedural guidance: the window is not inside the rect");
+  const std::vector<glm::vec4> g = read(0, rect);
+  std::vector<glm::vec4> out(size_t(window.area()));
+  for (int y = 0; y < window.h; ++y)
+    for (int x = 0; x < window.w; ++x)
+      out[size_t(y) * window.w + x] = g[size_t(window.y0 - rect.y0 + y) * rect.w + (window.x0 - rect.x0 + x)];
+  return out;
+}
+
 }  // namespace spt::synthesis

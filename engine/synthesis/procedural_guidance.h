@@ -83,6 +83,10 @@ class ProceduralGuidance : public GuidanceSource {
 
   // Submits and downloads the guidance of one level's rect (rect.area() vec4, bottom-up).
   std::vector<glm::vec4> read(int level, const Rect& rect);
+  // The finest level's guidance of `window` (w·h vec4, bottom-up), cut from `rect` ⊇ window, the
+  // rect the synthesizer computes there (planLevels(window, …)[0].rect), so the values are the
+  // ones the synthesis saw (the quality metrics' target).
+  std::vector<glm::vec4> readWindow(const Rect& rect, const Rect& window);
 
   // The unpadded PPTBF window of a level's rect (see Geometry above).
   pptbf::Window levelWindow(int level, const Rect& rect) const;
