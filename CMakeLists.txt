@@ -45,6 +45,10 @@ add_library(spt_flann INTERFACE)
 target_include_directories(spt_flann SYSTEM INTERFACE ${FLANN_INCLUDE_DIR})
 target_link_libraries(spt_flann INTERFACE PkgConfig::LZ4)
 
+# The version, once: project(VERSION) → a generated header (spt --version, recipes, reports).
+configure_file(${PROJECT_SOURCE_DIR}/cmake/version.h.in ${PROJECT_BINARY_DIR}/generated/spt_version.h @ONLY)
+include_directories(${PROJECT_BINARY_DIR}/generated)
+
 add_subdirectory(shaders)
 add_subdirectory(engine)
 add_subdirectory(estimator)

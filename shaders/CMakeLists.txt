@@ -1,7 +1,8 @@
 # Every shaders/*.comp is compiled to SPIR-V at build time and embedded in the binaries
 # (no runtime file lookup). Shared math lives in shaders/include/*.glsl.
 file(GLOB SPT_SHADER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.comp)
-file(GLOB SPT_SHADER_INCLUDES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/include/*.glsl)
+file(GLOB SPT_SHADER_INCLUDES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/include/*.glsl
+     ${CMAKE_CURRENT_SOURCE_DIR}/include/*.h)
 
 set(SPT_EMBEDDED_SOURCES "")
 set(SPT_SHADER_NAMES "")

@@ -3,38 +3,19 @@
 // The math lives in shaders/include/pptbf_*.glsl, mirroring engine/pptbf/reference.cpp; the C++
 // structs matching these blocks are in engine/pptbf/gpu_layout.h.
 //
-// Bindings (set 0):
-//   0  uniform  PptbfUniforms (std140)   per-file constants (host → uniform conversions, §1.2)
-//   1  texel    pptbfTables (R32_UINT)   P[1024] i32, RND[1024] f32, APAVEMENT SX, SY, DX0, DY0 [81] f32
-//   2  texel    pptbfBlockWords          plane.h block table, 8 words per entry,
-//                                        column entries first, row entries from pc.rowBase
-//   3  storage  FieldOut      (std430)   float value[] (vv), index i + j·width, j = 0 bottom row
-//   4  storage  LabelOut      (std430)   float label[] (ℓ in [0, 1], §7.1), same indexing
-//   5  texel    pptbfCellRectWords       8 words per block (column + row·columns): the rectangle
-//                                        of cells (ix0, iy0, w, h) whose keys are cached, then
-//                                        the first slot (point_cache.h CellRect)
-//   6  texel    pptbfPointSetsIn (R32_UINT) float slots (pptbf_point_cache.glsl), from pptbf_cells.comp
-//   7  texel    pptbfBordersIn (R32_UINT)   border points per (slot, k, fm) (pptbf_border_cache.glsl),
-//                                        from pptbf_borders.comp
-//   8  storage  PptbfMisses (std430)     the pixels the caches missed: their count, one indirect
-//                                        dispatch (groups, 1, 1) per chunk, the pixel indices
-// Specialization constants, so that the code a variant never needs is not compiled at all (on
-// lavapipe a branch runs both of its sides, masked, so unused code still costs its time):
-//   0  kCacheOnly  the caches cover the window: a pixel they miss (a key outside its block's
-//                  rectangle, a border not cached) is appended to binding 8 instead of being
-//                  computed; a fix-up dispatch (pc.fromList) then computes those pixels in place
-//   1  kCellular   the file has a cellular window (ω ≠ 0)
-//   2–5            the file's mixture, window shape, L2 norms and whether its frequency is 0
-//                  (−1 / false: read from the uniforms), see PptbfPass::Impl::Variant
-//   6  kBorderCache with kCacheOnly: the border cache is filled (else borders are marched in place:
-//                  files with more than 32 sectors, where caching them all costs more)
-//   7  kInPlace    no cache is read (windows with few pixels per key: coarse pyramid levels; and
-//                  the fix-up lists): every pixel draws its own P set and marches its own borders
-// Push constants: window size, tile offset (the dispatch covers pixels tileOffset + gid), plane
-// constants (oxl, oyl, scale, rowBase, periodX, periodY), and whether the point-set cache is
-// filled (useCache; a key outside its block's rectangle is computed in place), the border
-// cache's points and sectors per slot (borderPoints = 0: no border cache), and whether the
-// dispatch computes chunk tileX of binding 8's list (fromList; an indirect dispatch, 64 per group).
+// Bindings, push constants and specialization constants: shaders/include/pptbf_interface.h (the
+// C++ side includes the same file). Specialization constants fold away the code a variant never
+// needs (on lavapipe a branch runs both of its sides, masked, so unused code still costs its time):
+//   kCacheOnly    the caches cover the window: a pixel they miss (a key outside its block's
+//                 rectangle, a border not cached) is appended to the miss list instead of being
+//                 computed; a fix-up dispatch (pc.fromList) then computes those pixels in place
+//   kCellular     the file has a cellular window (ω ≠ 0)
+//   kMixture, kShape, kL2, kFreq  the file's mixture, window shape, L2 norms and whether its
+//                 frequency is 0 (−1 / false: read from the uniforms), see PptbfPass::Impl::Variant
+//   kBorderCache  with kCacheOnly: the border cache is filled (else borders are marched in place:
+//                 files with more than 32 sectors, where caching them all costs more)
+//   kInPlace      no cache is read (windows with few pixels per key: coarse pyramid levels; and
+//                 the fix-up lists): every pixel draws its own P set and marches its own borders
 #extension GL_GOOGLE_include_directive : require
 
 // The per-file switches (pptbf_inputs.glsl) as specialization constants (below).
@@ -45,14 +26,16 @@
 #define PPTBF_FNORM (kL2 ? 2.0 : u.fnorm)
 #define PPTBF_FREQ_NONZERO (kFreq >= 0 ? kFreq != 0 : u.freq != 0)
 
-layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
+#include "pptbf_interface.h"
+
+layout(local_size_x = kPptbfWorkgroupSize, local_size_y = kPptbfWorkgroupSize, local_size_z = 1) in;
 
 #include "pptbf_inputs.glsl"
 
-layout(set = 0, binding = 2) uniform usamplerBuffer pptbfBlockWords;
-layout(std430, set = 0, binding = 3) writeonly buffer FieldOut { float fieldOut[]; };
-layout(std430, set = 0, binding = 4) writeonly buffer LabelOut { float labelOut[]; };
-layout(set = 0, binding = 5) uniform usamplerBuffer pptbfCellRectWords;
+layout(set = 0, binding = kPptbfBindingBlocks) uniform usamplerBuffer pptbfBlockWords;
+layout(std430, set = 0, binding = kPptbfBindingField) writeonly buffer FieldOut { float fieldOut[]; };
+layout(std430, set = 0, binding = kPptbfBindingLabel) writeonly buffer LabelOut { float labelOut[]; };
+layout(set = 0, binding = kPptbfBindingCellRects) uniform usamplerBuffer pptbfCellRectWords;
 
 // Entry e of the block table (8 words: noise offsets, model offsets) as 2 vec4.
 vec4 pptbfBlock(int e, int part) {
@@ -67,39 +50,25 @@ ivec4 pptbfCellRect(int b) {
                  texelFetch(pptbfCellRectWords, w + 2).x, texelFetch(pptbfCellRectWords, w + 3).x);
 }
 int pptbfCellRectBase(int b) { return int(texelFetch(pptbfCellRectWords, 8 * b + 4).x); }
-layout(set = 0, binding = 6) uniform usamplerBuffer pptbfPointSetsIn;
-layout(set = 0, binding = 7) uniform usamplerBuffer pptbfBordersIn;
+layout(set = 0, binding = kPptbfBindingPointSets) uniform usamplerBuffer pptbfPointSetsIn;
+layout(set = 0, binding = kPptbfBindingBorders) uniform usamplerBuffer pptbfBordersIn;
 // Words 4 + 3c .. 6 + 3c: VkDispatchIndirectCommand of fix-up chunk c (pc.fixupChunk pixels of
-// the list each, so that no fix-up dispatch is longer than a tile); PptbfPass kFixupChunks.
-const uint kFixupChunks = 256u;
-layout(std430, set = 0, binding = 8) buffer PptbfMisses {
+// the list each, so that no fix-up dispatch is longer than a tile).
+layout(std430, set = 0, binding = kPptbfBindingMisses) buffer PptbfMisses {
     uint missCount, missPad0, missPad1, missPad2;
-    uint missArgs[3u * kFixupChunks];
+    uint missArgs[3u * uint(kFixupChunks)];
     uint missPixel[];
 };
-layout(constant_id = 0) const bool kCacheOnly = false;
-layout(constant_id = 1) const bool kCellular = true;
-layout(constant_id = 2) const int kMixture = -1;  // −1: u.mixture
-layout(constant_id = 3) const int kShape = -1;    // −1: u.shape
-layout(constant_id = 4) const bool kL2 = false;   // true: u.wnorm = u.fnorm = 2
-layout(constant_id = 5) const int kFreq = -1;     // −1: u.freq ≠ 0 decides; 0: u.freq = 0; 1: ≠ 0
-layout(constant_id = 6) const bool kBorderCache = true;  // kCacheOnly: border misses go to the list
-layout(constant_id = 7) const bool kInPlace = false;     // no cache is read
+layout(constant_id = kSpecCacheOnly) const bool kCacheOnly = false;
+layout(constant_id = kSpecCellular) const bool kCellular = true;
+layout(constant_id = kSpecMixture) const int kMixture = -1;  // −1: u.mixture
+layout(constant_id = kSpecShape) const int kShape = -1;      // −1: u.shape
+layout(constant_id = kSpecL2) const bool kL2 = false;        // true: u.wnorm = u.fnorm = 2
+layout(constant_id = kSpecFreq) const int kFreq = -1;        // −1: u.freq ≠ 0 decides; 0: u.freq = 0; 1: ≠ 0
+layout(constant_id = kSpecBorderCache) const bool kBorderCache = true;  // kCacheOnly: border misses go to the list
+layout(constant_id = kSpecInPlace) const bool kInPlace = false;         // no cache is read
 
-layout(push_constant) uniform PptbfPush {
-    int width; int height;    // whole window, output pixels
-    int tileX; int tileY;     // pixel offset of this dispatch inside the window
-    int tileW; int tileH;     // size of this dispatch (pixels outside are skipped)
-    float oxl; float oyl;     // plane.h: f32(ox − bx0·B), f32(oy − by0·B)
-    float scale;              // f32(window scale)
-    int rowBase;              // index of the first row entry in the block table (= number of columns)
-    float periodX; float periodY;
-    int useCache;             // 1: the cell rectangles / point sets hold this window's point sets
-    int borderPoints;         // border cache: points per slot (0: none)
-    int borderSectors;        // border cache: sectors per point
-    int fixupChunk;           // pixels of the miss list per fix-up dispatch (a multiple of 64)
-    int fromList;             // 1: a fix-up dispatch, the pixels of list chunk tileX
-} pc;
+layout(push_constant) uniform PptbfPush { PPTBF_PUSH_FIELDS(SPT_FIELD) } pc;
 
 // Set when a cache missed this pixel (kCacheOnly): its values are then not written.
 bool gMiss = false;
@@ -143,7 +112,7 @@ void pointSetAt(float x, float y, int block) {
 void main() {
     int i, j;
     if (pc.fromList != 0) {
-        uint n = uint(pc.tileX) * uint(pc.fixupChunk) + gl_WorkGroupID.x * 64u + gl_LocalInvocationIndex;
+        uint n = uint(pc.tileX) * uint(pc.fixupChunk) + gl_WorkGroupID.x * uint(kPptbfListGroupSize) + gl_LocalInvocationIndex;
         if (n >= missCount) return;
         uint p = missPixel[n];
         i = int(p % uint(pc.width));
@@ -163,7 +132,7 @@ void main() {
     if (kCacheOnly && gMiss) {
         uint n = atomicAdd(missCount, 1u);
         missPixel[n] = idx;
-        if (n % 64u == 0u) atomicAdd(missArgs[3u * (n / uint(pc.fixupChunk))], 1u);
+        if (n % uint(kPptbfListGroupSize) == 0u) atomicAdd(missArgs[3u * (n / uint(pc.fixupChunk))], 1u);
         return;
     }
     fieldOut[idx] = r.x;

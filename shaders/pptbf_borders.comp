@@ -10,19 +10,16 @@
 // c varies fastest, so the lanes of slots with few candidates leave together.
 #extension GL_GOOGLE_include_directive : require
 
-layout(local_size_x = 64, local_size_y = 1, local_size_z = 1) in;
+#include "pptbf_interface.h"
+
+layout(local_size_x = kPptbfPrepassGroupSize, local_size_y = 1, local_size_z = 1) in;
 
 #include "pptbf_inputs.glsl"
 
-layout(set = 0, binding = 2) uniform usamplerBuffer pptbfPointSetsIn;
-layout(std430, set = 0, binding = 3) writeonly buffer PptbfBorders { float pptbfBorders[]; };
+layout(set = 0, binding = kBordersBindingPointSets) uniform usamplerBuffer pptbfPointSetsIn;
+layout(std430, set = 0, binding = kBordersBindingBorders) writeonly buffer PptbfBorders { float pptbfBorders[]; };
 
-layout(push_constant) uniform BordersPush {
-    int first;    // first invocation of this dispatch
-    int count;    // invocations in this dispatch
-    int points;   // borderPoints: cached points per slot
-    int sectors;  // borderSectors: cached sectors per point
-} pc;
+layout(push_constant) uniform BordersPush { PPTBF_BORDERS_PUSH_FIELDS(SPT_FIELD) } pc;
 
 #include "pptbf_prng.glsl"
 #include "pptbf_point_process.glsl"

@@ -9,19 +9,15 @@
 // keys [first, first + count) of this dispatch (dispatches are chunked).
 #extension GL_GOOGLE_include_directive : require
 
-layout(local_size_x = 64, local_size_y = 1, local_size_z = 1) in;
+#include "pptbf_interface.h"
+
+layout(local_size_x = kPptbfPrepassGroupSize, local_size_y = 1, local_size_z = 1) in;
 
 #include "pptbf_inputs.glsl"
 
-layout(std430, set = 0, binding = 2) buffer PptbfPointSets { float pptbfPointSets[]; };
+layout(std430, set = 0, binding = kCellsBindingPointSets) buffer PptbfPointSets { float pptbfPointSets[]; };
 
-layout(push_constant) uniform CellsPush {
-    ivec4 rect;   // ix0, iy0, w, h
-    int base;     // first slot of the rectangle
-    int S;        // pavementSubdivision()
-    int first;    // first key index of this dispatch
-    int count;    // keys in this dispatch
-} pc;
+layout(push_constant) uniform CellsPush { PPTBF_CELLS_PUSH_FIELDS(SPT_FIELD) } pc;
 
 #include "pptbf_prng.glsl"
 #include "pptbf_point_process.glsl"

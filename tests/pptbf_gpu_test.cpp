@@ -187,7 +187,7 @@ TEST(PptbfGpu, TilesGiveTheSamePixels) {
   std::vector<float> one(size_t(w.width) * w.height), tiled(one.size());
   vk::Buffer read(ctx, one.size() * sizeof(float), vk::MemoryUse::Readback);
   auto run = [&](std::vector<float>& out) {
-    ctx.submit([&](VkCommandBuffer cmd) {
+    ctx.submit([&](vk::Sequence& cmd) {
       pass.record(cmd, w);
       vk::recordCopy(cmd, pass.field(), read, out.size() * sizeof(float));
       vk::transferBarrier(cmd);
@@ -226,7 +226,7 @@ TEST(PptbfGpu, PointSetCacheNeverChangesAPixel) {
     pass.setPointCacheEnabled(cache, true);  // small windows: the caches would be skipped
     pass.setSpecialized(specialized);
     const size_t n = size_t(w.width) * w.height;
-    ctx.submit([&](VkCommandBuffer cmd) {
+    ctx.submit([&](vk::Sequence& cmd) {
       pass.record(cmd, w);
       vk::recordCopy(cmd, pass.field(), read, n * sizeof(float));
       VkBufferCopy region{0, n * sizeof(float), n * sizeof(float)};

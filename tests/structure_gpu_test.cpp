@@ -100,7 +100,7 @@ TEST(StructureGpu, JumpFloodMatchesReferenceBitExact) {
     const int W = c.binary.width, H = c.binary.height;
     vk::Buffer binary = uploadVector(ctx, asU32(c.binary));
     JumpFloodPass pass(ctx, binary, W, H, c.config);
-    ctx.submit([&](VkCommandBuffer cmd) { pass.record(cmd); });
+    ctx.submit([&](vk::Sequence& cmd) { pass.record(cmd); });
     const std::vector<uint32_t> seeds = downloadVector<uint32_t>(ctx, pass.seeds(), c.binary.size());
     const std::vector<float> distance = downloadVector<float>(ctx, pass.distance(), c.binary.size());
     const Grid<uint32_t> refSeeds = jfaSeeds(c.binary, c.config);
@@ -136,7 +136,7 @@ TEST(StructureGpu, ThresholdJumpFloodGuidanceChain) {
   ThresholdPass threshold(ctx, fieldBuf, W, H);
   JumpFloodPass jfa(ctx, threshold.binary(), W, H);
   GuidancePass guidance(ctx, fieldBuf, ellBuf, jfa.distance(), W, H);
-  ctx.submit([&](VkCommandBuffer cmd) {
+  ctx.submit([&](vk::Sequence& cmd) {
     threshold.record(cmd, T);
     jfa.record(cmd);
     guidance.record(cmd, params);

@@ -61,7 +61,7 @@ WindowRun runWindow(vk::Context& ctx, pptbf::PptbfPass& pass, const StructureThr
   const pptbf::Window padded = pipeline.pptbfWindow(window);
   EXPECT_EQ(padded.width, window.width + 2 * pipeline.pad());
   const StructureSettings s = makeSettings(threshold, epsilon, chi, nLabels);
-  ctx.submit([&](VkCommandBuffer cmd) {
+  ctx.submit([&](vk::Sequence& cmd) {
     pass.record(cmd, padded);
     EXPECT_EQ(pipeline.record(cmd, s), unsigned(StructurePipeline::kAll));
   });
@@ -73,7 +73,7 @@ WindowRun runWindow(vk::Context& ctx, pptbf::PptbfPass& pass, const StructureThr
 
 StructureThreshold statsThreshold(vk::Context& ctx, pptbf::PptbfPass& pass, double t) {
   const pptbf::Window w = referenceStatisticsWindow();
-  ctx.submit([&](VkCommandBuffer cmd) { pass.record(cmd, w); });
+  ctx.submit([&](vk::Sequence& cmd) { pass.record(cmd, w); });
   return StructureThreshold(download(ctx, pass.field(), std::size_t(w.width) * w.height), t);
 }
 
@@ -197,13 +197,13 @@ TEST(StructurePipeline, ChiEpsilonThresholdChangesDoNotReevaluateThePptbf) {
   const pptbf::Window padded = pipeline.pptbfWindow(window);
   const std::size_t n = std::size_t(padded.width) * padded.height;
   // The PPTBF runs exactly once, here.
-  ctx.submit([&](VkCommandBuffer cmd) { pass.record(cmd, padded); });
+  ctx.submit([&](vk::Sequence& cmd) { pass.record(cmd, padded); });
   const std::vector<float> field0 = download(ctx, pass.field(), n), label0 = download(ctx, pass.label(), n);
 
   auto expectSameAsFresh = [&](const StructureSettings& s, const char* what) {
     const StructureMaps updated = pipeline.readCore(ctx);
     StructurePipeline fresh(ctx, pass.field(), pass.label(), window.width, window.height);
-    ctx.submit([&](VkCommandBuffer cmd) { EXPECT_EQ(fresh.recordAll(cmd, s), unsigned(StructurePipeline::kAll)); });
+    ctx.submit([&](vk::Sequence& cmd) { EXPECT_EQ(fresh.recordAll(cmd, s), unsigned(StructurePipeline::kAll)); });
     const StructureMaps full = fresh.readCore(ctx);
     EXPECT_EQ(updated.binary.data, full.binary.data) << what;
     EXPECT_EQ(updated.distance.data, full.distance.data) << what;
@@ -219,7 +219,7 @@ TEST(StructurePipeline, ChiEpsilonThresholdChangesDoNotReevaluateThePptbf) {
   };
   auto update = [&](const StructureSettings& s) {
     unsigned stages = 0;
-    ctx.submit([&](VkCommandBuffer cmd) { stages = pipeline.record(cmd, s); });
+    ctx.submit([&](vk::Sequence& cmd) { stages = pipeline.record(cmd, s); });
     return stages;
   };
 

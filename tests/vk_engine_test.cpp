@@ -27,7 +27,7 @@ TEST(VkEngine, DispatchScalesBufferWithPushAndSpecConstants) {
   VkDescriptorSet set = pipe.makeSet({&data});
   struct { uint32_t count; float factor; } push{n, 3.0f};
   vk::Timestamps ts(ctx, 2);
-  ctx.submit([&](VkCommandBuffer cmd) {
+  ctx.submit([&](vk::Sequence& cmd) {
     ts.reset(cmd);
     ts.write(cmd, 0);
     pipe.dispatch(cmd, set, &push, vk::groupsFor(n, 64));
@@ -65,7 +65,7 @@ TEST(VkEngine, PipelinesShareCompiledPrograms) {
   vk::upload(ctx, y, host.data(), n * sizeof(float));
   VkDescriptorSet sx = same.makeSet({&x}), sy = other.makeSet({&y});
   struct { uint32_t count; float factor; } push{n, 2.0f};
-  ctx.submit([&](VkCommandBuffer cmd) {
+  ctx.submit([&](vk::Sequence& cmd) {
     same.dispatch(cmd, sx, &push, vk::groupsFor(n, 64));
     other.dispatch(cmd, sy, &push, vk::groupsFor(n, 64));
     vk::computeBarrier(cmd);
@@ -88,7 +88,7 @@ TEST(VkEngine, HostVisibleBuffersAreMapped) {
   ASSERT_NE(down.mapped(), nullptr);
   auto v = up.view<uint32_t>();
   for (size_t i = 0; i < v.size(); ++i) v[i] = uint32_t(i * 7);
-  ctx.submit([&](VkCommandBuffer cmd) { vk::recordCopy(cmd, up, down, 64); vk::transferBarrier(cmd); });
+  ctx.submit([&](vk::Sequence& cmd) { vk::recordCopy(cmd, up, down, 64); vk::transferBarrier(cmd); });
   auto w = down.view<uint32_t>();
   for (size_t i = 0; i < w.size(); ++i) EXPECT_EQ(w[i], i * 7);
   test::expectNoValidationErrors();

@@ -47,7 +47,7 @@ void runBench(const BenchArgs& a, const Globals& g) {
   // lavapipe compiles the shader lazily, at the first dispatch: time a 16x16 one on its own.
   pass.setParams(params.front());
   const double f0 = nowMs();
-  ctx.submit([&](VkCommandBuffer cmd) { pass.record(cmd, pptbf::Window{0.0, 0.0, 1.0, 16, 16}); });
+  ctx.submit([&](vk::Sequence& cmd) { pass.record(cmd, pptbf::Window{0.0, 0.0, 1.0, 16, 16}); });
   const double firstDispatchMs = nowMs() - f0;
 
   std::printf("device: %s\npipeline start-up: %.0f ms (vkCreateComputePipelines %.0f ms), first dispatch: %.0f ms\n\n",
@@ -65,7 +65,7 @@ void runBench(const BenchArgs& a, const Globals& g) {
       std::vector<double> deviceRuns, wall, rethreshold;
       for (int r = 0; r < a.repeat + 1; ++r) {  // the first run warms caches, not counted
         const double w0 = nowMs();
-        ctx.submit([&](VkCommandBuffer cmd) {
+        ctx.submit([&](vk::Sequence& cmd) {
           ts.reset(cmd);
           ts.write(cmd, 0);
           pass.record(cmd, w);
@@ -75,7 +75,7 @@ void runBench(const BenchArgs& a, const Globals& g) {
         });
         const double w1 = nowMs();
         const double dev = ts.elapsedMs(0, 1);
-        ctx.submit([&](VkCommandBuffer cmd) {
+        ctx.submit([&](vk::Sequence& cmd) {
           ts.reset(cmd);
           ts.write(cmd, 2);
           threshold.record(cmd, 0.5f);

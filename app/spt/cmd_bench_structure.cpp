@@ -15,6 +15,7 @@
 #include "app/spt/commands.h"
 #include "engine/io/atomic_file.h"
 #include "engine/io/presets.h"
+#include "engine/pptbf/field_renderer.h"
 #include "engine/pptbf/pptbf_pass.h"
 #include "engine/structure/structure_pipeline.h"
 #include "engine/vk/buffer.h"
@@ -30,23 +31,6 @@ struct BenchStructureArgs {
   int clamp = 32;
   std::string json;
 };
-
-// PPTBF of `window` in row bands of about 2^20 pixels (one submission each); device ms summed.
-double timePptbf(vk::Context& ctx, pptbf::PptbfPass& pass, const pptbf::Window& window, vk::Timestamps& ts) {
-  const int band = std::max(1, int((1 << 20) / std::max(1, window.width)));
-  double ms = 0.0;
-  for (int r0 = 0; r0 < window.height; r0 += band) {
-    const int r1 = std::min(window.height, r0 + band);
-    ctx.submit([&](VkCommandBuffer cmd) {
-      ts.reset(cmd);
-      ts.write(cmd, 0);
-      pass.record(cmd, window, r0, r1);
-      ts.write(cmd, 1);
-    });
-    ms += ts.elapsedMs(0, 1);
-  }
-  return ms;
-}
 
 void runBenchStructure(const BenchStructureArgs& a, const Globals& g) {
   const std::vector<int> sizes = parseIntList(a.sizes, "--sizes", 16, 8192);
@@ -79,7 +63,7 @@ void runBenchStructure(const BenchStructureArgs& a, const Globals& g) {
     pass.setParams(params[p]);
     // Statistics: the reference window, once per preset (host stats, then one raw threshold).
     const pptbf::Window statsWindow = structure::referenceStatisticsWindow();
-    timePptbf(ctx, pass, statsWindow, ts);
+    pptbf::evaluateInBands(ctx, pass, statsWindow);
     std::vector<float> statsField(std::size_t(statsWindow.width) * statsWindow.height);
     vk::download(ctx, pass.field(), statsField.data(), statsField.size() * sizeof(float));
     const structure::StructureThreshold threshold(std::move(statsField), params[p].threshold);
@@ -93,8 +77,8 @@ void runBenchStructure(const BenchStructureArgs& a, const Globals& g) {
       const pptbf::Window padded = pipeline.pptbfWindow(window);
       std::vector<double> pptbfMs, thrMs, jfaMs, guideMs, totalMs, chiMs;
       for (int r = 0; r < a.repeat + 1; ++r) {  // run 0 warms up (JIT, caches); not counted
-        const double pm = timePptbf(ctx, pass, padded, ts);
-        ctx.submit([&](VkCommandBuffer cmd) {
+        const double pm = pptbf::evaluateInBands(ctx, pass, padded);
+        ctx.submit([&](vk::Sequence& cmd) {
           ts.reset(cmd);
           ts.write(cmd, 0);
           pipeline.thresholdPass().record(cmd, settings.threshold);
@@ -107,8 +91,8 @@ void runBenchStructure(const BenchStructureArgs& a, const Globals& g) {
         const double t01 = ts.elapsedMs(0, 1), t12 = ts.elapsedMs(1, 2), t23 = ts.elapsedMs(2, 3);
         // A change of χ: the pipeline re-records the guidance only (asserted here).
         pipeline.invalidate();
-        ctx.submit([&](VkCommandBuffer cmd) { pipeline.record(cmd, settings); });
-        ctx.submit([&](VkCommandBuffer cmd) {
+        ctx.submit([&](vk::Sequence& seq) { pipeline.record(seq, settings); });
+        ctx.submit([&](vk::Sequence& cmd) {
           ts.reset(cmd);
           ts.write(cmd, 0);
           if (pipeline.record(cmd, chiChange) != structure::StructurePipeline::kGuidance)

@@ -21,12 +21,14 @@
 #include "app/spt/bench_common.h"
 #include "app/spt/cli_common.h"
 #include "app/spt/commands.h"
-#include "app/spt/synth_job.h"
+#include "app/spt/synth_output.h"
+#include "spt_version.h"
 #include "engine/io/atomic_file.h"
 #include "engine/io/image_io.h"
 #include "engine/structure/exemplar_analysis.h"
 #include "engine/synthesis/procedural_guidance.h"
 #include "engine/synthesis/quality.h"
+#include "engine/synthesis/session.h"
 #include "engine/synthesis/synthesizer.h"
 
 #ifndef SPT_SOURCE_DIR_FOR_BENCH
@@ -53,16 +55,11 @@ fs::path dataDir(const BenchSynthArgs& a) {
   throw InputError("bench synth: tests/data/exemplars not found; run from the repository root or give --data DIR");
 }
 
-SynthJob caseJob(const fs::path& dir, const std::string& name, int size) {
-  SynthJob job;
-  job.exemplar = dir / name / "exemplar.png";
-  job.structure = dir / name / "structure.png";
-  job.paramsSource = "file";
-  job.paramsName = (dir / name / "pptbf_params.txt").string();
-  job.params = pptbf::loadParams(job.paramsName);
-  job.threshold = job.params.threshold;
-  job.width = job.height = size;
-  return job;
+synthesis::Recipe caseJob(const fs::path& dir, const std::string& name, int size) {
+  synthesis::Session::Builder b;
+  b.exemplar(dir / name / "exemplar.png").structure(dir / name / "structure.png").params(dir / name / "pptbf_params.txt");
+  b.size(size, size);
+  return b.recipe();
 }
 
 io::Image dropAlpha(const io::Image& im) {
@@ -126,9 +123,10 @@ io::Image readCoordinateMap(const fs::path& p) {
 }
 
 struct Run {
-  std::shared_ptr<const synthesis::ExemplarAnalysis> ex;
-  std::unique_ptr<synthesis::ProceduralGuidance> guide;
-  std::unique_ptr<synthesis::Synthesizer> syn;
+  std::unique_ptr<synthesis::Session> session;
+  const synthesis::ExemplarAnalysis* ex = nullptr;
+  synthesis::ProceduralGuidance* guide = nullptr;
+  synthesis::Synthesizer* syn = nullptr;
   double analysisS = 0, guideS = 0, guideOwnS = 0, firstS = 0, warmS = 0;
   synthesis::SynthesisResult result;
   std::vector<std::pair<const char*, double>> passMs;  // device time per kind of pass, last warm run
@@ -136,18 +134,19 @@ struct Run {
   std::vector<double> levelMs;                          // device time per level, last warm run
 };
 
-Run runCase(vk::Context& ctx, const SynthJob& job, const LoadedInputs& in, int repeats) {
+Run runCase(vk::Context& ctx, const synthesis::Recipe& job, const synthesis::SessionInputs& in, int repeats) {
   Run r;
-  // As spt synth: the analysis and the guidance set-up overlap (prepareSynthesis).
-  PreparedSynthesis p = prepareSynthesis(ctx, job, in);
-  r.ex = p.exemplar;
-  r.guide = std::move(p.guidance);
-  r.analysisS = p.analysisSeconds;
-  r.guideOwnS = p.guidanceSeconds;
-  double t = nowSeconds();
-  r.syn = std::make_unique<synthesis::Synthesizer>(ctx, r.ex, job.synth);
-  r.guideS = p.wallSeconds - p.analysisSeconds + (nowSeconds() - t);  // beyond the analysis
+  // As spt synth: the analysis and the guidance set-up overlap (the Session's constructor).
+  const double t0 = nowSeconds();
+  r.session = std::make_unique<synthesis::Session>(ctx, job, in);
+  r.ex = &r.session->exemplar();
+  r.guide = &r.session->guidance();
+  r.syn = &r.session->synthesizer();
+  r.analysisS = r.session->analysisSeconds();
+  r.guideOwnS = r.session->guidanceSeconds();
+  r.guideS = (nowSeconds() - t0) - r.analysisS;  // beyond the analysis (and the synthesizer's set-up)
   const synthesis::Rect w{job.originX, job.originY, job.width, job.height};
+  double t = 0;
   t = nowSeconds();
   r.result = r.syn->synthesize(w, *r.guide, true);
   r.firstS = nowSeconds() - t;
@@ -181,20 +180,21 @@ void runBenchSynth(const BenchSynthArgs& a, const Globals& g) {
   const fs::path dir = dataDir(a);
   if (!a.json.empty()) io::checkWritable(a.json);
   vk::Context ctx(contextOptions(g));
-  json report{{"device", ctx.deviceName()}, {"driver", ctx.driverDescription()}, {"spt_version", kSptVersion}};
+  json report{{"device", ctx.deviceName()}, {"driver", ctx.driverDescription()}, {"spt_version", SPT_VERSION}};
 
   if (!a.scoreCoords.empty()) {
     // Score another tool's coordinate map on our target, with our metrics.
     if (a.scoreCase != "asphalt" && a.scoreCase != "cells") throw InputError("--score-case must be asphalt or cells");
     io::Image c = readCoordinateMap(a.scoreCoords);
-    SynthJob job = caseJob(dir, a.scoreCase, c.width);
+    synthesis::Recipe job = caseJob(dir, a.scoreCase, c.width);
     job.height = c.height;
-    LoadedInputs in = loadInputs(job, false);
-    job.scale = defaultScale(in.exemplar.width);
+    synthesis::SessionInputs in = synthesis::loadInputs(job, false);
+    job.scale = synthesis::defaultScale(in.exemplar.width);
     Run r;
-    r.ex = synthesis::analyzeExemplar(exemplarInput(job, in), 2);
-    r.guide = std::make_unique<synthesis::ProceduralGuidance>(ctx, job.params, guidanceSettings(job));
-    r.syn = std::make_unique<synthesis::Synthesizer>(ctx, r.ex, job.synth);
+    r.session = std::make_unique<synthesis::Session>(ctx, job, in);
+    r.ex = &r.session->exemplar();
+    r.guide = &r.session->guidance();
+    r.syn = &r.session->synthesizer();
     const synthesis::Rect w{0, 0, c.width, c.height};
     const auto tg = targetGuidance(r, w);
     std::vector<glm::ivec2> coords(size_t(w.area()));
@@ -229,15 +229,15 @@ void runBenchSynth(const BenchSynthArgs& a, const Globals& g) {
   // ---- speed ----
   json speed = json::array();
   for (int size : sizes) {
-    SynthJob job = caseJob(dir, "asphalt", size);
-    LoadedInputs in = loadInputs(job, false);
+    synthesis::Recipe job = caseJob(dir, "asphalt", size);
+    synthesis::SessionInputs in = synthesis::loadInputs(job, false);
     in.exemplar = dropAlpha(in.exemplar);
-    job.scale = defaultScale(in.exemplar.width);
+    job.scale = synthesis::defaultScale(in.exemplar.width);
     Run rgb = runCase(ctx, job, in, a.repeats);
     const double rgbEnd = rgb.analysisS + rgb.guideS + rgb.firstS;
     // 5-map material.
-    SynthJob mjob = job;
-    LoadedInputs min = in;
+    synthesis::Recipe mjob = job;
+    synthesis::SessionInputs min = in;
     min.maps = derivedMaps(in.exemplar);
     for (const char* n : {"height", "normal", "roughness", "ao"}) mjob.maps.push_back({n, job.exemplar, ""});
     Run mat = runCase(ctx, mjob, min, a.repeats);
@@ -315,9 +315,9 @@ void runBenchSynth(const BenchSynthArgs& a, const Globals& g) {
     std::printf("\n%-8s %6s %10s %13s %10s %10s %8s\n", "case", "size", "adherence", "energy ratio", "verbatim%", "colourEMD", "synth s");
     for (const std::string name : {"asphalt", "cells"})
       for (int size : qsizes) {
-        SynthJob job = caseJob(dir, name, size);
-        LoadedInputs in = loadInputs(job, false);
-        job.scale = defaultScale(in.exemplar.width);
+        synthesis::Recipe job = caseJob(dir, name, size);
+        synthesis::SessionInputs in = synthesis::loadInputs(job, false);
+        job.scale = synthesis::defaultScale(in.exemplar.width);
         Run r = runCase(ctx, job, in, 0);
         const synthesis::Rect w{0, 0, size, size};
         const auto tg = targetGuidance(r, w);

@@ -14,6 +14,8 @@
 #include "app/spt/params_source.h"
 #include "engine/io/atomic_file.h"
 #include "engine/io/image_io.h"
+#include "engine/io/staged_dir.h"
+#include "engine/pptbf/field_renderer.h"
 #include "engine/pptbf/normalize.h"
 #include "engine/pptbf/plane.h"
 #include "engine/pptbf/pptbf_pass.h"
@@ -38,37 +40,6 @@ namespace {
 const std::vector<std::string> kOutputNames = {"binary.png", "distance.exr", "distance.png",
                                                "labels.png", "guidance.png", "chi.png"};
 
-// --out DIR: an existing writable directory, or a new one whose parent exists (created only when
-// everything is computed, so a failed run leaves nothing behind).
-class OutDir {
- public:
-  OutDir(const std::string& dir, const std::vector<fs::path>& inputs) : dir_(dir) {
-    std::error_code ec;
-    if (dir.empty()) throw InputError("--out: empty directory name");
-    if (fs::exists(dir_, ec)) {
-      if (!fs::is_directory(dir_, ec)) throw InputError("--out " + dir + ": exists and is not a directory");
-      for (const std::string& name : kOutputNames) io::checkWritable(dir_ / name, inputs);
-    } else {
-      fs::path parent = dir_.parent_path();
-      if (parent.empty()) parent = ".";
-      if (!fs::is_directory(parent, ec))
-        throw InputError("--out " + dir + ": parent directory '" + parent.string() + "' does not exist");
-      if (::access(parent.c_str(), W_OK) != 0)
-        throw InputError("--out " + dir + ": parent directory '" + parent.string() + "' is not writable");
-    }
-  }
-  fs::path file(const std::string& name) const { return dir_ / name; }
-  void create() const {
-    std::error_code ec;
-    fs::create_directory(dir_, ec);
-    if (ec && !fs::is_directory(dir_)) throw io::IoError(dir_.string() + ": cannot create directory (" + ec.message() + ")");
-  }
-  const fs::path& path() const { return dir_; }
-
- private:
-  fs::path dir_;
-};
-
 // Writes an RGB8 image from bottom-up rows of bytes (3 per pixel).
 void writeRgb8BottomUp(const fs::path& path, int W, int H, const std::vector<uint8_t>& rgb) {
   io::Image img;
@@ -86,11 +57,10 @@ void writeRgb8BottomUp(const fs::path& path, int W, int H, const std::vector<uin
 uint8_t toByte(double v) { return uint8_t(std::clamp(std::lround(v), 0l, 255l)); }
 
 // The six maps of a structure (procedural or exemplar), in the formats of the help text.
-void writeStructureMaps(const OutDir& out, const Binary& binary, const Grid<float>& distance,
+void writeStructureMaps(io::StagedDirectory& out, const Binary& binary, const Grid<float>& distance,
                         const Grid<GuidancePixel>& guidance, int nLabels, float clamp) {
   const int W = binary.width, H = binary.height;
   const std::size_t n = binary.size();
-  out.create();
   std::vector<uint8_t> grey(n);
   for (std::size_t k = 0; k < n; ++k) grey[k] = binary.data[k] ? 255 : 0;
   io::writeGray8BottomUp(out.file("binary.png"), W, H, grey);
@@ -115,6 +85,7 @@ void writeStructureMaps(const OutDir& out, const Binary& binary, const Grid<floa
   writeRgb8BottomUp(out.file("guidance.png"), W, H, rgb);
   for (std::size_t k = 0; k < n; ++k) grey[k] = toByte(255.0 * double(guidance.data[k].chi));
   io::writeGray8BottomUp(out.file("chi.png"), W, H, grey);
+  out.commit();
 }
 
 const char* kMapsHelp =
@@ -125,28 +96,6 @@ const char* kMapsHelp =
     "the background; the paper's Fig. 2 encoding), chi.png (chi per pixel, 255 = 1).";
 
 // ---- the PPTBF on the device -------------------------------------------------------------------
-
-// Evaluates `window` into pass.field()/label() in row bands of about 2^20 pixels, one submission
-// each (short submissions for GPU watchdogs; every pixel depends only on its world position, so
-// bands are seamless). Returns the device time (timestamps; 0 when unsupported).
-double evaluatePptbf(vk::Context& ctx, pptbf::PptbfPass& pass, const pptbf::Window& window, Progress* bar,
-                     uint64_t doneBefore) {
-  const int W = window.width, H = window.height;
-  const int band = std::max(1, int((1 << 20) / std::max(1, W)));
-  vk::Timestamps ts(ctx, 2);
-  double ms = 0.0;
-  for (int r0 = 0; r0 < H; r0 += band) {
-    const int r1 = std::min(H, r0 + band);
-    ctx.submit([&](VkCommandBuffer cmd) {
-      if (ts.supported()) ts.reset(cmd), ts.write(cmd, 0);
-      pass.record(cmd, window, r0, r1);
-      if (ts.supported()) ts.write(cmd, 1);
-    });
-    if (ts.supported()) ms += ts.elapsedMs(0, 1);
-    if (bar) bar->set(doneBefore + uint64_t(r1) * uint64_t(W));
-  }
-  return ms;
-}
 
 bool sameWindow(const pptbf::Window& a, const pptbf::Window& b) {
   return a.ox == b.ox && a.oy == b.oy && a.scale == b.scale && a.width == b.width && a.height == b.height;
@@ -195,7 +144,7 @@ void runRender(const RenderArgs& a, const Globals& g) {
   if (size.width + 2 * pad > structure::kJfaMaxSize || size.height + 2 * pad > structure::kJfaMaxSize)
     throw InputError("--size " + a.size + ": at most " + std::to_string(structure::kJfaMaxSize - 2 * pad) +
                      " pixels per side with --clamp " + std::to_string(config.clamp));
-  const OutDir out(a.out, a.source.inputFiles());
+  io::StagedDirectory out(a.out, kOutputNames, a.source.inputFiles());
 
   const pptbf::Window window{origin.x, origin.y, scale, size.width, size.height};
   const pptbf::Window padded = structure::paddedWindow(window, pad);
@@ -218,11 +167,12 @@ void runRender(const RenderArgs& a, const Globals& g) {
   std::vector<float> statsField;
   double pptbfMs = 0.0;
   if (!statsIsPadded) {
-    pptbfMs += evaluatePptbf(ctx, pass, stats, &bar, 0);
+    pptbfMs += pptbf::evaluateInBands(ctx, pass, stats, [&](uint64_t done, uint64_t) { bar.set(done); });
     statsField.resize(statsPixels);
     vk::download(ctx, pass.field(), statsField.data(), statsPixels * sizeof(float));
   }
-  pptbfMs += evaluatePptbf(ctx, pass, padded, &bar, statsIsPadded ? 0 : statsPixels);
+  const uint64_t before = statsIsPadded ? 0 : statsPixels;
+  pptbfMs += pptbf::evaluateInBands(ctx, pass, padded, [&](uint64_t done, uint64_t) { bar.set(before + done); });
   bar.finish();
   if (statsIsPadded) {
     statsField.resize(paddedPixels);
@@ -232,10 +182,11 @@ void runRender(const RenderArgs& a, const Globals& g) {
   structure::StructurePipeline pipeline(ctx, pass.field(), pass.label(), size.width, size.height, config);
   const structure::StructureSettings settings = structure::makeSettings(threshold, epsilon, chi, nLabels);
   vk::Timestamps ts(ctx, 2);
-  ctx.submit([&](VkCommandBuffer cmd) {
-    if (ts.supported()) ts.reset(cmd), ts.write(cmd, 0);
-    pipeline.record(cmd, settings);
-    if (ts.supported()) ts.write(cmd, 1);
+  ctx.submit([&](vk::Sequence& seq) {
+    ts.reset(seq);
+    ts.write(seq, 0);
+    pipeline.record(seq, settings);
+    ts.write(seq, 1);
   });
   const structure::StructureMaps maps = pipeline.readCore(ctx);
   writeStructureMaps(out, maps.binary, maps.distance, maps.guidance, nLabels, float(config.clamp));
@@ -249,7 +200,7 @@ void runRender(const RenderArgs& a, const Globals& g) {
                  "of the pixels; device time: PPTBF %.1f ms, structure stage %.2f ms -> %s\n",
                  size.width, size.height, pad, ctx.deviceName().c_str(), double(threshold.value()),
                  100.0 * double(fg) / double(maps.binary.size()), 100.0 * double(band) / double(maps.binary.size()), pptbfMs,
-                 ts.supported() ? ts.elapsedMs(0, 1) : 0.0, out.path().c_str());
+                 ts.supported() ? ts.elapsedMs(0, 1) : 0.0, out.target().c_str());
   }
 }
 
@@ -269,7 +220,7 @@ void runAnalyze(const AnalyzeArgs& a, const Globals& g) {
   options.majority = !a.noMajority;
   options.labels.nLabels = parseLabelCount(a.labelsCount, 0);
   options.labels.seed = a.seed;
-  const OutDir out(a.out, {a.structure});
+  io::StagedDirectory out(a.out, kOutputNames, {a.structure});
   structure::ExemplarAnalysisCache cache(a.cache.empty() ? fs::path() : fs::path(a.cache));
   std::shared_ptr<const structure::ExemplarAnalysis> analysis = cache.analyze(a.structure, options);
   const structure::ExemplarGuidance& r = analysis->result;
@@ -280,7 +231,7 @@ void runAnalyze(const AnalyzeArgs& a, const Globals& g) {
                  "spt: exemplar structure %dx%d: %.1f %% foreground, %zu components, %d kept, %d labels%s -> %s\n",
                  r.structure.width, r.structure.height, 100.0 * analysis->foregroundFraction,
                  r.labels.components.list.size(), r.labels.keptCount, r.labels.nLabels,
-                 c.diskHits ? " (from the cache)" : "", out.path().c_str());
+                 c.diskHits ? " (from the cache)" : "", out.target().c_str());
   }
 }
 

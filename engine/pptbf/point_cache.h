@@ -18,9 +18,10 @@
 
 namespace spt::pptbf {
 
-inline constexpr int kMaxPointSetPoints = 40;                      // PPTBF_MAX_POINTS
-inline constexpr int kBorderCandidates = 8;                        // kBorderCandidates (GLSL)
-inline constexpr int kPointSlotFloats = 4 + 2 * kBorderCandidates + 6 * kMaxPointSetPoints;  // (GLSL)
+// Sizes shared with the shaders (shaders/include/pptbf_interface.h).
+using gpu::kBorderCandidates;
+using gpu::kMaxPointSetPoints;
+using gpu::kPointSlotFloats;
 
 // One block's rectangle (two ivec4 in the shader): cells [ix0, ix0 + w) × [iy0, iy0 + h),
 // keys numbered from slot `base`, S² keys per cell.

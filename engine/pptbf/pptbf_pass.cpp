@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <future>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -15,6 +16,8 @@
 
 namespace spt::pptbf {
 namespace {
+
+using namespace gpu;  // the shader interface: bindings, constants, push layouts
 
 // Point-set cache capacity: blocks of a window with a rectangle each, and slots (≈ 1 KB each).
 // Windows beyond either (zoomed far out) compute distribute() per pixel, as without the cache.
@@ -35,18 +38,70 @@ constexpr int kMaxBorderSectors = 33;
 // 64 border marches (≈ 4 candidates × 4 sectors × 4), i.e. the marches of ≈ 21 pixels.
 constexpr int64_t kMinPixelsPerKey = 4;
 constexpr int64_t kMinPixelsPerBorderKey = 32;
-// Miss list (shaders/pptbf.comp binding 8): count, then one VkDispatchIndirectCommand per chunk
-// of the list, so that no fix-up dispatch computes more pixels than a tile.
-constexpr int kFixupChunks = 256;  // kFixupChunks (GLSL)
-constexpr size_t kMissHeaderBytes = 16 + 12 * kFixupChunks;
+constexpr size_t kMissHeaderBytes = size_t(kMissHeaderWords) * 4;
+
+constexpr VkDescriptorType kUB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+constexpr VkDescriptorType kTB = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+constexpr VkDescriptorType kSB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+
+const std::vector<VkDescriptorType>& mainBindings() {
+  static const std::vector<VkDescriptorType> b = vk::named({
+      {kPptbfBindingUniforms, kUB}, {kPptbfBindingTables, kTB}, {kPptbfBindingBlocks, kTB},
+      {kPptbfBindingField, kSB}, {kPptbfBindingLabel, kSB}, {kPptbfBindingCellRects, kTB},
+      {kPptbfBindingPointSets, kTB}, {kPptbfBindingBorders, kTB}, {kPptbfBindingMisses, kSB}});
+  return b;
+}
+
+// A variant of shaders/pptbf.comp (its specialization constants, pptbf_interface.h kSpec*).
+struct Variant {
+  bool cacheOnly = false, cellular = true;
+  int32_t mixture = -1, shape = -1;  // −1: from the uniforms
+  bool l2 = false;                   // the window and feature norms are both 2
+  int32_t freq = -1;                 // −1: from the uniforms; 0: frequency 0; 1: not 0
+  bool borderCache = true;           // cache-only: the border cache is filled (else marched in place)
+  bool inPlace = false;              // no cache is read
+  uint32_t key() const {
+    return uint32_t(cacheOnly) | uint32_t(cellular) << 1 | uint32_t(mixture + 1) << 2 | uint32_t(shape + 1) << 6 |
+           uint32_t(l2) << 10 | uint32_t(freq + 1) << 11 | uint32_t(borderCache) << 13 | uint32_t(inPlace) << 14;
+  }
+  std::vector<uint32_t> specConstants() const {
+    std::vector<uint32_t> s(8);
+    s[kSpecCacheOnly] = cacheOnly;
+    s[kSpecCellular] = cellular;
+    s[kSpecMixture] = uint32_t(mixture);
+    s[kSpecShape] = uint32_t(shape);
+    s[kSpecL2] = l2;
+    s[kSpecFreq] = uint32_t(freq);
+    s[kSpecBorderCache] = borderCache;
+    s[kSpecInPlace] = inPlace;
+    return s;
+  }
+  std::string programKey() const {
+    return vk::ComputePipeline::programKey("pptbf", mainBindings(), uint32_t(sizeof(Push)), specConstants());
+  }
+};
+
+// The file's switches folded in; cache-only (else in place, for windows that fill no cache).
+Variant specializedFor(const Uniforms& v, bool cacheOnly, bool borderCache) {
+  Variant r;
+  r.cacheOnly = cacheOnly;
+  r.inPlace = !cacheOnly;
+  r.borderCache = cacheOnly && borderCache;
+  r.cellular = v.wblend != 0.0f;
+  if (v.mixture >= 0 && v.mixture <= 5) r.mixture = v.mixture;
+  if (v.shape >= 0 && v.shape <= 3) r.shape = v.shape;
+  r.l2 = v.wnorm == 2.0f && v.fnorm == 2.0f;
+  r.freq = v.freq != 0 ? 1 : 0;
+  return r;
+}
 
 }  // namespace
 
 struct PptbfPass::Impl {
   Impl(vk::Context& c, int w, int h)
       : ctx(c), maxW(w), maxH(h),
-        uniforms(c, sizeof(gpu::Uniforms), vk::MemoryUse::Upload),
-        tables(c, sizeof(gpu::Tables), vk::MemoryUse::Device, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT),
+        uniforms(c, sizeof(Uniforms)),
+        tables(c, sizeof(Tables), vk::MemoryUse::Device, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT),
         // Columns of a window: at most width + 1 blocks (+ 1 for rounding), rows likewise.
         blocks(c, size_t(w + h + 4) * sizeof(BlockEntry), vk::MemoryUse::Device,
                VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT),
@@ -60,135 +115,155 @@ struct PptbfPass::Impl {
         slotCapacity(cacheSlots(w, h)),
         pointSets(c, slotCapacity * kPointSlotFloats * sizeof(float), vk::MemoryUse::Device,
                   VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT),
-        cells(c, "pptbf_cells",
-              {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER,
-               VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
-              sizeof(gpu::CellsPush)),
-        bordersPipe(c, "pptbf_borders",
-                    {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER,
-                     VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
-                    sizeof(gpu::BordersPush)),
-        // Grown on demand (growBorders); a small one first so that binding 7 is always valid.
+        // Grown on demand (growBorders); a small one first so that its binding is always valid.
         borders(c, 64 * kBorderEntryBytes, vk::MemoryUse::Device, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT) {
-    const gpu::Tables t = gpu::makeTables();
+    const Tables t = makeTables();
     vk::upload(c, tables, &t, sizeof t);
-    makeSets();
-    cellsSet = cells.makeSet({&uniforms, &tables, &pointSets});
   }
   vk::Context& ctx;
   int maxW, maxH;
   Params params{};
-  gpu::Uniforms u{};
+  Uniforms u{};
   bool haveParams = false;
   bool cacheEnabled = true;
   bool cacheForced = false;  // fill the caches even for windows with few pixels per key (tests)
-  bool specialize = true;    // main passes specialized to the file (else the general shader, tests)
+  Variants variants = Variants::Specialized;
+  bool usedFallback = false;
   int forcedTileW = 0, forcedTileH = 0;
   vk::Buffer uniforms, tables, blocks, field, label, misses, cellRects;
   size_t slotCapacity;
   vk::Buffer pointSets;
-  vk::ComputePipeline cells, bordersPipe;
   vk::Buffer borders;
-  VkDescriptorSet cellsSet, bordersSet;
-
-  // Variants of shaders/pptbf.comp (its specialization constants), made when first needed and
-  // shared through the Context (vk::ComputeProgram). The main passes are specialized to the
-  // file's switches: cache-only where the caches are filled, else in place; the in-place one
-  // also runs the cache-only pass's fix-up lists. The general shader, which reads the switches
-  // from the uniforms, runs only with setSpecialized(false) (tests compare against it).
-  struct Variant {
-    bool cacheOnly = false, cellular = true;
-    int32_t mixture = -1, shape = -1;  // −1: from the uniforms
-    bool l2 = false;                   // the window and feature norms are both 2
-    int32_t freq = -1;                 // −1: from the uniforms; 0: frequency 0; 1: not 0
-    bool borderCache = true;           // cache-only: the border cache is filled (else marched in place)
-    bool inPlace = false;              // no cache is read
-    uint32_t key() const {
-      return uint32_t(cacheOnly) | uint32_t(cellular) << 1 | uint32_t(mixture + 1) << 2 | uint32_t(shape + 1) << 6 |
-             uint32_t(l2) << 10 | uint32_t(freq + 1) << 11 | uint32_t(borderCache) << 13 | uint32_t(inPlace) << 14;
-    }
-    std::vector<uint32_t> specConstants() const {
-      return {cacheOnly, cellular, uint32_t(mixture), uint32_t(shape), l2, uint32_t(freq), borderCache, inPlace};
-    }
-  };
-  // The file's switches folded in; cache-only (else in place, for windows that fill no cache).
-  Variant specializedFor(const gpu::Uniforms& v, bool cacheOnly) const {
-    Variant r;
-    r.cacheOnly = cacheOnly;
-    r.inPlace = !cacheOnly;
-    r.borderCache = false;
-    r.cellular = v.wblend != 0.0f;
-    if (v.mixture >= 0 && v.mixture <= 5) r.mixture = v.mixture;
-    if (v.shape >= 0 && v.shape <= 3) r.shape = v.shape;
-    r.l2 = v.wnorm == 2.0f && v.fnorm == 2.0f;
-    r.freq = v.freq != 0 ? 1 : 0;
-    return r;
-  }
-  struct Pipeline {
-    std::unique_ptr<vk::ComputePipeline> pipe;
-    VkDescriptorSet set = VK_NULL_HANDLE;
-  };
-  std::map<uint32_t, Pipeline> variants;
-  Pipeline& variant(const Variant& v) {
-    Pipeline& p = variants[v.key()];
-    if (!p.pipe) {
-      p.pipe = std::make_unique<vk::ComputePipeline>(
-          ctx, "pptbf",
-          std::vector<VkDescriptorType>{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER,
-                                        VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                                        VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER,
-                                        VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER,
-                                        VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
-          uint32_t(sizeof(gpu::Push)), v.specConstants());
-      p.set = makeMainSet(*p.pipe);
-    }
-    return p;
-  }
-  VkDescriptorSet makeMainSet(vk::ComputePipeline& pipe) {
-    return pipe.makeSet({&uniforms, &tables, &blocks, &field, &label, &cellRects, &pointSets, &borders, &misses});
-  }
   PointCacheStats lastCache{};
   int borderPoints = 0, borderSectors = 0;  // of the last recordPointCache (0: no border cache)
   // The miss list's header as each cache-only pass starts it: count 0, then (0, 1, 1) per chunk.
   const std::vector<uint32_t> missHeaderReset = [] {
-    std::vector<uint32_t> h(kMissHeaderBytes / 4, 1u);
+    std::vector<uint32_t> h(kMissHeaderWords, 1u);
     h[0] = 0;
     for (int c = 0; c < kFixupChunks; ++c) h[4 + 3 * c] = 0;
     return h;
   }();
 
-  void makeSets() {
-    for (auto& [key, p] : variants) p.set = makeMainSet(*p.pipe);
-    bordersSet = bordersPipe.makeSet({&uniforms, &tables, &pointSets, &borders});
+  // A pipeline with its descriptor set over the current buffers (a new set when a buffer grows;
+  // sets a pending submission uses are never rewritten).
+  struct Pipeline {
+    std::unique_ptr<vk::ComputePipeline> pipe;
+    VkDescriptorSet set = VK_NULL_HANDLE;
+    uint64_t generation = 0;
+  };
+  uint64_t generation = 1;  // bumped when a buffer is replaced
+  std::map<uint32_t, Pipeline> mainPipes;
+  Pipeline cells, bordersPipe;
+
+  // ---- pipelines ----
+  std::unique_ptr<vk::ComputePipeline> makeMain(const Variant& v) {
+    return std::make_unique<vk::ComputePipeline>(ctx, "pptbf", mainBindings(), uint32_t(sizeof(Push)),
+                                                 v.specConstants());
+  }
+  Pipeline& mainPipeline(const Variant& v) {
+    Pipeline& p = mainPipes[v.key()];
+    if (!p.pipe) p.pipe = makeMain(v);
+    if (p.generation != generation) {
+      p.set = p.pipe->makeSet(vk::named({{kPptbfBindingUniforms, &uniforms}, {kPptbfBindingTables, &tables},
+                                         {kPptbfBindingBlocks, &blocks}, {kPptbfBindingField, &field},
+                                         {kPptbfBindingLabel, &label}, {kPptbfBindingCellRects, &cellRects},
+                                         {kPptbfBindingPointSets, &pointSets}, {kPptbfBindingBorders, &borders},
+                                         {kPptbfBindingMisses, &misses}}));
+      p.generation = generation;
+    }
+    return p;
+  }
+  // Two variants a record needs: compiled at the same time when neither exists yet (pipeline
+  // creation is thread-safe, and lavapipe spends ≈ 0.2 s per pptbf variant in it).
+  void prepareMainPipelines(const Variant& a, const Variant& b) {
+    if (mainPipes.count(a.key()) || mainPipes.count(b.key()) || a.key() == b.key()) return;
+    auto second = std::async(std::launch::async, [&] { return makeMain(b); });
+    auto first = makeMain(a);
+    mainPipes[a.key()].pipe = std::move(first);
+    mainPipes[b.key()].pipe = second.get();
+  }
+  Pipeline& cellsPipeline() {
+    if (!cells.pipe)
+      cells.pipe = std::make_unique<vk::ComputePipeline>(
+          ctx, "pptbf_cells",
+          vk::named({{kPptbfBindingUniforms, kUB}, {kPptbfBindingTables, kTB}, {kCellsBindingPointSets, kSB}}),
+          uint32_t(sizeof(CellsPush)));
+    if (cells.generation != generation) {
+      cells.set = cells.pipe->makeSet(vk::named(
+          {{kPptbfBindingUniforms, &uniforms}, {kPptbfBindingTables, &tables}, {kCellsBindingPointSets, &pointSets}}));
+      cells.generation = generation;
+    }
+    return cells;
+  }
+  Pipeline& bordersPipeline() {
+    if (!bordersPipe.pipe)
+      bordersPipe.pipe = std::make_unique<vk::ComputePipeline>(
+          ctx, "pptbf_borders",
+          vk::named({{kPptbfBindingUniforms, kUB}, {kPptbfBindingTables, kTB}, {kBordersBindingPointSets, kTB},
+                     {kBordersBindingBorders, kSB}}),
+          uint32_t(sizeof(BordersPush)));
+    if (bordersPipe.generation != generation) {
+      bordersPipe.set = bordersPipe.pipe->makeSet(
+          vk::named({{kPptbfBindingUniforms, &uniforms}, {kPptbfBindingTables, &tables},
+                     {kBordersBindingPointSets, &pointSets}, {kBordersBindingBorders, &borders}}));
+      bordersPipe.generation = generation;
+    }
+    return bordersPipe;
   }
 
-  // Zoomed far out (a world block per few pixels), the table indexed by block needs more
-  // entries than w + h + 4: a bigger buffer and a new descriptor set; the old ones stay alive
-  // (retired) because commands recorded earlier may still use them.
-  std::vector<vk::Buffer> retired;
+  // A buffer replaced by a bigger one: the old one is retired (commands recorded earlier may still
+  // use it) and every pipeline gets a new descriptor set.
+  void replace(vk::Buffer& buffer, size_t bytes, VkBufferUsageFlags usage) {
+    ctx.retire(std::move(buffer));
+    buffer = vk::Buffer(ctx, bytes, vk::MemoryUse::Device, usage);
+    ++generation;
+  }
+  // Zoomed far out (a world block per few pixels), the table indexed by block needs more entries
+  // than w + h + 4.
   void growBlockTable(size_t bytes) {
     if (bytes * 2 / 4 > ctx.limits().maxTexelBufferElements)
       throw std::invalid_argument("PptbfPass: window too far zoomed out (" + std::to_string(bytes / sizeof(BlockEntry)) +
                                   " plane blocks across it; use a smaller --scale or size)");
-    retired.push_back(std::move(blocks));
-    blocks = vk::Buffer(ctx, bytes * 2, vk::MemoryUse::Device, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
-    makeSets();
+    replace(blocks, bytes * 2, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
   }
-  // The border cache grows the same way (its size follows the window's keys and the file's sectors).
-  void growBorders(size_t bytes) {
-    retired.push_back(std::move(borders));
-    borders = vk::Buffer(ctx, bytes, vk::MemoryUse::Device, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
-    makeSets();
-  }
-  void recordBorders(VkCommandBuffer cmd, int64_t slots, int64_t pixels);
   // Δα = 2π / 2^nexp: sectors fm = ⌊φ / Δα⌋ ∈ [0, 2^nexp] (φ may round up to 2π).
   int borderSectorCount() const { return int(std::lround(2.0 * 3.14159265358979 / double(u.dalpha))) + 1; }
 
-  // Fills the point-set cache for rows [rowBegin, rowEnd); returns whether it is used.
+  // ---- the steps of record() ----
+  PlaneBlocks recordWindow(VkCommandBuffer cmd, const Window& window);
   bool recordPointCache(VkCommandBuffer cmd, const PlaneBlocks& blocks, const Window& window, int rowBegin,
                         int rowEnd);
+  void recordBorders(VkCommandBuffer cmd, int64_t slots, int64_t pixels);
+  struct Choice {
+    Pipeline* main = nullptr;
+    Pipeline* fixup = nullptr;  // cache-only main: the in-place pass of its miss list
+  };
+  Choice choosePipelines(bool useCache);
+  void recordTiles(VkCommandBuffer cmd, Pipeline& main, const PlaneBlocks& blocks, const Window& window, int rowBegin,
+                   int rowEnd, bool useCache, int chunk);
+  void recordFixups(VkCommandBuffer cmd, Pipeline& fix, const PlaneBlocks& blocks, const Window& window, int rowBegin,
+                    int rowEnd, int chunk);
+  int tilePixels() const {
+    // Keep each dispatch well under ~250 ms on lavapipe: relaxation tilings (ids 2, 3) cost
+    // about 10x more per pixel than the others.
+    const int tiling = haveParams ? params.tilingType() : 0;
+    return (tiling == 2 || tiling == 3) ? 128 * 128 : 256 * 128;
+  }
 };
 
+// The parameters and the window's block table, into the command buffer.
+PlaneBlocks PptbfPass::Impl::recordWindow(VkCommandBuffer cmd, const Window& window) {
+  PlaneBlocks pb = makePlaneBlocks(params, window);
+  std::vector<BlockEntry> table = pb.columns;
+  table.insert(table.end(), pb.rows.begin(), pb.rows.end());
+  const size_t bytes = table.size() * sizeof(BlockEntry);
+  if (bytes > blocks.size()) growBlockTable(bytes);
+  vk::recordUpdate(cmd, uniforms, &u, sizeof u);
+  vk::recordUpdate(cmd, blocks, table.data(), bytes);
+  return pb;
+}
+
+// Fills the point-set cache for rows [rowBegin, rowEnd); returns whether it is used.
 bool PptbfPass::Impl::recordPointCache(VkCommandBuffer cmd, const PlaneBlocks& pb, const Window& window,
                                        int rowBegin, int rowEnd) {
   lastCache = {};
@@ -208,18 +283,15 @@ bool PptbfPass::Impl::recordPointCache(VkCommandBuffer cmd, const PlaneBlocks& p
   if (!cacheForced && u.wblend != 0.0f && pixels < kMinPixelsPerBorderKey * plan.slots &&
       borderSectorCount() <= kMaxBorderSectors)
     return false;
-  const size_t bytes = plan.rects.size() * sizeof(CellRect);
-  for (size_t off = 0; off < bytes; off += 65536)
-    vkCmdUpdateBuffer(cmd, cellRects.handle(), off, std::min<size_t>(65536, bytes - off),
-                      reinterpret_cast<const char*>(plan.rects.data()) + off);
-  vk::transferBarrier(cmd);
+  vk::recordUpdate(cmd, cellRects, plan.rects.data(), plan.rects.size() * sizeof(CellRect));
+  Pipeline& pre = cellsPipeline();
   const int S2 = plan.subdivision * plan.subdivision;
   for (const CellRect& r : plan.rects) {
     const int keys = r.w * r.h * S2;
     for (int first = 0; first < keys; first += kCellsPerDispatch) {
-      gpu::CellsPush push{r.ix0, r.iy0, r.w, r.h, r.base, plan.subdivision, first,
-                          std::min(kCellsPerDispatch, keys - first)};
-      cells.dispatch(cmd, cellsSet, &push, vk::groupsFor(uint32_t(push.count), 64));
+      CellsPush push{glm::ivec4(r.ix0, r.iy0, r.w, r.h), r.base, plan.subdivision, first,
+                     std::min(kCellsPerDispatch, keys - first)};
+      pre.pipe->dispatch(cmd, pre.set, &push, vk::groupsFor(uint32_t(push.count), kPptbfPrepassGroupSize));
     }
   }
   vk::computeBarrier(cmd);
@@ -239,11 +311,13 @@ void PptbfPass::Impl::recordBorders(VkCommandBuffer cmd, int64_t slots, int64_t 
   if (sectors < 1 || sectors > kMaxBorderSectors || bytes > kMaxBorderBytes ||
       bytes / 4 > ctx.limits().maxTexelBufferElements)
     return;
-  if (bytes > borders.size()) growBorders(std::max(bytes, borders.size() * 2));
+  if (bytes > borders.size())
+    replace(borders, std::max(bytes, borders.size() * 2), VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
+  Pipeline& pre = bordersPipeline();
   for (int64_t first = 0; first < invocations; first += kBordersPerDispatch) {
-    gpu::BordersPush push{int32_t(first), int32_t(std::min<int64_t>(kBordersPerDispatch, invocations - first)),
-                          points, sectors};
-    bordersPipe.dispatch(cmd, bordersSet, &push, vk::groupsFor(uint32_t(push.count), 64));
+    BordersPush push{int32_t(first), int32_t(std::min<int64_t>(kBordersPerDispatch, invocations - first)), points,
+                     sectors};
+    pre.pipe->dispatch(cmd, pre.set, &push, vk::groupsFor(uint32_t(push.count), kPptbfPrepassGroupSize));
   }
   vk::computeBarrier(cmd);
   borderPoints = points;
@@ -251,27 +325,101 @@ void PptbfPass::Impl::recordBorders(VkCommandBuffer cmd, int64_t slots, int64_t 
   lastCache.borderEntries = invocations;
 }
 
-PptbfPass::PptbfPass(vk::Context& ctx, int maxWidth, int maxHeight) {
-  if (maxWidth < 1 || maxHeight < 1) throw std::invalid_argument("PptbfPass: empty size");
-  impl_ = new Impl(ctx, maxWidth, maxHeight);
+// The main pass and (cache-only) its fix-up pass. The cache-only variant has no in-place
+// distribute() or border march compiled in (a branch costs both sides on lavapipe); what it
+// misses goes to the fix-up pass. A specialized variant never compiled on this machine gives way
+// to the general shader when that one is warm: same pixels, no JIT compile.
+PptbfPass::Impl::Choice PptbfPass::Impl::choosePipelines(bool useCache) {
+  Choice c;
+  usedFallback = false;
+  const Variant general{};
+  if (variants == Variants::General) {
+    c.main = &mainPipeline(general);
+    return c;
+  }
+  const bool cellular = u.wblend != 0.0f;
+  const Variant main = specializedFor(u, useCache, !cellular || borderPoints > 0);
+  const Variant fix = specializedFor(u, false, false);
+  auto cold = [&](const Variant& v) {
+    return variants == Variants::Specialized && !mainPipes.count(v.key()) && !ctx.programIsWarm(v.programKey()) &&
+           ctx.programIsWarm(general.programKey());
+  };
+  if (cold(main)) {  // the general shader computes cache misses in place: no fix-up pass
+    usedFallback = true;
+    c.main = &mainPipeline(general);
+    return c;
+  }
+  if (useCache) {
+    if (cold(fix)) {
+      usedFallback = true;
+      c.fixup = &mainPipeline(general);  // reads the list, computes its pixels in place
+    } else {
+      prepareMainPipelines(main, fix);
+      c.fixup = &mainPipeline(fix);
+    }
+  }
+  c.main = &mainPipeline(main);
+  return c;
 }
 
-PptbfPass::~PptbfPass() { delete impl_; }
+// Tiles: full-width bands when the window is narrow, else square-ish blocks.
+void PptbfPass::Impl::recordTiles(VkCommandBuffer cmd, Pipeline& main, const PlaneBlocks& pb, const Window& window,
+                                  int rowBegin, int rowEnd, bool useCache, int chunk) {
+  int tileW = std::min(window.width, 256);
+  int tileH = std::max(8, (tilePixels() / tileW) / 8 * 8);
+  if (forcedTileW > 0 && forcedTileH > 0) {
+    tileW = forcedTileW;
+    tileH = forcedTileH;
+  }
+  for (int y = rowBegin; y < rowEnd; y += tileH) {
+    const int h = std::min(tileH, rowEnd - y);
+    for (int x = 0; x < window.width; x += tileW) {
+      const int w = std::min(tileW, window.width - x);
+      Push push = makePush(pb, window, x, y, w, h);
+      push.useCache = useCache ? 1 : 0;
+      push.borderPoints = useCache ? borderPoints : 0;
+      push.borderSectors = useCache ? borderSectors : 0;
+      push.fixupChunk = chunk;
+      main.pipe->dispatch(cmd, main.set, &push, vk::groupsFor(uint32_t(w), kPptbfWorkgroupSize),
+                          vk::groupsFor(uint32_t(h), kPptbfWorkgroupSize));
+    }
+  }
+}
+
+// The pixels the caches missed, in place: one indirect dispatch per chunk of the list (0 groups
+// when none).
+void PptbfPass::Impl::recordFixups(VkCommandBuffer cmd, Pipeline& fix, const PlaneBlocks& pb, const Window& window,
+                                   int rowBegin, int rowEnd, int chunk) {
+  vk::computeToIndirectBarrier(cmd);
+  const int64_t bandPixels = int64_t(window.width) * (rowEnd - rowBegin);
+  for (int c = 0; int64_t(c) * chunk < bandPixels; ++c) {
+    Push push = makePush(pb, window, c, rowBegin, window.width, rowEnd - rowBegin);
+    push.useCache = 1;
+    push.borderPoints = borderPoints;
+    push.borderSectors = borderSectors;
+    push.fixupChunk = chunk;
+    push.fromList = 1;
+    fix.pipe->dispatchIndirect(cmd, fix.set, &push, misses, 16 + 12 * VkDeviceSize(c));
+  }
+}
+
+PptbfPass::PptbfPass(vk::Context& ctx, int maxWidth, int maxHeight) {
+  if (maxWidth < 1 || maxHeight < 1) throw std::invalid_argument("PptbfPass: empty size");
+  impl_ = std::make_unique<Impl>(ctx, maxWidth, maxHeight);
+}
+
+PptbfPass::~PptbfPass() {
+  vk::Context& ctx = impl_->ctx;
+  ctx.retire(std::move(impl_));  // a pending sequence may still use its buffers and sets
+}
 
 void PptbfPass::setParams(const Params& params, NegativeKeys keys) {
-  const gpu::Uniforms u = gpu::makeUniforms(params, keys);
-  std::memcpy(impl_->uniforms.mapped(), &u, sizeof u);
-  impl_->u = u;
+  impl_->u = makeUniforms(params, keys);
   impl_->params = params;
   impl_->haveParams = true;
 }
 
-int PptbfPass::tilePixels() const {
-  // Keep each dispatch well under ~250 ms on lavapipe: relaxation tilings (ids 2, 3) cost
-  // about 10x more per pixel than the others.
-  const int tiling = impl_->haveParams ? impl_->params.tilingType() : 0;
-  return (tiling == 2 || tiling == 3) ? 128 * 128 : 256 * 128;
-}
+int PptbfPass::tilePixels() const { return impl_->tilePixels(); }
 
 void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, int rowEnd) {
   Impl& m = *impl_;
@@ -282,89 +430,37 @@ void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, 
   if (rowBegin < 0) rowBegin = 0;
   if (rowBegin >= rowEnd) return;
 
-  const PlaneBlocks blocks = makePlaneBlocks(m.params, window);
-  std::vector<BlockEntry> table = blocks.columns;
-  table.insert(table.end(), blocks.rows.begin(), blocks.rows.end());
-  const size_t bytes = table.size() * sizeof(BlockEntry);
-  if (bytes > m.blocks.size()) m.growBlockTable(bytes);
-
-  // Earlier dispatches in this command buffer may still read the block table.
-  VkMemoryBarrier war{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-  war.srcAccessMask = VK_ACCESS_SHADER_READ_BIT;
-  war.dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
-                       0, 1, &war, 0, nullptr, 0, nullptr);
-  // vkCmdUpdateBuffer copies the data into the command buffer (≤ 65536 bytes per call).
-  for (size_t off = 0; off < bytes; off += 65536)
-    vkCmdUpdateBuffer(cmd, m.blocks.handle(), off, std::min<size_t>(65536, bytes - off),
-                      reinterpret_cast<const char*>(table.data()) + off);
-  vk::transferBarrier(cmd);
-  // Earlier dispatches may still read the point sets that the pre-pass rewrites.
-  vk::computeBarrier(cmd);
+  const PlaneBlocks blocks = m.recordWindow(cmd, window);
   const bool useCache = m.recordPointCache(cmd, blocks, window, rowBegin, rowEnd);
-
-  // The cache-only variant has no in-place distribute() or border march compiled in (a branch
-  // costs both sides on lavapipe); what it misses goes to the fix-up pass below.
-  const bool cellular = m.u.wblend != 0.0f;
-  const bool cacheOnly = useCache && m.specialize;  // a cached window takes the cache-only pass
-  Impl::Variant mainVariant;  // the general shader unless specialized
-  if (m.specialize) {
-    mainVariant = m.specializedFor(m.u, cacheOnly);
-    mainVariant.borderCache = cacheOnly && (!cellular || m.borderPoints > 0);
-  }
-  Impl::Pipeline& main = m.variant(mainVariant);
-  if (cacheOnly) {
-    // The previous record's fix-up pass may still read the header (indirect command).
-    VkMemoryBarrier war2{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
-                         VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &war2, 0, nullptr, 0, nullptr);
-    vkCmdUpdateBuffer(cmd, m.misses.handle(), 0, kMissHeaderBytes, m.missHeaderReset.data());
-    vk::transferBarrier(cmd);
-  }
-
-  // Tiles: full-width bands when the window is narrow, else square-ish blocks.
-  const int tileArea = tilePixels();
+  const Impl::Choice pipes = m.choosePipelines(useCache);
+  if (pipes.fixup) vk::recordUpdate(cmd, m.misses, m.missHeaderReset.data(), kMissHeaderBytes);
   // Fix-up chunks: a tile's pixels each (a multiple of 64), more for windows beyond 256 tiles.
   const int64_t bandPixels = int64_t(window.width) * (rowEnd - rowBegin);
-  const int chunk = int(std::max<int64_t>(tileArea, (bandPixels + kFixupChunks - 1) / kFixupChunks) + 63) / 64 * 64;
-  int tileW = std::min(window.width, 256);
-  int tileH = std::max(8, (tileArea / tileW) / 8 * 8);
-  if (m.forcedTileW > 0 && m.forcedTileH > 0) {
-    tileW = m.forcedTileW;
-    tileH = m.forcedTileH;
+  const int chunk = int(std::max<int64_t>(m.tilePixels(), (bandPixels + kFixupChunks - 1) / kFixupChunks) + 63) / 64 * 64;
+  m.recordTiles(cmd, *pipes.main, blocks, window, rowBegin, rowEnd, useCache, chunk);
+  if (pipes.fixup) m.recordFixups(cmd, *pipes.fixup, blocks, window, rowBegin, rowEnd, chunk);
+  vk::computeBarrier(cmd);
+}
+
+void PptbfPass::recordWarmUp(VkCommandBuffer cmd) {
+  Impl& m = *impl_;
+  if (!m.haveParams) throw std::logic_error("PptbfPass::recordWarmUp before setParams");
+  // A dispatch of zero-sized tiles: every invocation returns at once, but the driver compiles
+  // the pipeline for it (lavapipe JIT-compiles at the first dispatch).
+  Push push{};
+  std::vector<Variant> wanted = {Variant{}, specializedFor(m.u, false, false)};
+  const bool cellular = m.u.wblend != 0.0f;
+  wanted.push_back(specializedFor(m.u, true, !cellular || m.borderSectorCount() <= kMaxBorderSectors));
+  vk::recordUpdate(cmd, m.uniforms, &m.u, sizeof m.u);
+  for (const Variant& v : wanted) {
+    Impl::Pipeline& p = m.mainPipeline(v);
+    p.pipe->dispatch(cmd, p.set, &push, 1, 1);
   }
-  for (int y = rowBegin; y < rowEnd; y += tileH) {
-    const int h = std::min(tileH, rowEnd - y);
-    for (int x = 0; x < window.width; x += tileW) {
-      const int w = std::min(tileW, window.width - x);
-      gpu::Push push = gpu::makePush(blocks, window, x, y, w, h);
-      push.useCache = useCache ? 1 : 0;
-      push.borderPoints = useCache ? m.borderPoints : 0;
-      push.borderSectors = useCache ? m.borderSectors : 0;
-      push.fixupChunk = chunk;
-      main.pipe->dispatch(cmd, main.set, &push, vk::groupsFor(uint32_t(w), gpu::kWorkgroupSize),
-                          vk::groupsFor(uint32_t(h), gpu::kWorkgroupSize));
-    }
-  }
-  if (cacheOnly) {
-    // The pixels the caches missed, in place: one indirect dispatch per chunk of the list
-    // (0 groups when none).
-    VkMemoryBarrier list{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-    list.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
-    list.dstAccessMask = VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_SHADER_READ_BIT;
-    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
-                         VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &list, 0,
-                         nullptr, 0, nullptr);
-    Impl::Pipeline& fix = m.variant(m.specializedFor(m.u, false));  // in place
-    for (int c = 0; int64_t(c) * chunk < bandPixels; ++c) {
-      gpu::Push push = gpu::makePush(blocks, window, c, rowBegin, window.width, rowEnd - rowBegin);
-      push.useCache = 1;
-      push.borderPoints = m.borderPoints;
-      push.borderSectors = m.borderSectors;
-      push.fixupChunk = chunk;
-      push.fromList = 1;
-      fix.pipe->dispatchIndirect(cmd, fix.set, &push, m.misses, 16 + 12 * VkDeviceSize(c));
-    }
+  CellsPush cells{};
+  m.cellsPipeline().pipe->dispatch(cmd, m.cells.set, &cells, 1);
+  if (cellular) {
+    BordersPush borders{};
+    m.bordersPipeline().pipe->dispatch(cmd, m.bordersPipe.set, &borders, 1);
   }
   vk::computeBarrier(cmd);
 }
@@ -379,12 +475,15 @@ const vk::Buffer& PptbfPass::label() const { return impl_->label; }
 int PptbfPass::maxWidth() const { return impl_->maxW; }
 int PptbfPass::maxHeight() const { return impl_->maxH; }
 double PptbfPass::pipelineCreateMs() const {
-  double ms = impl_->cells.createMs() + impl_->bordersPipe.createMs();
-  for (const auto& [key, p] : impl_->variants) ms += p.pipe->createMs();
+  double ms = 0;
+  if (impl_->cells.pipe) ms += impl_->cells.pipe->createMs();
+  if (impl_->bordersPipe.pipe) ms += impl_->bordersPipe.pipe->createMs();
+  for (const auto& [key, p] : impl_->mainPipes) ms += p.pipe->createMs();
   return ms;
 }
 const vk::Buffer& PptbfPass::missList() const { return impl_->misses; }
-void PptbfPass::setSpecialized(bool specialized) { impl_->specialize = specialized; }
+void PptbfPass::setVariants(Variants v) { impl_->variants = v; }
+bool PptbfPass::lastUsedFallback() const { return impl_->usedFallback; }
 void PptbfPass::setPointCacheEnabled(bool enabled, bool evenForFewPixels) {
   impl_->cacheEnabled = enabled;
   impl_->cacheForced = evenForFewPixels;

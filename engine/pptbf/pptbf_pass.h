@@ -1,9 +1,17 @@
 #pragma once
 // PptbfPass: the PPTBF of a window of the plane on the GPU (shaders/pptbf.comp). Created once
-// for a maximum window size; owns its pipeline, the parameter uniform buffer, the tables and
-// the persistent output buffers. record() dispatches the window in tiles (no single dispatch
-// runs long enough for a GPU watchdog), never reads back, and ends with a compute barrier.
+// for a maximum window size; owns its pipelines, the parameter uniform buffer, the tables and the
+// persistent output buffers. record() dispatches the window in tiles (no single dispatch runs
+// long enough for a GPU watchdog), never reads back, and ends with a compute barrier.
+//
+// Submissions in flight: the parameters and the window travel inside the command buffer
+// (vkCmdUpdateBuffer), every record() starts with a barrier against earlier work on the pass's
+// buffers, and buffers that grow are retired through the Context (freed once no sequence can use
+// them). So several sequences may record the same pass with different parameters and be in
+// flight together: each sees its own parameters, in submission order, and each must copy the
+// field out (or consume it) before the next one's commands overwrite it.
 #include <cstdint>
+#include <memory>
 
 #include "engine/pptbf/params.h"
 #include "engine/pptbf/plane.h"
@@ -17,9 +25,11 @@ class PptbfPass {
  public:
   PptbfPass(vk::Context& ctx, int maxWidth, int maxHeight);
   ~PptbfPass();
+  PptbfPass(const PptbfPass&) = delete;
+  PptbfPass& operator=(const PptbfPass&) = delete;
 
-  // Uploads the parameters (host → uniform buffer); call before record() when they change.
-  // `keys` = NegativeKeys::Reference reproduces REF's undefined negative-key conversion.
+  // The parameters of the following record() calls (host only: record() puts them in the command
+  // buffer). `keys` = NegativeKeys::Reference reproduces REF's undefined negative-key conversion.
   void setParams(const Params& params, NegativeKeys keys = NegativeKeys::Periodic);
   // Fills field() and label() for `window` (width ≤ maxWidth, height ≤ maxHeight):
   // index i + j·window.width, j = 0 the bottom row. Only rows [rowBegin, rowEnd) are computed
@@ -34,8 +44,8 @@ class PptbfPass {
   int tilePixels() const;
   // Forces the dispatch tile size (0, 0 = automatic); tiles never change the pixels.
   void setTileSize(int width, int height);
-  // vkCreateComputePipelines time of the pipelines this pass made so far (the JIT on lavapipe;
-  // 0 for those the Context had already compiled).
+  // vkCreateComputePipelines time of the pipelines this pass made so far (0 for those the
+  // Context had already compiled).
   double pipelineCreateMs() const;
 
   // Per-key point-set cache (point_cache.h) and, for files with a cellular window, the border
@@ -44,10 +54,21 @@ class PptbfPass {
   // Windows with few pixels per key (coarse pyramid levels) skip the caches, where filling them
   // would cost more than it saves; `evenForFewPixels` fills them anyway (tests).
   void setPointCacheEnabled(bool enabled, bool evenForFewPixels = false);
-  // Main passes specialized to the file's switches (cache-only, or in place when no cache is
-  // filled), on by default. Off: the general shader, which reads the switches from the uniforms
-  // and computes cache misses in place (tests compare the two, bit for bit).
-  void setSpecialized(bool specialized);
+  // Which shader variants run. Specialized (default): the main passes are specialized to the
+  // file's switches (cache-only, or in place when no cache is filled); a variant that was never
+  // compiled on this machine (vk::Context::programIsWarm) is replaced by the general shader when
+  // that one is warm, which gives the same pixels without a JIT compile. General: the general
+  // shader only, which reads the switches from the uniforms and computes cache misses in place.
+  // SpecializedAlways: never the fallback (tests compare the variants with it, bit for bit).
+  enum class Variants { Specialized, General, SpecializedAlways };
+  void setVariants(Variants v);
+  void setSpecialized(bool specialized) { setVariants(specialized ? Variants::SpecializedAlways : Variants::General); }
+  // Makes sure every pipeline this file can use is compiled and JIT-warm: records one empty
+  // dispatch of each (the cache pre-passes, the specialized variants, the general shader).
+  void recordWarmUp(VkCommandBuffer cmd);
+  // The last record() ran the general shader where a specialized variant was wanted (not warm).
+  bool lastUsedFallback() const;
+
   struct PointCacheStats {
     bool used = false;  // the last record() filled and used the cache
     int64_t slots = 0;  // keys it planned (0 when the window has too many blocks)
@@ -55,13 +76,13 @@ class PptbfPass {
   };
   PointCacheStats lastPointCache() const;
   // The pixels the last record()'s cache-only pass missed and its fix-up pass computed
-  // (shaders/pptbf.comp binding 8: word 0 the count, words 4 + 3c .. 6 + 3c the indirect
-  // dispatch of chunk c < 256), for tests.
+  // (pptbf_interface.h kPptbfBindingMisses: word 0 the count, words 4 + 3c .. 6 + 3c the indirect
+  // dispatch of chunk c < kFixupChunks), for tests.
   const vk::Buffer& missList() const;
 
  private:
   struct Impl;
-  Impl* impl_;
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace spt::pptbf

@@ -47,7 +47,6 @@ StructureSettings makeSettings(const StructureThreshold& threshold, double epsil
 }
 
 namespace {
-int checkedPad(const JfaConfig& config) { return jfaPadding(config); }
 int paddedSize(int n, int pad, const char* what) {
   if (n <= 0) throw std::invalid_argument(std::string("StructurePipeline: ") + what + " must be > 0");
   if (n + 2 * pad > kJfaMaxSize)
@@ -61,7 +60,7 @@ StructurePipeline::StructurePipeline(vk::Context& ctx, const vk::Buffer& field, 
                                      int width, int height, const JfaConfig& config)
     : width_(width),
       height_(height),
-      pad_(checkedPad(config)),
+      pad_(jfaPadding(config)),
       config_(config),
       threshold_(ctx, field, paddedSize(width, pad_, "width"), paddedSize(height, pad_, "height")),
       jfa_(ctx, threshold_.binary(), width + 2 * pad_, height + 2 * pad_, config),
@@ -78,34 +77,34 @@ GuidanceParams StructurePipeline::guidanceParams(const StructureSettings& s) con
 }
 
 unsigned StructurePipeline::pending(const StructureSettings& s) const {
-  if (!valid_) return kAll;
-  if (s.threshold != last_.threshold && !(std::isnan(s.threshold) && std::isnan(last_.threshold))) return kAll;
-  return s == last_ ? kNone : kGuidance;
+  const StructureSettings* last = state_.assumed();
+  if (!last) return kAll;
+  if (s.threshold != last->threshold && !(std::isnan(s.threshold) && std::isnan(last->threshold))) return kAll;
+  return s == *last ? kNone : kGuidance;
 }
 
-unsigned StructurePipeline::record(VkCommandBuffer cmd, const StructureSettings& s) {
+unsigned StructurePipeline::record(vk::Sequence& seq, const StructureSettings& s) {
   if (s.nLabels < 1) throw std::invalid_argument("StructurePipeline: nLabels < 1");
   const unsigned stages = pending(s);
   if (stages & kThreshold) {
-    threshold_.record(cmd, s.threshold);
+    threshold_.record(seq, s.threshold);
     ++thresholdRecords_;
   }
   if (stages & kJumpFlood) {
-    jfa_.record(cmd);
+    jfa_.record(seq);
     ++jumpFloodRecords_;
   }
   if (stages & kGuidance) {
-    guidance_.record(cmd, guidanceParams(s));
+    guidance_.record(seq, guidanceParams(s));
     ++guidanceRecords_;
   }
-  last_ = s;
-  valid_ = true;
+  state_.recorded(seq, s, stages != kAll);
   return stages;
 }
 
-unsigned StructurePipeline::recordAll(VkCommandBuffer cmd, const StructureSettings& s) {
+unsigned StructurePipeline::recordAll(vk::Sequence& seq, const StructureSettings& s) {
   invalidate();
-  return record(cmd, s);
+  return record(seq, s);
 }
 
 StructureMaps StructurePipeline::readCore(vk::Context& ctx) const {

@@ -32,12 +32,14 @@
 // the threshold; χ = 0 there and the user's χ elsewhere. ε = 0 gives the empty band. (Centring on
 // P rather than 1 − t keeps T inside the band when REF's percentile rule misses t.)
 //
-// Re-recording. record() records only what changed since the last record(): a new threshold
-// value → threshold + jump flood + guidance; only χ, band, label count or code power → guidance;
-// nothing → nothing. It never evaluates the PPTBF — the pipeline has no access to it — so
-// changing threshold, ε or χ re-runs only the passes after the field. After the field buffers
+// Re-recording. record() records only what changed since the last SUBMITTED record(): a new
+// threshold value → threshold + jump flood + guidance; only χ, band, label count or code power →
+// guidance; nothing → nothing. It never evaluates the PPTBF — the pipeline has no access to it —
+// so changing threshold, ε or χ re-runs only the passes after the field. After the field buffers
 // were rewritten (new PPTBF window or parameters) call invalidate(): the next record() runs
-// every pass. record() assumes the command buffer it records into is submitted.
+// every pass. What the buffers hold is committed when the sequence is submitted
+// (vk::TrackedState): a discarded sequence changes nothing, and while one recording is
+// unsubmitted the next records every pass.
 #include <cstdint>
 #include <vector>
 
@@ -51,6 +53,7 @@
 #include "engine/structure/threshold_pass.h"
 #include "engine/vk/buffer.h"
 #include "engine/vk/context.h"
+#include "engine/vk/sequence.h"
 
 namespace spt::structure {
 
@@ -118,10 +121,10 @@ class StructurePipeline {
                     int height, const JfaConfig& config = {});
 
   // Records the passes that changed (see above); returns the Stage bits recorded.
-  unsigned record(VkCommandBuffer cmd, const StructureSettings& settings);
+  unsigned record(vk::Sequence& seq, const StructureSettings& settings);
   // Records every pass regardless of what changed.
-  unsigned recordAll(VkCommandBuffer cmd, const StructureSettings& settings);
-  void invalidate() { valid_ = false; }
+  unsigned recordAll(vk::Sequence& seq, const StructureSettings& settings);
+  void invalidate() { state_.invalidate(); }
   // What record(settings) would record now.
   unsigned pending(const StructureSettings& settings) const;
 
@@ -153,8 +156,7 @@ class StructurePipeline {
   ThresholdPass threshold_;
   JumpFloodPass jfa_;
   GuidancePass guidance_;
-  bool valid_ = false;
-  StructureSettings last_{};
+  vk::TrackedState<StructureSettings> state_;  // what the output buffers hold
   int thresholdRecords_ = 0, jumpFloodRecords_ = 0, guidanceRecords_ = 0;
 };
 

@@ -6,6 +6,7 @@
 
 #include "engine/structure/edt_reference.h"
 #include "engine/vk/context.h"
+#include "engine/vk/sequence.h"
 
 namespace spt::synthesis {
 
@@ -33,17 +34,19 @@ HostGuidanceFn downsampledGuidance(HostGuidanceFn finest) {
   };
 }
 
-void HostGuidance::record(VkCommandBuffer cmd, int level, const Rect& rect, vk::Buffer& dst) {
-  fn_(level, rect, tmp_);
+void HostGuidance::record(vk::Sequence& seq, int level, const Rect& rect, vk::Buffer& dst) {
+  std::vector<glm::vec4> values;
+  fn_(level, rect, values);
   const size_t bytes = size_t(rect.area()) * sizeof(glm::vec4);
-  if (tmp_.size() * sizeof(glm::vec4) < bytes)
+  if (values.size() * sizeof(glm::vec4) < bytes)
     throw std::runtime_error("synthesis: guidance source returned too few pixels");
-  if (staging_.size() <= size_t(level)) staging_.resize(level + 1);
-  if (!staging_[level].valid() || staging_[level].size() < bytes)
-    staging_[level] = vk::Buffer(ctx_, bytes, vk::MemoryUse::Upload);
-  std::memcpy(staging_[level].mapped(), tmp_.data(), bytes);
-  vk::recordCopy(cmd, staging_[level], dst, bytes);
-  vk::transferBarrier(cmd);
+  // A staging buffer of this sequence's own, kept until the device has finished it.
+  auto staging = std::make_shared<vk::Buffer>(ctx_, bytes, vk::MemoryUse::Upload);
+  std::memcpy(staging->mapped(), values.data(), bytes);
+  vk::beforeTransferWrite(seq);
+  vk::recordCopy(seq, *staging, dst, bytes);
+  vk::transferBarrier(seq);
+  seq.keep(std::move(staging));
 }
 
 float distanceCode(float d, const CodeParams& p) {

@@ -25,6 +25,7 @@
 #include "engine/structure/grid.h"
 #include "engine/synthesis/common.h"
 #include "engine/vk/buffer.h"
+#include "engine/vk/sequence.h"
 
 namespace spt::synthesis {
 
@@ -33,8 +34,8 @@ class GuidanceSource {
   virtual ~GuidanceSource() = default;
   // Records commands that write the guidance of `rect` (absolute pixels of `level`) into dst
   // (at least rect.area()·16 bytes) and make it visible to later compute reads. The
-  // synthesizer calls it once per level per window, inside its own command buffer.
-  virtual void record(VkCommandBuffer cmd, int level, const Rect& rect, vk::Buffer& dst) = 0;
+  // synthesizer calls it once per level per window, inside its own sequence.
+  virtual void record(vk::Sequence& seq, int level, const Rect& rect, vk::Buffer& dst) = 0;
 };
 
 // Host function filling `out` (rect.area() values, layout above) for a level's rect.
@@ -43,18 +44,17 @@ using HostGuidanceFn = std::function<void(int level, const Rect& rect, std::vect
 // A finest-level host function turned into every level by the downsampling rules above.
 HostGuidanceFn downsampledGuidance(HostGuidanceFn finest);
 
-// A GuidanceSource that calls a host function and uploads (staging buffers kept per level).
+// A GuidanceSource that calls a host function and uploads (a staging buffer per record, kept by
+// the sequence until the device has finished it).
 class HostGuidance : public GuidanceSource {
  public:
   HostGuidance(vk::Context& ctx, HostGuidanceFn fn) : ctx_(ctx), fn_(std::move(fn)) {}
-  void record(VkCommandBuffer cmd, int level, const Rect& rect, vk::Buffer& dst) override;
+  void record(vk::Sequence& seq, int level, const Rect& rect, vk::Buffer& dst) override;
   const HostGuidanceFn& function() const { return fn_; }
 
  private:
   vk::Context& ctx_;
   HostGuidanceFn fn_;
-  std::vector<vk::Buffer> staging_;
-  std::vector<glm::vec4> tmp_;
 };
 
 // ---- stand-ins for tests and tools (the real guidance comes from engine/structure) ----

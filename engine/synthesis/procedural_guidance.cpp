@@ -9,6 +9,7 @@
 #include "engine/pptbf/pptbf_pass.h"
 #include "engine/vk/context.h"
 #include "engine/vk/pipeline.h"
+#include "engine/vk/sequence.h"
 
 namespace spt::synthesis {
 
@@ -44,8 +45,9 @@ struct ProceduralGuidance::Entry {
   structure::StructurePipeline pipe;
   vk::Buffer packed;
   VkDescriptorSet set = VK_NULL_HANDLE;
-  Rect rect;
-  bool rendered = false;
+  vk::TrackedState<bool> rendered;  // the field holds the rect's PPTBF
+  uint64_t lastUse = 0;
+  size_t bytes = 0;
 };
 
 namespace {
@@ -116,37 +118,61 @@ pptbf::Window ProceduralGuidance::levelWindow(int level, const Rect& rect) const
   return w;
 }
 
-ProceduralGuidance::Entry& ProceduralGuidance::entry(int level, const Rect& rect) {
-  auto& e = entries_[{level, rect.w, rect.h}];
-  if (!e) e = std::make_unique<Entry>(ctx_, *pack_, params_, rect.w, rect.h, levelJfa(level));
-  return *e;
+size_t ProceduralGuidance::entryBytes(int w, int h, int pad) {
+  // Per padded pixel: field, ℓ, miss list, binary, two seed words, distance (4 B each) and the
+  // guidance pixel (16 B); per core pixel the packed vec4; plus the fixed caches (≈ 1.5 MB).
+  const size_t padded = size_t(w + 2 * pad) * size_t(h + 2 * pad);
+  return padded * (7 * 4 + 16) + size_t(w) * h * 16 + (size_t(3) << 19);
 }
 
-void ProceduralGuidance::record(VkCommandBuffer cmd, int level, const Rect& rect, vk::Buffer& dst) {
+ProceduralGuidance::Entry& ProceduralGuidance::entry(int level, const Rect& rect) {
+  const Key key{level, rect.x0, rect.y0, rect.w, rect.h};
+  auto it = entries_.find(key);
+  if (it == entries_.end()) {
+    const structure::JfaConfig jfa = levelJfa(level);
+    const size_t bytes = entryBytes(rect.w, rect.h, structure::jfaPadding(jfa));
+    // Least recently used first; retired, since a pending sequence may still read them.
+    while (!entries_.empty() && cachedBytes_ + bytes > settings_.cacheBytes) {
+      auto lru = std::min_element(entries_.begin(), entries_.end(),
+                                  [](const auto& a, const auto& b) { return a.second->lastUse < b.second->lastUse; });
+      cachedBytes_ -= lru->second->bytes;
+      ctx_.retire(std::move(lru->second));
+      entries_.erase(lru);
+    }
+    auto e = std::make_unique<Entry>(ctx_, *pack_, params_, rect.w, rect.h, jfa);
+    e->bytes = bytes;
+    cachedBytes_ += bytes;
+    it = entries_.emplace(key, std::move(e)).first;
+  }
+  it->second->lastUse = ++useClock_;
+  return *it->second;
+}
+
+void ProceduralGuidance::record(vk::Sequence& seq, int level, const Rect& rect, vk::Buffer& dst) {
   if (level < 0 || level > 20 || rect.w <= 0 || rect.h <= 0)
     throw std::invalid_argument("procedural guidance: bad level or rectangle");
   const size_t bytes = size_t(rect.area()) * sizeof(glm::vec4);
   if (dst.size() < bytes) throw std::invalid_argument("procedural guidance: destination buffer too small");
   Entry& e = entry(level, rect);
-  if (!e.rendered || !(e.rect == rect)) {
-    e.pass.record(cmd, structure::paddedWindow(levelWindow(level, rect), e.pipe.pad()));
+  if (!e.rendered.assumed()) {
+    e.pass.record(seq, structure::paddedWindow(levelWindow(level, rect), e.pipe.pad()));
     e.pipe.invalidate();
-    e.rect = rect;
-    e.rendered = true;
+    e.rendered.recorded(seq, true, false);
     ++pptbfEvaluations_;
   }
-  if (e.pipe.record(cmd, structureSettings()) != 0) ++structureRecords_;
+  if (e.pipe.record(seq, structureSettings()) != 0) ++structureRecords_;
   const PackPush push{uint32_t(rect.w), uint32_t(rect.h), uint32_t(e.pipe.paddedWidth()), uint32_t(e.pipe.pad()),
                       float(1 << level), settings_.code.range, settings_.code.power, float(settings_.nLabels)};
-  pack_->dispatch(cmd, e.set, &push, vk::groupsFor(uint32_t(rect.w), 16), vk::groupsFor(uint32_t(rect.h), 16));
-  vk::computeBarrier(cmd);
-  vk::recordCopy(cmd, e.packed, dst, bytes);
-  vk::transferBarrier(cmd);
+  pack_->dispatch(seq, e.set, &push, vk::groupsFor(uint32_t(rect.w), 16), vk::groupsFor(uint32_t(rect.h), 16));
+  vk::computeBarrier(seq);
+  vk::beforeTransferWrite(seq);  // dst may still be read by earlier work
+  vk::recordCopy(seq, e.packed, dst, bytes);
+  vk::transferBarrier(seq);
 }
 
 std::vector<glm::vec4> ProceduralGuidance::read(int level, const Rect& rect) {
   vk::Buffer out(ctx_, size_t(rect.area()) * sizeof(glm::vec4));
-  ctx_.submit([&](VkCommandBuffer cmd) { record(cmd, level, rect, out); });
+  ctx_.submit([&](vk::Sequence& seq) { record(seq, level, rect, out); });
   std::vector<glm::vec4> v(size_t(rect.area()));
   vk::download(ctx_, out, v.data(), v.size() * sizeof(glm::vec4));
   return v;

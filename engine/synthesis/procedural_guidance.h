@@ -31,10 +31,13 @@
 // Label code = label / N (0 = background, 1..N the PPTBF's cell labels); N = 1 (default) gives
 // {0, 1} = exemplarGuidanceFromBinary's foreground flag.
 //
-// Re-runs. Per (level, width, height) the passes and buffers are kept, with the rect they last
-// rendered: the same rect again (a new χ, ε or threshold, or a second synthesis of the same
-// window) re-records only what changed after the field (StructurePipeline::record) and never
-// re-evaluates the PPTBF. pptbfEvaluations() counts PPTBF passes recorded.
+// Re-runs. Per (level, rect) the passes and buffers are kept with the field they rendered, in a
+// cache of at most settings.cacheBytes (least recently used entries are retired first; the one
+// being recorded never is): the same rect again (a new χ, ε or threshold, or a second synthesis
+// of the same window) re-records only what changed after the field (StructurePipeline::record)
+// and never re-evaluates the PPTBF. Each rect has its own buffers, so the syntheses of several
+// windows can be in flight at once; an evicted entry is retired through the Context (freed when
+// no sequence can still use it). pptbfEvaluations() counts PPTBF passes recorded.
 #include <glm/vec4.hpp>
 
 #include <map>
@@ -62,6 +65,7 @@ struct ProceduralGuidanceSettings {
   int nLabels = 1;
   CodeParams code{};                // range, power (band and chi fields unused)
   structure::JfaConfig jfa{};
+  size_t cacheBytes = size_t(768) << 20;  // device memory of the rect cache (LRU)
 };
 
 class ProceduralGuidance : public GuidanceSource {
@@ -79,7 +83,7 @@ class ProceduralGuidance : public GuidanceSource {
   const structure::StructureThreshold& threshold() const { return *threshold_; }
   structure::StructureSettings structureSettings() const;
 
-  void record(VkCommandBuffer cmd, int level, const Rect& rect, vk::Buffer& dst) override;
+  void record(vk::Sequence& seq, int level, const Rect& rect, vk::Buffer& dst) override;
 
   // Submits and downloads the guidance of one level's rect (rect.area() vec4, bottom-up).
   std::vector<glm::vec4> read(int level, const Rect& rect);
@@ -97,17 +101,23 @@ class ProceduralGuidance : public GuidanceSource {
   int pad(int level) const;
   long long pptbfEvaluations() const { return pptbfEvaluations_; }
   long long structureRecords() const { return structureRecords_; }
+  size_t cachedRects() const { return entries_.size(); }
+  size_t cachedBytes() const { return cachedBytes_; }
 
  private:
   struct Entry;
+  using Key = std::tuple<int, int, int, int, int>;  // level, x0, y0, w, h
   Entry& entry(int level, const Rect& rect);
+  static size_t entryBytes(int w, int h, int pad);
 
   vk::Context& ctx_;
   pptbf::Params params_;
   ProceduralGuidanceSettings settings_;
   std::unique_ptr<structure::StructureThreshold> threshold_;
   std::unique_ptr<vk::ComputePipeline> pack_;
-  std::map<std::tuple<int, int, int>, std::unique_ptr<Entry>> entries_;
+  std::map<Key, std::unique_ptr<Entry>> entries_;
+  uint64_t useClock_ = 0;
+  size_t cachedBytes_ = 0;
   long long pptbfEvaluations_ = 0, structureRecords_ = 0;
 };
 

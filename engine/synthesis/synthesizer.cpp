@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "engine/vk/context.h"
+#include "engine/vk/sequence.h"
 
 namespace spt::synthesis {
 namespace {
@@ -80,11 +81,33 @@ glm::ivec2 size(const Rect& r) { return {r.w, r.h}; }
 
 }  // namespace
 
-struct Synthesizer::Level {
-  size_t capacity = 0;  // pixels
-  vk::Buffer state, scratch, guide;
-  VkDescriptorSet initSet = VK_NULL_HANDLE, upSet = VK_NULL_HANDLE, jitterSet = VK_NULL_HANDLE,
-                  correctSet = VK_NULL_HANDLE, commitSet = VK_NULL_HANDLE;
+// One window's state: per level the coordinate map (state), the sub-pass scratch and the target
+// guidance, with their descriptor sets; the outputs and their readback; the timestamps.
+struct Synthesizer::Workspace::State {
+  struct Level {
+    size_t capacity = 0;  // pixels
+    vk::Buffer state, scratch, guide;
+    VkDescriptorSet initSet = VK_NULL_HANDLE, upSet = VK_NULL_HANDLE, jitterSet = VK_NULL_HANDLE,
+                    correctSet = VK_NULL_HANDLE, commitSet = VK_NULL_HANDLE;
+  };
+  explicit State(Synthesizer& s) : syn(s), level(size_t(s.ex_->levels)) {}
+  Synthesizer& syn;
+  std::vector<Level> level;
+  vk::Buffer outCoords, outMaps;
+  size_t outCapacity = 0;
+  vk::Buffer readCoords, readMaps, readGuide;  // host copies (readBack)
+  VkDescriptorSet lookupSet = VK_NULL_HANDLE;
+  uint64_t setsGeneration = 0;                 // the Synthesizer pipelines the sets were made for
+  bool readMapsValid = false;
+  Rect window, rect0;
+  std::unique_ptr<vk::Timestamps> timestamps;  // one after every pass (see record())
+  std::vector<int> tsKind;        // kind (index into kPassKinds) of the interval ending at query i
+  std::vector<uint32_t> tsLevel;  // the queries of timings()' boundaries
+  uint32_t tsCapacity = 0;
+
+  // Grows the buffers to the plan; a replaced buffer is retired (a pending sequence may use it).
+  void ensureCapacity(const std::vector<LevelPlan>& plan, const Rect& window);
+  void makeSets();
 };
 
 glm::ivec2 fileCoordinate(glm::ivec2 u, int exemplarHeight) { return {u.x, exemplarHeight - 1 - u.y}; }
@@ -125,32 +148,24 @@ Synthesizer::Synthesizer(vk::Context& ctx, std::shared_ptr<const ExemplarAnalysi
   makeCorrectPipeline();
   commit_ = std::make_unique<vk::ComputePipeline>(ctx, "synth_commit", std::vector{kSB, kSB}, sizeof(CommitPush));
   lookup_ = std::make_unique<vk::ComputePipeline>(ctx, "synth_lookup", std::vector{kSB, kSB, kSB, kSB}, sizeof(LookupPush));
-  for (int k = 0; k < ex.levels; ++k) level_.push_back(std::make_unique<Level>());
+  own_ = std::make_unique<Workspace>(*this);
 }
 
-std::vector<double> Synthesizer::lastTimings() const {
-  std::vector<double> t;
-  if (!timestamps_ || !timestamps_->supported() || tsLevel_.empty()) return t;
-  for (size_t i = 0; i + 1 < tsLevel_.size(); ++i) t.push_back(timestamps_->elapsedMs(tsLevel_[i], tsLevel_[i + 1]));
-  return t;
+Synthesizer::~Synthesizer() {
+  // A pending sequence may still use the exemplar data and the pipelines' sets.
+  own_.reset();
+  for (vk::Buffer* b : {&app_, &nbh_, &eguide_, &maps_, &kcoh_}) ctx_.retire(std::move(*b));
+  ctx_.retire(std::move(projLevel_));
+  for (auto* p : {&init_, &upsample_, &correct_, &commit_, &lookup_}) ctx_.retire(std::move(*p));
 }
-
-std::vector<std::pair<const char*, double>> Synthesizer::lastPassTimings() const {
-  std::vector<std::pair<const char*, double>> t;
-  if (!timestamps_ || !timestamps_->supported() || tsKind_.empty()) return t;
-  for (const char* k : kPassKinds) t.push_back({k, 0.0});
-  for (size_t i = 1; i < tsKind_.size(); ++i)
-    t[size_t(tsKind_[i])].second += timestamps_->elapsedMs(uint32_t(i - 1), uint32_t(i));
-  return t;
-}
-
-Synthesizer::~Synthesizer() = default;
 
 int Synthesizer::kCount() const { return std::clamp(params_.kCoherence, 0, ex_->kCoherence); }
 
 // synth_correct is specialized to the k-coherence count (its loop is compiled out at 0); a new
-// count makes a new pipeline, and the levels' sets are made again from it.
+// count makes a new pipeline (the old one is retired with its sets), and every workspace makes
+// its sets again from it.
 void Synthesizer::makeCorrectPipeline() {
+  if (correct_) ctx_.retire(std::move(correct_));
   correctK_ = kCount();
   correct_ = std::make_unique<vk::ComputePipeline>(
       ctx_, "synth_correct", std::vector{kTB, kSB, kTB, kTB, kTB, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, kTB, kTB},
@@ -160,7 +175,7 @@ void Synthesizer::makeCorrectPipeline() {
   correct_->setTexelFormat(2, VK_FORMAT_R32G32_UINT);
   correct_->setTexelFormat(3, VK_FORMAT_R32G32B32A32_UINT);
   correct_->setTexelFormat(6, VK_FORMAT_R32G32B32A32_UINT);
-  for (auto& L : level_) L->correctSet = VK_NULL_HANDLE;
+  ++pipelineGeneration_;
 }
 
 void Synthesizer::setParams(const Params& p) {
@@ -174,85 +189,149 @@ void Synthesizer::setParams(const Params& p) {
   params_.levels = ex_->levels;
 }
 
-void Synthesizer::ensureCapacity(const std::vector<LevelPlan>& plan, const Rect& window) {
-  bool changed = false;
+// ---- Workspace ----
+
+Synthesizer::Workspace::Workspace(Synthesizer& syn) : s_(std::make_unique<State>(syn)) {}
+Synthesizer::Workspace::~Workspace() {
+  // Its buffers may still be read by a pending sequence: hand them to the Context.
+  s_->syn.ctx_.retire(std::move(s_));
+}
+const vk::Buffer& Synthesizer::Workspace::coords() const { return s_->outCoords; }
+const vk::Buffer& Synthesizer::Workspace::maps() const { return s_->outMaps; }
+const vk::Buffer& Synthesizer::Workspace::finestGuidance() const { return s_->level[0].guide; }
+const Rect& Synthesizer::Workspace::window() const { return s_->window; }
+const Rect& Synthesizer::Workspace::finestRect() const { return s_->rect0; }
+
+SynthesisResult Synthesizer::Workspace::result() const {
+  const State& st = *s_;
+  if (!st.readCoords.valid()) throw std::logic_error("synthesis: no window was recorded with readBack");
+  SynthesisResult res;
+  res.window = st.window;
+  const size_t wn = size_t(st.window.area());
+  const auto* c = static_cast<const glm::ivec2*>(st.readCoords.mapped());
+  res.coords.assign(c, c + wn);
+  if (st.readMapsValid) {
+    const auto* m = static_cast<const glm::vec4*>(st.readMaps.mapped());
+    for (size_t k = 0; k < st.syn.ex_->maps.size(); ++k) res.maps.emplace_back(m + k * wn, m + (k + 1) * wn);
+  }
+  return res;
+}
+
+std::vector<glm::vec4> Synthesizer::Workspace::guidanceResult() const {
+  const State& st = *s_;
+  if (!st.readGuide.valid()) throw std::logic_error("synthesis: no window was recorded with readBack");
+  const auto* g = static_cast<const glm::vec4*>(st.readGuide.mapped());
+  return std::vector<glm::vec4>(g, g + size_t(st.rect0.area()));
+}
+
+std::vector<double> Synthesizer::Workspace::timings() const {
+  const State& st = *s_;
+  std::vector<double> t;
+  if (!st.timestamps || !st.timestamps->supported() || st.tsLevel.empty()) return t;
+  for (size_t i = 0; i + 1 < st.tsLevel.size(); ++i) t.push_back(st.timestamps->elapsedMs(st.tsLevel[i], st.tsLevel[i + 1]));
+  return t;
+}
+
+std::vector<std::pair<const char*, double>> Synthesizer::Workspace::passTimings() const {
+  const State& st = *s_;
+  std::vector<std::pair<const char*, double>> t;
+  if (!st.timestamps || !st.timestamps->supported() || st.tsKind.empty()) return t;
+  for (const char* k : kPassKinds) t.push_back({k, 0.0});
+  for (size_t i = 1; i < st.tsKind.size(); ++i)
+    t[size_t(st.tsKind[i])].second += st.timestamps->elapsedMs(uint32_t(i - 1), uint32_t(i));
+  return t;
+}
+
+void Synthesizer::Workspace::State::ensureCapacity(const std::vector<LevelPlan>& plan, const Rect& win) {
+  vk::Context& ctx = syn.ctx_;
+  bool changed = setsGeneration != syn.pipelineGeneration_;
   for (size_t k = 0; k < plan.size(); ++k) {
-    Level& L = *level_[k];
+    Level& L = level[k];
     const size_t need = size_t(plan[k].rect.area());
     if (need <= L.capacity) continue;
     const size_t cap = need + need / 4;
     // Written as storage buffers, read as texel buffers by synth_correct / synth_init.
-    L.state = texelBuffer(ctx_, cap * sizeof(glm::ivec2), "a level's state");
-    L.scratch = vk::Buffer(ctx_, cap * sizeof(glm::ivec2));
-    L.guide = texelBuffer(ctx_, cap * sizeof(glm::vec4), "a level's guidance");
+    ctx.retire(std::move(L.state));
+    ctx.retire(std::move(L.scratch));
+    ctx.retire(std::move(L.guide));
+    L.state = texelBuffer(ctx, cap * sizeof(glm::ivec2), "a level's state");
+    L.scratch = vk::Buffer(ctx, cap * sizeof(glm::ivec2));
+    L.guide = texelBuffer(ctx, cap * sizeof(glm::vec4), "a level's guidance");
     L.capacity = cap;
     changed = true;
   }
-  const size_t wn = size_t(window.area());
-  if (wn > outCapacity_) {
-    outCapacity_ = wn;
-    outCoords_ = vk::Buffer(ctx_, wn * sizeof(glm::ivec2));
-    outMaps_ = vk::Buffer(ctx_, std::max<size_t>(1, ex_->maps.size()) * wn * sizeof(glm::vec4));
+  const size_t wn = size_t(win.area());
+  if (wn > outCapacity) {
+    outCapacity = wn;
+    ctx.retire(std::move(outCoords));
+    ctx.retire(std::move(outMaps));
+    outCoords = vk::Buffer(ctx, wn * sizeof(glm::ivec2));
+    outMaps = vk::Buffer(ctx, std::max<size_t>(1, syn.ex_->maps.size()) * wn * sizeof(glm::vec4));
     changed = true;
   }
-  if (changed) bindSets();
+  if (changed) makeSets();
 }
 
-void Synthesizer::bindSets() {
-  auto set = [](vk::ComputePipeline& p, VkDescriptorSet& s, const std::vector<const vk::Buffer*>& b) {
-    if (s == VK_NULL_HANDLE) s = p.makeSet(b);
-    else p.updateSet(s, b);
-  };
-  for (size_t k = 0; k < level_.size(); ++k) {
-    Level& L = *level_[k];
+// New sets over the current buffers (a set a pending sequence uses is never rewritten).
+void Synthesizer::Workspace::State::makeSets() {
+  for (size_t k = 0; k < level.size(); ++k) {
+    Level& L = level[k];
     if (!L.state.valid()) continue;
-    set(*init_, L.initSet, {&L.state, &eguide_, &L.guide});
-    set(*upsample_, L.jitterSet, {&L.state, &L.scratch});
-    if (k + 1 < level_.size() && level_[k + 1]->state.valid())
-      set(*upsample_, L.upSet, {&level_[k + 1]->state, &L.state});
-    set(*correct_, L.correctSet, {&L.state, &L.scratch, &app_, &nbh_, &eguide_, &projLevel_[k], &L.guide, &kcoh_});
-    set(*commit_, L.commitSet, {&L.scratch, &L.state});
+    L.initSet = syn.init_->makeSet({&L.state, &syn.eguide_, &L.guide});
+    L.jitterSet = syn.upsample_->makeSet({&L.state, &L.scratch});
+    if (k + 1 < level.size() && level[k + 1].state.valid())
+      L.upSet = syn.upsample_->makeSet({&level[k + 1].state, &L.state});
+    L.correctSet = syn.correct_->makeSet(
+        {&L.state, &L.scratch, &syn.app_, &syn.nbh_, &syn.eguide_, &syn.projLevel_[k], &L.guide, &syn.kcoh_});
+    L.commitSet = syn.commit_->makeSet({&L.scratch, &L.state});
   }
-  if (level_[0]->state.valid() && outCoords_.valid())
-    set(*lookup_, lookupSet_, {&level_[0]->state, &maps_, &outCoords_, &outMaps_});
+  if (level[0].state.valid() && outCoords.valid())
+    lookupSet = syn.lookup_->makeSet({&level[0].state, &syn.maps_, &outCoords, &outMaps});
+  setsGeneration = syn.pipelineGeneration_;
 }
 
-void Synthesizer::record(VkCommandBuffer cmd, const Rect& window, GuidanceSource& guidance) {
+void Synthesizer::record(vk::Sequence& seq, const Rect& window, GuidanceSource& guidance, Workspace& wsp,
+                         bool readBack, bool withMaps) {
+  Workspace::State& ws = *wsp.s_;
   const ExemplarAnalysis& ex = *ex_;
   const auto plan = planLevels(window, params_, ex.levels);
-  if (kCount() != correctK_) {
-    makeCorrectPipeline();
-    bindSets();
-  }
-  ensureCapacity(plan, window);
+  if (kCount() != correctK_) makeCorrectPipeline();
+  ws.ensureCapacity(plan, window);
+  ws.window = window;
+  ws.rect0 = plan[0].rect;
   const glm::ivec2 exSize(ex.width, ex.height);
   const Params& p = params_;
   // A timestamp after every pass: 2 + (init, jitter, copy) + an upsample per finer level + 8 per
   // correction pass + the lookup.
   uint32_t need = 2 + 3 + uint32_t(ex.levels - 1) + 1;
   for (const LevelPlan& pl : plan) need += 8 * uint32_t(pl.passes);
-  if (!timestamps_ || need > tsCapacity_) {
-    timestamps_ = std::make_unique<vk::Timestamps>(ctx_, need);
-    tsCapacity_ = need;
+  if (!ws.timestamps || need > ws.tsCapacity) {
+    if (ws.timestamps) ctx_.retire(std::move(ws.timestamps));
+    ws.timestamps = std::make_unique<vk::Timestamps>(ctx_, need);
+    ws.tsCapacity = need;
   }
-  const bool ts = timestamps_->supported();
-  tsKind_.clear();
-  tsLevel_.clear();
+  vk::Timestamps& timestamps = *ws.timestamps;
+  const bool ts = timestamps.supported();
+  ws.tsKind.clear();
+  ws.tsLevel.clear();
   auto stamp = [&](PassKind kind) {
     if (!ts) return;
-    timestamps_->write(cmd, uint32_t(tsKind_.size()));
-    tsKind_.push_back(int(kind));
+    timestamps.write(seq, uint32_t(ws.tsKind.size()));
+    ws.tsKind.push_back(int(kind));
   };
-  if (ts) timestamps_->reset(cmd);
-  tsLevel_.push_back(0);
+  // Earlier work on this workspace's buffers (a previous window's passes and copies) first.
+  vk::beforeTransferWrite(seq);
+  vk::computeBarrier(seq);
+  if (ts) timestamps.reset(seq);
+  ws.tsLevel.push_back(0);
   stamp(kGuidancePass);
-  for (int k = ex.levels - 1; k >= 0; --k) guidance.record(cmd, k, plan[k].rect, level_[k]->guide);
-  vk::computeBarrier(cmd);
+  for (int k = ex.levels - 1; k >= 0; --k) guidance.record(seq, k, plan[k].rect, ws.level[k].guide);
+  vk::computeBarrier(seq);
   stamp(kGuidancePass);
-  tsLevel_.push_back(uint32_t(tsKind_.size()) - 1);
+  ws.tsLevel.push_back(uint32_t(ws.tsKind.size()) - 1);
 
   for (int k = ex.levels - 1; k >= 0; --k) {
-    Level& L = *level_[k];
+    Workspace::State::Level& L = ws.level[k];
     const LevelPlan& pl = plan[k];
     const Rect& r = pl.rect;
     const uint32_t gx = vk::groupsFor(uint32_t(r.w), 8), gy = vk::groupsFor(uint32_t(r.h), 8);
@@ -260,22 +339,22 @@ void Synthesizer::record(VkCommandBuffer cmd, const Rect& window, GuidanceSource
       InitPush ip{origin(r), size(r), exSize, k, pl.spacing, p.initBlock, p.initCandidates,
                   p.seed, p.guidanceQ(), p.lambdaQ()};
       const uint32_t blocks = uint32_t((r.w / p.initBlock) * (r.h / p.initBlock));
-      init_->dispatch(cmd, L.initSet, &ip, vk::groupsFor(blocks, 64));
-      vk::computeBarrier(cmd);
+      init_->dispatch(seq, L.initSet, &ip, vk::groupsFor(blocks, 64));
+      vk::computeBarrier(seq);
       stamp(kInitPass);
       // Jitter of the initialization: state → scratch, copied back (src and dst stay distinct).
       UpsamplePush up{origin(r), size(r), origin(r), size(r), exSize, k, pl.spacing, 0, p.seed, p.jitterQ(k)};
-      upsample_->dispatch(cmd, L.jitterSet, &up, gx, gy);
-      vk::computeBarrier(cmd);
+      upsample_->dispatch(seq, L.jitterSet, &up, gx, gy);
+      vk::computeBarrier(seq);
       stamp(kUpsamplePass);
-      vk::recordCopy(cmd, L.scratch, L.state, size_t(r.area()) * sizeof(glm::ivec2));
-      vk::transferBarrier(cmd);
+      vk::recordCopy(seq, L.scratch, L.state, size_t(r.area()) * sizeof(glm::ivec2));
+      vk::transferBarrier(seq);
       stamp(kCopyPass);
     } else {
       const Rect& pr = plan[k + 1].rect;
       UpsamplePush up{origin(r), size(r), origin(pr), size(pr), exSize, k, pl.spacing, 1, p.seed, p.jitterQ(k)};
-      upsample_->dispatch(cmd, L.upSet, &up, gx, gy);
-      vk::computeBarrier(cmd);
+      upsample_->dispatch(seq, L.upSet, &up, gx, gy);
+      vk::computeBarrier(seq);
       stamp(kUpsamplePass);
     }
     for (int pass = 0; pass < pl.passes; ++pass)
@@ -284,40 +363,51 @@ void Synthesizer::record(VkCommandBuffer cmd, const Rect& window, GuidanceSource
                        p.randomSamples, p.randomRadius, p.guidanceQ(k, ex.levels), p.lambdaQ(), p.penaltyQ(),
                        ex.kCoherence, p.kPenaltyQ(), p.coherenceQ(), p.signQ()};
         const uint32_t cx = vk::groupsFor(uint32_t(r.w + 1) / 2, 8), cy = vk::groupsFor(uint32_t(r.h + 1) / 2, 8);
-        correct_->dispatch(cmd, L.correctSet, &cp, cx, cy);
-        vk::computeBarrier(cmd);
+        correct_->dispatch(seq, L.correctSet, &cp, cx, cy);
+        vk::computeBarrier(seq);
         stamp(kCorrectPass);
         CommitPush mp{origin(r), size(r), par};
-        commit_->dispatch(cmd, L.commitSet, &mp, cx, cy);
-        vk::computeBarrier(cmd);
+        commit_->dispatch(seq, L.commitSet, &mp, cx, cy);
+        vk::computeBarrier(seq);
         stamp(kCommitPass);
       }
-    tsLevel_.push_back(uint32_t(tsKind_.size()) - 1);
+    ws.tsLevel.push_back(uint32_t(ws.tsKind.size()) - 1);
   }
+  // The lookup's set follows the workspace's buffers (made with the other sets).
   LookupPush lp{origin(plan[0].rect), size(plan[0].rect), origin(window), size(window), exSize,
                 int(ex.maps.size())};
-  lookup_->dispatch(cmd, lookupSet_, &lp, vk::groupsFor(uint32_t(window.w), 8),
-                    vk::groupsFor(uint32_t(window.h), 8));
-  vk::computeBarrier(cmd);
+  lookup_->dispatch(seq, ws.lookupSet, &lp, vk::groupsFor(uint32_t(window.w), 8), vk::groupsFor(uint32_t(window.h), 8));
+  vk::computeBarrier(seq);
   stamp(kLookupPass);
-  tsLevel_.push_back(uint32_t(tsKind_.size()) - 1);
-  if (!ts) tsLevel_.clear();
+  ws.tsLevel.push_back(uint32_t(ws.tsKind.size()) - 1);
+  if (!ts) ws.tsLevel.clear();
+
+  if (readBack) {
+    const size_t wn = size_t(window.area()), gn = size_t(plan[0].rect.area());
+    auto ensure = [&](vk::Buffer& b, size_t bytes) {
+      if (b.size() >= bytes) return;
+      ctx_.retire(std::move(b));
+      b = vk::Buffer(ctx_, bytes, vk::MemoryUse::Readback);
+    };
+    ensure(ws.readCoords, wn * sizeof(glm::ivec2));
+    ensure(ws.readGuide, gn * sizeof(glm::vec4));
+    vk::recordCopy(seq, ws.outCoords, ws.readCoords, wn * sizeof(glm::ivec2));
+    vk::recordCopy(seq, ws.level[0].guide, ws.readGuide, gn * sizeof(glm::vec4));
+    ws.readMapsValid = withMaps && !ex.maps.empty();
+    if (ws.readMapsValid) {
+      ensure(ws.readMaps, ex.maps.size() * wn * sizeof(glm::vec4));
+      vk::recordCopy(seq, ws.outMaps, ws.readMaps, ex.maps.size() * wn * sizeof(glm::vec4));
+    }
+    vk::transferBarrier(seq);
+  }
 }
 
 SynthesisResult Synthesizer::synthesize(const Rect& window, GuidanceSource& guidance, bool withMaps) {
-  ctx_.submit([&](VkCommandBuffer cmd) { record(cmd, window, guidance); });
-  SynthesisResult res;
-  res.window = window;
-  const size_t wn = size_t(window.area());
-  res.coords.resize(wn);
-  vk::download(ctx_, outCoords_, res.coords.data(), wn * sizeof(glm::ivec2));
-  if (withMaps) {
-    std::vector<glm::vec4> all(wn * ex_->maps.size());
-    if (!all.empty()) vk::download(ctx_, outMaps_, all.data(), all.size() * sizeof(glm::vec4));
-    for (size_t m = 0; m < ex_->maps.size(); ++m)
-      res.maps.emplace_back(all.begin() + m * wn, all.begin() + (m + 1) * wn);
-  }
-  return res;
+  vk::Sequence seq(ctx_);
+  record(seq, window, guidance, *own_, true, withMaps);
+  seq.submit();
+  seq.wait();
+  return own_->result();
 }
 
 void Synthesizer::synthesizeTiled(const Rect& window, int tile, GuidanceSource& guidance,

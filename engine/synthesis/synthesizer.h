@@ -6,8 +6,15 @@
 // State is a coordinate map per level, never colours. Every random choice hashes (seed, level,
 // absolute position), and each level computes the window grown by the dependency radius of
 // everything finer (planLevels), so a window computed alone equals the same pixels of any larger
-// window, at any offset. Buffers are created once per size (grown when a larger window comes)
-// and everything between the guidance upload and the output stays on the device.
+// window, at any offset. Everything between the guidance upload and the output stays on the
+// device.
+//
+// The Synthesizer holds what every window shares (the exemplar's data on the device, the
+// pipelines); a Workspace holds one window's state (every level's buffers and descriptor sets,
+// the outputs, their readback, the timestamps), created once and grown when a larger window
+// comes (the old buffers are retired, new sets made: nothing a pending sequence uses is
+// rewritten). One Workspace per window in flight: recorded into different sequences they can be
+// submitted together (Session keeps two tiles in flight).
 #include <glm/vec2.hpp>
 #include <glm/vec4.hpp>
 
@@ -20,6 +27,7 @@
 #include "engine/synthesis/guidance.h"
 #include "engine/vk/buffer.h"
 #include "engine/vk/pipeline.h"
+#include "engine/vk/sequence.h"
 #include "engine/vk/timestamps.h"
 
 namespace spt::synthesis {
@@ -45,33 +53,58 @@ class Synthesizer {
   const ExemplarAnalysis& exemplar() const { return *ex_; }
   int levels() const { return ex_->levels; }
 
-  // Records the whole synthesis of `window` (finest-level absolute pixels) into cmd; guidance is
-  // asked for every level's rectangle (GuidanceSource::record, inside cmd). Afterwards
-  // coordBuffer() holds window.w·h ivec2 and mapBuffer() nMaps × window.w·h vec4 (map m at
-  // offset m·w·h), both bottom-up rows. Buffers grow here when needed (not while cmd runs).
-  void record(VkCommandBuffer cmd, const Rect& window, GuidanceSource& guidance);
-  const vk::Buffer& coordBuffer() const { return outCoords_; }
-  const vk::Buffer& mapBuffer() const { return outMaps_; }
-  // Device milliseconds of the last finished record(): [0] guidance upload, [1 + i] level
-  // levels−1−i (coarsest first), [levels + 1] lookup. Empty without timestamp support.
-  std::vector<double> lastTimings() const;
-  // Device milliseconds of the last finished record() per kind of pass, summed over levels:
-  // {"guidance", "init", "upsample", "copy", "correct", "commit", "lookup"}. Empty without
-  // timestamp support.
-  std::vector<std::pair<const char*, double>> lastPassTimings() const;
+  // One window's device state (see above).
+  class Workspace {
+   public:
+    explicit Workspace(Synthesizer& syn);
+    ~Workspace();
+    Workspace(const Workspace&) = delete;
+    Workspace& operator=(const Workspace&) = delete;
+    // Finest-level outputs of the last recorded window: w·h ivec2 and nMaps × w·h vec4 (map m at
+    // offset m·w·h), bottom-up rows; and the finest level's guidance (its rect, planLevels()[0]).
+    const vk::Buffer& coords() const;
+    const vk::Buffer& maps() const;
+    const vk::Buffer& finestGuidance() const;
+    // The host copy of the last window recorded with readBack, once its sequence has finished.
+    SynthesisResult result() const;
+    // The finest level's guidance of that window's rect (with readBack): rect.area() vec4.
+    std::vector<glm::vec4> guidanceResult() const;
+    const Rect& window() const;
+    const Rect& finestRect() const;
+    // Device milliseconds of the last finished window: [0] guidance upload, [1 + i] level
+    // levels−1−i (coarsest first), [levels + 1] lookup; and per kind of pass, summed over levels
+    // {"guidance", "init", "upsample", "copy", "correct", "commit", "lookup"}. Empty without
+    // timestamp support.
+    std::vector<double> timings() const;
+    std::vector<std::pair<const char*, double>> passTimings() const;
 
-  // Convenience: record + submit + download.
+   private:
+    friend class Synthesizer;
+    struct State;
+    std::unique_ptr<State> s_;
+  };
+
+  // Records the whole synthesis of `window` (finest-level absolute pixels) into seq; guidance is
+  // asked for every level's rectangle (GuidanceSource::record, inside seq). readBack: also copies
+  // the outputs (maps only withMaps) and the finest guidance to the workspace's host buffers.
+  void record(vk::Sequence& seq, const Rect& window, GuidanceSource& guidance, Workspace& ws, bool readBack = false,
+              bool withMaps = true);
+
+  // Convenience on the Synthesizer's own workspace: record + submit + download.
   SynthesisResult synthesize(const Rect& window, GuidanceSource& guidance, bool withMaps = true);
-
   // Large outputs in bounded memory: tiles of at most tile×tile, each synthesized alone (the
   // seamless guarantee makes them agree), handed to `sink` in row-major tile order.
   void synthesizeTiled(const Rect& window, int tile, GuidanceSource& guidance,
                        const std::function<void(const SynthesisResult&)>& sink, bool withMaps = true);
+  // The own workspace's last window (after synthesize()): outputs and timings.
+  const vk::Buffer& coordBuffer() const { return own_->coords(); }
+  const vk::Buffer& mapBuffer() const { return own_->maps(); }
+  std::vector<double> lastTimings() const { return own_->timings(); }
+  std::vector<std::pair<const char*, double>> lastPassTimings() const { return own_->passTimings(); }
 
  private:
-  struct Level;
-  void ensureCapacity(const std::vector<LevelPlan>& plan, const Rect& window);
-  void bindSets();
+  int kCount() const;
+  void makeCorrectPipeline();
 
   vk::Context& ctx_;
   std::shared_ptr<const ExemplarAnalysis> ex_;
@@ -79,18 +112,10 @@ class Synthesizer {
   // Exemplar data, all levels concatenated.
   vk::Buffer app_, nbh_, eguide_, maps_, kcoh_;
   std::vector<vk::Buffer> projLevel_;  // per level, uniform
-  std::vector<std::unique_ptr<Level>> level_;
-  vk::Buffer outCoords_, outMaps_;
-  size_t outCapacity_ = 0;
   std::unique_ptr<vk::ComputePipeline> init_, upsample_, correct_, commit_, lookup_;
-  int correctK_ = -1;  // the k-coherence count correct_ is specialized to
-  int kCount() const;
-  void makeCorrectPipeline();
-  VkDescriptorSet lookupSet_ = VK_NULL_HANDLE;
-  std::unique_ptr<vk::Timestamps> timestamps_;  // one after every pass (see record())
-  std::vector<int> tsKind_;      // kind (index into kPassKinds) of the interval ending at query i
-  std::vector<uint32_t> tsLevel_;  // the queries of lastTimings()' boundaries
-  uint32_t tsCapacity_ = 0;
+  int correctK_ = -1;          // the k-coherence count correct_ is specialized to
+  uint64_t pipelineGeneration_ = 1;  // bumped when correct_ is remade (workspaces remake their sets)
+  std::unique_ptr<Workspace> own_;
 };
 
 // Exemplar (column, row-from-bottom) → the file convention of coordinate images: R = column,

@@ -1,10 +1,13 @@
 #include "engine/vk/buffer.h"
 
+#include <algorithm>
 #include <cstring>
+#include <stdexcept>
 #include <utility>
 
 #include "engine/vk/check.h"
 #include "engine/vk/context.h"
+#include "engine/vk/sequence.h"
 
 namespace spt::vk {
 
@@ -87,27 +90,65 @@ void recordCopy(VkCommandBuffer cmd, const Buffer& src, const Buffer& dst, size_
 void upload(Context& ctx, Buffer& dst, const void* src, size_t bytes, size_t dstOffset) {
   if (bytes == 0) return;
   if (dst.mapped()) {
+    ctx.waitIdle();  // no earlier submission may still read it
     std::memcpy(static_cast<char*>(dst.mapped()) + dstOffset, src, bytes);
     return;
   }
   Buffer staging(ctx, bytes, MemoryUse::Upload);
   std::memcpy(staging.mapped(), src, bytes);
-  ctx.submit([&](VkCommandBuffer cmd) { recordCopy(cmd, staging, dst, bytes, 0, dstOffset); });
+  ctx.submit([&](Sequence& seq) {
+    beforeTransferWrite(seq);
+    recordCopy(seq, staging, dst, bytes, 0, dstOffset);
+    transferBarrier(seq);
+  });
 }
 
 void download(Context& ctx, const Buffer& src, void* dst, size_t bytes, size_t srcOffset) {
   if (bytes == 0) return;
   if (src.mapped()) {
+    ctx.waitIdle();  // every earlier write has landed
     std::memcpy(dst, static_cast<const char*>(src.mapped()) + srcOffset, bytes);
     return;
   }
   Buffer staging(ctx, bytes, MemoryUse::Readback);
-  ctx.submit([&](VkCommandBuffer cmd) {
-    computeBarrier(cmd);  // earlier submissions' shader writes -> this copy
-    recordCopy(cmd, src, staging, bytes, srcOffset, 0);
-    transferBarrier(cmd);
+  ctx.submit([&](Sequence& seq) {
+    computeBarrier(seq);  // earlier submissions' shader writes -> this copy
+    recordCopy(seq, src, staging, bytes, srcOffset, 0);
+    transferBarrier(seq);
   });
   std::memcpy(dst, staging.mapped(), bytes);
+}
+
+void recordUpdate(VkCommandBuffer cmd, const Buffer& dst, const void* src, size_t bytes, size_t dstOffset) {
+  if (bytes == 0) return;
+  if (bytes % 4 || dstOffset % 4) throw std::logic_error("recordUpdate: size and offset must be multiples of 4");
+  if (dstOffset + bytes > dst.size()) throw std::logic_error("recordUpdate: past the end of the buffer");
+  beforeTransferWrite(cmd);
+  // vkCmdUpdateBuffer takes at most 65536 bytes per call.
+  for (size_t off = 0; off < bytes; off += 65536)
+    vkCmdUpdateBuffer(cmd, dst.handle(), dstOffset + off, std::min<size_t>(65536, bytes - off),
+                      static_cast<const char*>(src) + off);
+  transferBarrier(cmd);
+}
+
+void beforeTransferWrite(VkCommandBuffer cmd) {
+  VkMemoryBarrier b{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  b.srcAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT |
+                    VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT;
+  b.dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+  vkCmdPipelineBarrier(cmd,
+                       VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT |
+                           VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
+                       VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &b, 0, nullptr, 0, nullptr);
+}
+
+void computeToIndirectBarrier(VkCommandBuffer cmd) {
+  VkMemoryBarrier b{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  b.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+  b.dstAccessMask = VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_SHADER_READ_BIT;
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                       VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &b, 0,
+                       nullptr, 0, nullptr);
 }
 
 void computeBarrier(VkCommandBuffer cmd) {

@@ -1,6 +1,8 @@
 #pragma once
-// Buffer: a VkBuffer with its own memory (RAII). Device buffers live in DEVICE_LOCAL memory;
-// Upload/Readback buffers are host-visible, coherent and persistently mapped.
+// Buffer: a VkBuffer with its own memory (RAII, move-only). Device buffers live in DEVICE_LOCAL
+// memory and are never mapped; Upload/Readback buffers are host-visible, coherent and
+// persistently mapped. A buffer that recorded commands may still use is replaced, not freed:
+// Context::retire(std::move(buffer)).
 #include <vulkan/vulkan.h>
 
 #include <cstddef>
@@ -27,7 +29,7 @@ class Buffer {
   VkDeviceSize size() const { return size_; }
   MemoryUse use() const { return use_; }
   bool valid() const { return buffer_ != VK_NULL_HANDLE; }
-  // Non-null for Upload/Readback buffers (and Device buffers on unified-memory devices).
+  // Non-null exactly for Upload/Readback buffers.
   void* mapped() const { return mapped_; }
   template <class T>
   std::span<T> view() const {
@@ -44,18 +46,24 @@ class Buffer {
   void* mapped_ = nullptr;
 };
 
-// Copies host data into dst (through a temporary staging buffer unless dst is mapped).
+// Blocking set-up helpers (not for per-frame work): they wait until every earlier submission is
+// done with the buffer. upload copies host data into dst (a staged copy, or a memcpy into a
+// mapped buffer once the queue is idle); download copies src into host memory.
 void upload(Context& ctx, Buffer& dst, const void* src, size_t bytes, size_t dstOffset = 0);
-// Copies src into host memory (through a temporary staging buffer unless src is mapped).
 void download(Context& ctx, const Buffer& src, void* dst, size_t bytes, size_t srcOffset = 0);
+
+// Records host data into dst inside the command buffer (vkCmdUpdateBuffer keeps a copy of the
+// bytes in the command buffer, so a later host change cannot reach a pending submission):
+// preceded by beforeTransferWrite and followed by transferBarrier. bytes and dstOffset are
+// multiples of 4.
+void recordUpdate(VkCommandBuffer cmd, const Buffer& dst, const void* src, size_t bytes, size_t dstOffset = 0);
 // Records a copy of `bytes` from src to dst, followed by nothing (the caller places barriers).
 void recordCopy(VkCommandBuffer cmd, const Buffer& src, const Buffer& dst, size_t bytes,
                 size_t srcOffset = 0, size_t dstOffset = 0);
+}  // namespace spt::vk
 
-// Barrier: compute-shader writes become visible to later compute-shader reads/writes and
-// transfers (the only ordering spt's passes need between dispatches).
-void computeBarrier(VkCommandBuffer cmd);
-// Barrier: transfer writes -> compute reads, and compute writes -> transfer reads.
-void transferBarrier(VkCommandBuffer cmd);
+#include "engine/vk/barriers.h"
+
+namespace spt::vk {
 
 }  // namespace spt::vk

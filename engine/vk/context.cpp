@@ -1,6 +1,7 @@
 #include "engine/vk/context.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -11,8 +12,10 @@
 
 #include <unistd.h>
 
+#include "spt_version.h"
 #include "engine/vk/check.h"
 #include "engine/vk/pipeline.h"
+#include "engine/vk/sequence.h"
 
 namespace spt::vk {
 namespace {
@@ -52,7 +55,9 @@ std::string lower(std::string s) {
 
 ContextOptions ContextOptions::fromEnvironment() {
   ContextOptions o;
-  o.validation = envOr("SPT_VALIDATION", "0") == "1";
+  const std::string v = envOr("SPT_VALIDATION", "0");
+  o.validation = v == "1" || v == "sync";
+  o.synchronizationValidation = v == "sync";
   o.device = envOr("SPT_DEVICE", "");
   return o;
 }
@@ -64,6 +69,7 @@ Context::Context(ContextOptions options) : options_(std::move(options)) {
     pickDevice();
     createDevice();
     createPipelineCache();
+    loadWarmList();
   } catch (...) {
     destroy();
     throw;
@@ -75,6 +81,10 @@ Context::~Context() { destroy(); }
 void Context::destroy() {
   if (device_) {
     vkDeviceWaitIdle(device_);
+    retired_.clear();   // the device is idle: nothing retired can be in use
+    try { saveWarmList(); } catch (const std::exception& e) {
+      std::fprintf(stderr, "spt: warning: list of compiled programs not saved: %s\n", e.what());
+    }
     programs_.clear();  // before the device (no ComputePipeline outlives its Context)
     if (pipelineCache_) {
       try { savePipelineCache(); } catch (const std::exception& e) {
@@ -83,11 +93,13 @@ void Context::destroy() {
       vkDestroyPipelineCache(device_, pipelineCache_, nullptr);
       pipelineCache_ = VK_NULL_HANDLE;
     }
-    if (fence_) vkDestroyFence(device_, fence_, nullptr);
-    if (commandPool_) vkDestroyCommandPool(device_, commandPool_, nullptr);
+    for (const SequenceSlot& slot : allSlots_) {
+      vkDestroyFence(device_, slot.fence, nullptr);
+      vkDestroyCommandPool(device_, slot.pool, nullptr);  // frees its command buffer
+    }
+    allSlots_.clear();
+    freeSlots_.clear();
     vkDestroyDevice(device_, nullptr);
-    fence_ = VK_NULL_HANDLE;
-    commandPool_ = VK_NULL_HANDLE;
     device_ = VK_NULL_HANDLE;
   }
   if (instance_) {
@@ -128,7 +140,7 @@ std::vector<std::string> Context::validationMessages() const {
 void Context::createInstance() {
   VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
   app.pApplicationName = "spt";
-  app.applicationVersion = VK_MAKE_VERSION(0, 1, 0);
+  app.applicationVersion = VK_MAKE_VERSION(SPT_VERSION_MAJOR, SPT_VERSION_MINOR, SPT_VERSION_PATCH);
   app.pEngineName = "spt";
   app.apiVersion = VK_API_VERSION_1_2;
 
@@ -158,7 +170,15 @@ void Context::createInstance() {
   ci.ppEnabledLayerNames = layers.data();
   ci.enabledExtensionCount = uint32_t(extensions.size());
   ci.ppEnabledExtensionNames = extensions.data();
-  if (options_.validation) ci.pNext = &dbg;  // also catches errors during instance creation
+  // Synchronization validation: hazards between commands, and between submissions on the queue.
+  const VkValidationFeatureEnableEXT syncFeature = VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT;
+  VkValidationFeaturesEXT features{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
+  features.enabledValidationFeatureCount = 1;
+  features.pEnabledValidationFeatures = &syncFeature;
+  if (options_.validation) {
+    ci.pNext = &dbg;  // also catches errors during instance creation
+    if (options_.synchronizationValidation) dbg.pNext = &features;
+  }
   VkResult r = vkCreateInstance(&ci, nullptr, &instance_);
   if (r == VK_ERROR_INCOMPATIBLE_DRIVER || r == VK_ERROR_INITIALIZATION_FAILED)
     throw VulkanError("no Vulkan 1.2 driver found (install mesa-vulkan-drivers for lavapipe)", r);
@@ -195,7 +215,10 @@ void Context::pickDevice() {
         lower(p.deviceName).find(want) == std::string::npos)
       continue;
 
-    // A queue family with compute (and present, for a window app).
+    // A queue family with compute; for a window app one that also draws (Dear ImGui) and
+    // presents to the surface, on a device with VK_KHR_swapchain: the compute passes and the
+    // presentation share one queue, so a frame needs no cross-queue synchronization.
+    if (surface_ && !deviceHasExtension(d, VK_KHR_SWAPCHAIN_EXTENSION_NAME)) continue;
     uint32_t nq = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(d, &nq, nullptr);
     std::vector<VkQueueFamilyProperties> families(nq);
@@ -204,6 +227,7 @@ void Context::pickDevice() {
     for (uint32_t q = 0; q < nq && family < 0; ++q) {
       if (!(families[q].queueFlags & VK_QUEUE_COMPUTE_BIT)) continue;
       if (surface_) {
+        if (!(families[q].queueFlags & VK_QUEUE_GRAPHICS_BIT)) continue;
         VkBool32 present = VK_FALSE;
         check(vkGetPhysicalDeviceSurfaceSupportKHR(d, q, surface_, &present),
               "vkGetPhysicalDeviceSurfaceSupportKHR");
@@ -222,8 +246,9 @@ void Context::pickDevice() {
     }
   }
   if (!physical_)
-    throw std::runtime_error("no Vulkan 1.2 device with a compute queue matches SPT_DEVICE='" +
-                             options_.device + "' (found: " + seen + ")");
+    throw std::runtime_error(std::string("no Vulkan 1.2 device with a ") +
+                             (surface_ ? "graphics + compute queue that presents to the window" : "compute queue") +
+                             " matches SPT_DEVICE='" + options_.device + "' (found: " + seen + ")");
   if (properties_.limits.timestampComputeAndGraphics == VK_FALSE) timestampBits_ = 0;
   vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
 }
@@ -240,17 +265,24 @@ void Context::createDevice() {
   ci.queueCreateInfoCount = 1;
   ci.pQueueCreateInfos = &q;
   ci.pEnabledFeatures = &features;
-  ci.enabledExtensionCount = uint32_t(options_.deviceExtensions.size());
-  ci.ppEnabledExtensionNames = options_.deviceExtensions.data();
+  std::vector<const char*> extensions = options_.deviceExtensions;
+  if (surface_ && std::none_of(extensions.begin(), extensions.end(), [](const char* e) {
+        return std::strcmp(e, VK_KHR_SWAPCHAIN_EXTENSION_NAME) == 0;
+      }))
+    extensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+  ci.enabledExtensionCount = uint32_t(extensions.size());
+  ci.ppEnabledExtensionNames = extensions.data();
   check(vkCreateDevice(physical_, &ci, nullptr, &device_), "vkCreateDevice");
   vkGetDeviceQueue(device_, queueFamily_, 0, &queue_);
+}
 
-  VkCommandPoolCreateInfo pool{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-  pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-  pool.queueFamilyIndex = queueFamily_;
-  check(vkCreateCommandPool(device_, &pool, nullptr, &commandPool_), "vkCreateCommandPool");
-  VkFenceCreateInfo f{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  check(vkCreateFence(device_, &f, nullptr, &fence_), "vkCreateFence");
+bool Context::deviceHasExtension(VkPhysicalDevice d, const char* name) {
+  uint32_t n = 0;
+  check(vkEnumerateDeviceExtensionProperties(d, nullptr, &n, nullptr), "vkEnumerateDeviceExtensionProperties");
+  std::vector<VkExtensionProperties> ext(n);
+  check(vkEnumerateDeviceExtensionProperties(d, nullptr, &n, ext.data()), "vkEnumerateDeviceExtensionProperties");
+  return std::any_of(ext.begin(), ext.end(),
+                     [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
 }
 
 std::string Context::driverDescription() const {
@@ -274,30 +306,117 @@ uint32_t Context::findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags want,
   throw std::runtime_error("no Vulkan memory type with the requested properties");
 }
 
-void Context::submit(const std::function<void(VkCommandBuffer)>& record) {
-  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  ai.commandPool = commandPool_;
-  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  ai.commandBufferCount = 1;
-  VkCommandBuffer cmd = VK_NULL_HANDLE;
-  check(vkAllocateCommandBuffers(device_, &ai, &cmd), "vkAllocateCommandBuffers");
-  struct Free {
-    VkDevice d; VkCommandPool p; VkCommandBuffer c;
-    ~Free() { vkFreeCommandBuffers(d, p, 1, &c); }
-  } guard{device_, commandPool_, cmd};
+void Context::submit(const std::function<void(Sequence&)>& record) {
+  Sequence seq(*this);
+  record(seq);
+  seq.submit();
+  seq.wait();
+}
 
-  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-  check(vkBeginCommandBuffer(cmd, &bi), "vkBeginCommandBuffer");
-  record(cmd);
-  check(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
+Context::SequenceSlot Context::acquireSlot(uint64_t& serial) {
+  std::vector<std::shared_ptr<void>> freed;  // destroyed outside the lock
+  SequenceSlot slot;
+  {
+    std::lock_guard<std::mutex> lock(sequencesMutex_);
+    freeRetiredLocked(freed);
+    if (!freeSlots_.empty()) {
+      slot = freeSlots_.back();
+      freeSlots_.pop_back();
+    } else {
+      // Its own pool per sequence: recording on several threads at once needs no lock.
+      VkCommandPoolCreateInfo pi{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+      pi.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
+      pi.queueFamilyIndex = queueFamily_;
+      check(vkCreateCommandPool(device_, &pi, nullptr, &slot.pool), "vkCreateCommandPool");
+      VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+      ai.commandPool = slot.pool;
+      ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+      ai.commandBufferCount = 1;
+      VkResult r = vkAllocateCommandBuffers(device_, &ai, &slot.cmd);
+      VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+      if (r == VK_SUCCESS) r = vkCreateFence(device_, &fi, nullptr, &slot.fence);
+      if (r != VK_SUCCESS) {
+        vkDestroyCommandPool(device_, slot.pool, nullptr);
+        check(r, "Sequence: vkAllocateCommandBuffers/vkCreateFence");
+      }
+      allSlots_.push_back(slot);
+    }
+    serial = ++lastSerial_;
+    live_[serial] = LiveSequence{};
+  }
+  return slot;
+}
 
+void Context::releaseSlot(uint64_t serial, const SequenceSlot& slot) {
+  std::vector<std::shared_ptr<void>> freed;
+  {
+    std::lock_guard<std::mutex> lock(sequencesMutex_);
+    live_.erase(serial);
+    // The device is done with the command buffer (or never saw it): reset for the next sequence.
+    VkResult r = vkResetCommandPool(device_, slot.pool, 0);
+    if (r == VK_SUCCESS) r = vkResetFences(device_, 1, &slot.fence);
+    if (r == VK_SUCCESS) freeSlots_.push_back(slot);  // else leaked to allSlots_ only (destroyed at the end)
+    freeRetiredLocked(freed);
+  }
+}
+
+void Context::queueSubmit(uint64_t serial, VkCommandBuffer cmd, VkFence fence) {
   VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   si.commandBufferCount = 1;
   si.pCommandBuffers = &cmd;
-  check(vkResetFences(device_, 1, &fence_), "vkResetFences");
-  check(vkQueueSubmit(queue_, 1, &si, fence_), "vkQueueSubmit");
-  check(vkWaitForFences(device_, 1, &fence_, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+  {
+    std::lock_guard<std::mutex> lock(queueMutex_);  // vkQueueSubmit needs the queue to itself
+    check(vkQueueSubmit(queue_, 1, &si, fence), "vkQueueSubmit");
+  }
+  std::lock_guard<std::mutex> lock(sequencesMutex_);
+  live_[serial].fence = fence;
+}
+
+void Context::retireShared(std::shared_ptr<void> resource) {
+  std::lock_guard<std::mutex> lock(sequencesMutex_);
+  if (live_.empty()) return;  // nothing can use it: destroyed now (resource goes out of scope)
+  retired_.emplace_back(lastSerial_, std::move(resource));
+}
+
+void Context::freeRetiredLocked(std::vector<std::shared_ptr<void>>& out) {
+  if (retired_.empty()) return;
+  // The oldest sequence that may still run (or still be recorded and submitted later); the
+  // fences of submitted ones that nobody polled yet are asked here.
+  uint64_t oldest = UINT64_MAX;
+  for (auto& [serial, s] : live_) {
+    if (!s.finished && s.fence && vkGetFenceStatus(device_, s.fence) == VK_SUCCESS) s.finished = true;
+    if (!s.finished) {
+      oldest = serial;
+      break;
+    }
+  }
+  for (auto it = retired_.begin(); it != retired_.end();) {
+    if (it->first < oldest) {
+      out.push_back(std::move(it->second));
+      it = retired_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
+void Context::collectRetired() {
+  std::vector<std::shared_ptr<void>> freed;
+  std::lock_guard<std::mutex> lock(sequencesMutex_);
+  freeRetiredLocked(freed);
+}
+
+size_t Context::retiredCount() const {
+  std::lock_guard<std::mutex> lock(sequencesMutex_);
+  return retired_.size();
+}
+
+void Context::waitIdle() {
+  {
+    std::lock_guard<std::mutex> lock(queueMutex_);
+    check(vkQueueWaitIdle(queue_), "vkQueueWaitIdle");
+  }
+  collectRetired();
 }
 
 std::string Context::pipelineCachePath() const {
@@ -364,22 +483,100 @@ void Context::savePipelineCache() const {
 
 std::shared_ptr<const ComputeProgram> Context::program(
     const std::string& key, const std::function<std::shared_ptr<const ComputeProgram>()>& make) {
-  std::lock_guard<std::mutex> lock(programsMutex_);
-  auto& p = programs_[key];
-  if (!p) {
-    try {
-      p = make();
-    } catch (...) {
-      programs_.erase(key);
-      throw;
+  std::promise<std::shared_ptr<const ComputeProgram>> promise;
+  std::shared_future<std::shared_ptr<const ComputeProgram>> future;
+  bool mine = false;
+  {
+    std::lock_guard<std::mutex> lock(programsMutex_);
+    auto it = programs_.find(key);
+    if (it == programs_.end()) {
+      future = promise.get_future().share();
+      programs_.emplace(key, future);
+      mine = true;
+    } else {
+      future = it->second;
     }
   }
-  return p;
+  if (mine) {  // compiled outside the lock: other keys compile meanwhile
+    try {
+      promise.set_value(make());
+    } catch (...) {
+      {
+        std::lock_guard<std::mutex> lock(programsMutex_);
+        programs_.erase(key);
+      }
+      promise.set_exception(std::current_exception());
+    }
+  }
+  return future.get();
 }
 
 size_t Context::programCount() const {
   std::lock_guard<std::mutex> lock(programsMutex_);
   return programs_.size();
+}
+
+bool Context::programIsWarm(const std::string& key) const {
+  std::lock_guard<std::mutex> lock(programsMutex_);
+  auto it = programs_.find(key);
+  if (it != programs_.end() && it->second.wait_for(std::chrono::seconds(0)) == std::future_status::ready) return true;
+  return warm_.count(key) > 0;
+}
+
+std::string Context::warmListPath() const {
+  const std::string cache = pipelineCachePath();
+  if (cache.empty()) return "";
+  return cache.substr(0, cache.size() - 4) + ".programs.txt";  // beside pipelines-....bin
+}
+
+void Context::loadWarmList() {
+  const std::string path = warmListPath();
+  if (path.empty()) return;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line))
+    if (!line.empty()) warm_.insert(line);
+}
+
+void Context::saveWarmList() const {
+  const std::string path = warmListPath();
+  if (path.empty()) return;
+  std::set<std::string> keys;
+  {
+    std::lock_guard<std::mutex> lock(programsMutex_);
+    for (const auto& [key, future] : programs_) {
+      if (future.wait_for(std::chrono::seconds(0)) != std::future_status::ready) continue;
+      try {
+        if (future.get()->dispatched.load()) keys.insert(key);
+      } catch (...) {
+      }
+    }
+  }
+  // Other processes may have added keys meanwhile: merge with the file as it is now.
+  {
+    std::ifstream in(path);
+    std::string line;
+    while (std::getline(in, line))
+      if (!line.empty()) keys.insert(line);
+  }
+  bool grew = false;
+  for (const std::string& k : keys) grew |= !warm_.count(k);
+  if (!grew) return;
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(fs::path(path).parent_path(), ec);
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    if (!out) return;  // read-only cache dir: no persistence
+    for (const std::string& k : keys) out << k << "\n";
+    if (!out) {
+      fs::remove(tmp, ec);
+      return;
+    }
+  }
+  fs::rename(tmp, path, ec);
+  if (ec) fs::remove(tmp, ec);
 }
 
 }  // namespace spt::vk

@@ -1,25 +1,34 @@
 #pragma once
-// Context: owns the Vulkan instance, the chosen physical device, the logical device, one
-// compute queue, a command pool for one-shot submissions, a persistent pipeline cache and the
-// compiled compute programs its ComputePipelines share (pipeline.h).
+// Context: owns the Vulkan instance, the chosen physical device, the logical device, one queue
+// (compute; graphics + compute + present when a surface is given), the command pools of its
+// Sequences (sequence.h), the resources retired until no sequence can use them, a persistent
+// pipeline cache and the compiled compute programs its ComputePipelines share (pipeline.h).
 // No global state: everything GPU-side in spt hangs off one Context.
 #include <vulkan/vulkan.h>
 
 #include <atomic>
+#include <cstdint>
 #include <functional>
+#include <future>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace spt::vk {
 
 class ComputeProgram;
+class Sequence;
 
 struct ContextOptions {
   // Validation layer + debug messenger. Default: on when SPT_VALIDATION=1 in the environment.
   bool validation = false;
+  // With validation: also the layer's synchronization checks (hazards between commands and
+  // between submissions). Default: on when SPT_VALIDATION=sync.
+  bool synchronizationValidation = false;
   // Device choice: "" = best (discrete > integrated > virtual > cpu), "cpu" = a software device
   // (lavapipe), "gpu" = a hardware device, anything else = a substring of the device name.
   // Default: the SPT_DEVICE environment variable.
@@ -28,6 +37,8 @@ struct ContextOptions {
   // else $HOME/.cache/spt. "none" disables persistence.
   std::string pipelineCacheDir;
   // For a window app: extra instance/device extensions and a surface the queue must present to.
+  // With a surface the device must offer one queue family with graphics, compute and present to
+  // it, and VK_KHR_swapchain (enabled here); without one, any family with compute will do.
   std::vector<const char*> instanceExtensions;
   std::vector<const char*> deviceExtensions;
   std::function<VkSurfaceKHR(VkInstance)> makeSurface;
@@ -60,8 +71,21 @@ class Context {
   uint32_t findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags want,
                           VkMemoryPropertyFlags avoid = 0) const;
 
-  // Records into a fresh command buffer, submits it and waits for it to finish.
-  void submit(const std::function<void(VkCommandBuffer)>& record);
+  // Convenience on top of Sequence: records, submits and waits for it to finish.
+  void submit(const std::function<void(Sequence&)>& record);
+
+  // Deferred deletion: `resource` is destroyed once every Sequence created so far has finished
+  // or been discarded (so no recorded command can still use it). Thread-safe.
+  template <class T>
+  void retire(T&& resource) {
+    retireShared(std::make_shared<std::decay_t<T>>(std::forward<T>(resource)));
+  }
+  void retireShared(std::shared_ptr<void> resource);
+  // Frees the retired resources whose sequences have all finished (polls their fences).
+  void collectRetired();
+  size_t retiredCount() const;
+  // Waits for the queue to be idle and frees everything retired.
+  void waitIdle();
 
   // Validation messages of severity ERROR seen so far (only with validation on).
   uint32_t validationErrorCount() const { return validationErrors_.load(); }
@@ -71,10 +95,16 @@ class Context {
   void savePipelineCache() const;
 
   // The compiled program stored under `key` (shader, bindings, push size, specialization), made
-  // by `make` the first time; kept until the Context is destroyed (see ComputeProgram).
+  // by `make` the first time; kept until the Context is destroyed (see ComputeProgram). Threads
+  // asking for different keys compile concurrently; the same key is compiled once.
   std::shared_ptr<const ComputeProgram> program(const std::string& key,
                                                 const std::function<std::shared_ptr<const ComputeProgram>()>& make);
   size_t programCount() const;
+  // Whether the program `key` is ready without a JIT compile: made in this Context, or
+  // dispatched on this device by an earlier spt process with the same shaders (the list kept
+  // beside the pipeline cache; lavapipe JIT-compiles a pipeline at its first dispatch and keeps
+  // the machine code in Mesa's disk cache). A hint: a wiped driver cache only costs time.
+  bool programIsWarm(const std::string& key) const;
 
  private:
   static VKAPI_ATTR VkBool32 VKAPI_CALL debugCallback(
@@ -85,7 +115,21 @@ class Context {
   void pickDevice();
   void createDevice();
   void createPipelineCache();
+  static bool deviceHasExtension(VkPhysicalDevice device, const char* name);
   std::string pipelineCachePath() const;
+
+  friend class Sequence;
+  struct SequenceSlot {
+    VkCommandPool pool = VK_NULL_HANDLE;
+    VkCommandBuffer cmd = VK_NULL_HANDLE;
+    VkFence fence = VK_NULL_HANDLE;
+  };
+  // A recycled (pool, command buffer, fence) and a new serial for a Sequence.
+  SequenceSlot acquireSlot(uint64_t& serial);
+  // The sequence `serial` finished on the device (or was discarded): its slot is reset for reuse.
+  void releaseSlot(uint64_t serial, const SequenceSlot& slot);
+  void queueSubmit(uint64_t serial, VkCommandBuffer cmd, VkFence fence);
+  void freeRetiredLocked(std::vector<std::shared_ptr<void>>& out);
 
   ContextOptions options_;
   VkInstance instance_ = VK_NULL_HANDLE;
@@ -98,14 +142,28 @@ class Context {
   VkQueue queue_ = VK_NULL_HANDLE;
   uint32_t queueFamily_ = 0;
   uint32_t timestampBits_ = 0;
-  VkCommandPool commandPool_ = VK_NULL_HANDLE;
-  VkFence fence_ = VK_NULL_HANDLE;
+  mutable std::mutex sequencesMutex_;
+  std::vector<SequenceSlot> freeSlots_, allSlots_;
+  uint64_t lastSerial_ = 0;
+  struct LiveSequence {
+    VkFence fence = VK_NULL_HANDLE;  // set once submitted
+    bool finished = false;           // its fence was seen signalled
+  };
+  std::map<uint64_t, LiveSequence> live_;  // sequences not released yet, by serial
+  std::vector<std::pair<uint64_t, std::shared_ptr<void>>> retired_;  // (last serial at retire, resource)
+  std::mutex queueMutex_;
   VkPipelineCache pipelineCache_ = VK_NULL_HANDLE;
   std::atomic<uint32_t> validationErrors_{0};
   mutable std::mutex messagesMutex_;
   std::vector<std::string> messages_;
+  std::string warmListPath() const;
+  void loadWarmList();
+  void saveWarmList() const;
   mutable std::mutex programsMutex_;
-  std::map<std::string, std::shared_ptr<const ComputeProgram>> programs_;
+  std::map<std::string, std::shared_future<std::shared_ptr<const ComputeProgram>>> programs_;
+  std::set<std::string> warm_;  // program keys dispatched by earlier processes
 };
 
 }  // namespace spt::vk
+
+#include "engine/vk/sequence.h"  // Context::submit hands a Sequence to its callback

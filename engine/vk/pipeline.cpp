@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <map>
+#include <mutex>
 #include <stdexcept>
 
 #include "engine/vk/buffer.h"
@@ -82,17 +85,54 @@ void ComputeProgram::destroy() {
 }
 
 namespace {
+// FNV-1a 64 of a shader's SPIR-V, once per shader.
+std::string spirvHash(std::string_view name) {
+  static std::mutex mutex;
+  static std::map<std::string, std::string, std::less<>> hashes;
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = hashes.find(name);
+  if (it != hashes.end()) return it->second;
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (uint32_t w : shaders::spirv(name))
+    for (int b = 0; b < 4; ++b) h = (h ^ ((w >> (8 * b)) & 0xFF)) * 0x100000001b3ull;
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)h);
+  return hashes.emplace(std::string(name), buf).first->second;
+}
+}  // namespace
+
+std::vector<VkDescriptorType> named(std::initializer_list<std::pair<int, VkDescriptorType>> bindings) {
+  std::vector<VkDescriptorType> out(bindings.size(), VK_DESCRIPTOR_TYPE_MAX_ENUM);
+  for (const auto& [index, type] : bindings) {
+    if (index < 0 || size_t(index) >= out.size() || out[size_t(index)] != VK_DESCRIPTOR_TYPE_MAX_ENUM)
+      throw std::logic_error("vk::named: bindings must be 0..n-1, each once");
+    out[size_t(index)] = type;
+  }
+  return out;
+}
+
+std::vector<const Buffer*> named(std::initializer_list<std::pair<int, const Buffer*>> buffers) {
+  std::vector<const Buffer*> out(buffers.size(), nullptr);
+  std::vector<bool> seen(buffers.size(), false);
+  for (const auto& [index, buffer] : buffers) {
+    if (index < 0 || size_t(index) >= out.size() || seen[size_t(index)])
+      throw std::logic_error("vk::named: bindings must be 0..n-1, each once");
+    seen[size_t(index)] = true;
+    out[size_t(index)] = buffer;
+  }
+  return out;
+}
+
 // The program map's key: everything that goes into the compiled pipeline.
-std::string programKey(std::string_view name, const std::vector<VkDescriptorType>& bindings, uint32_t push,
-                       const std::vector<uint32_t>& spec) {
+std::string ComputePipeline::programKey(std::string_view name, const std::vector<VkDescriptorType>& bindings,
+                                        uint32_t push, const std::vector<uint32_t>& spec) {
   std::string k(name);
-  k += "|b";
+  k += "#" + spirvHash(name) + "|b";
   for (VkDescriptorType t : bindings) k += "," + std::to_string(int(t));
   k += "|p" + std::to_string(push) + "|s";
   for (uint32_t v : spec) k += "," + std::to_string(v);
   return k;
 }
-}  // namespace
 
 ComputePipeline::ComputePipeline(Context& ctx, std::string_view shaderName,
                                  std::vector<VkDescriptorType> bindings,
@@ -100,7 +140,8 @@ ComputePipeline::ComputePipeline(Context& ctx, std::string_view shaderName,
     : device_(ctx.device()), name_(shaderName), bindings_(std::move(bindings)),
       texelFormats_(bindings_.size(), VK_FORMAT_R32_UINT), pushBytes_(pushConstantBytes) {
   bool made = false;
-  program_ = ctx.program(programKey(name_, bindings_, pushBytes_, specConstants), [&] {
+  key_ = programKey(name_, bindings_, pushBytes_, specConstants);
+  program_ = ctx.program(key_, [&] {
     made = true;
     return std::make_shared<const ComputeProgram>(ctx, name_, bindings_, pushBytes_, specConstants);
   });
@@ -149,11 +190,11 @@ VkDescriptorSet ComputePipeline::makeSet(const std::vector<const Buffer*>& buffe
   VkDescriptorSet set;
   check(vkAllocateDescriptorSets(device_, &ai, &set), "vkAllocateDescriptorSets");
   ++setsInPool_;
-  updateSet(set, buffers);
+  writeSet(set, buffers);
   return set;
 }
 
-void ComputePipeline::updateSet(VkDescriptorSet set, const std::vector<const Buffer*>& buffers) {
+void ComputePipeline::writeSet(VkDescriptorSet set, const std::vector<const Buffer*>& buffers) {
   if (buffers.size() != bindings_.size())
     throw std::logic_error(name_ + ": descriptor set needs " + std::to_string(bindings_.size()) +
                            " buffers, got " + std::to_string(buffers.size()));
@@ -189,14 +230,6 @@ void ComputePipeline::updateSet(VkDescriptorSet set, const std::vector<const Buf
     throw;
   }
   vkUpdateDescriptorSets(device_, uint32_t(writes.size()), writes.data(), 0, nullptr);
-  // The set's previous views are no longer referenced (the set is not in use, see the header).
-  for (auto it = views_.begin(); it != views_.end();)
-    if (it->first == set) {
-      vkDestroyBufferView(device_, it->second, nullptr);
-      it = views_.erase(it);
-    } else {
-      ++it;
-    }
   for (VkBufferView v : views)
     if (v) views_.push_back({set, v});
 }
@@ -208,6 +241,7 @@ void ComputePipeline::dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const v
   if (pushBytes_ && push)
     vkCmdPushConstants(cmd, program_->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes_, push);
   vkCmdDispatch(cmd, gx, gy, gz);
+  program_->dispatched.store(true, std::memory_order_relaxed);
 }
 
 void ComputePipeline::dispatchIndirect(VkCommandBuffer cmd, VkDescriptorSet set, const void* push,
@@ -217,6 +251,7 @@ void ComputePipeline::dispatchIndirect(VkCommandBuffer cmd, VkDescriptorSet set,
   if (pushBytes_ && push)
     vkCmdPushConstants(cmd, program_->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes_, push);
   vkCmdDispatchIndirect(cmd, args.handle(), offset);
+  program_->dispatched.store(true, std::memory_order_relaxed);
 }
 
 }  // namespace spt::vk

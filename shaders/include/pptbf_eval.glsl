@@ -69,8 +69,8 @@ vec2 pptbf(float x, float y) {
 // plane.h localCoord: Xr = oxl + f32(i)·f32(s); db = floor(Xr / B); Xl = Xr − db·B.
 vec2 localCoord(float originLocal, float scale, int i) {
     precise float xr = originLocal + float(i) * scale;
-    precise float db = floor(xr / 1024.0);
-    precise float xl = xr - db * 1024.0;
+    precise float db = floor(xr / float(kPlaneBlockSize));
+    precise float xl = xr - db * float(kPlaneBlockSize);
     return vec2(xl, db);
 }
 

@@ -1,27 +1,17 @@
-// Per-file inputs shared by pptbf.comp and pptbf_cells.comp: binding 0, the uniform block of
-// host → uniform constants (§1.2; C++ mirror gpu::Uniforms in engine/pptbf/gpu_layout.h), and
-// binding 1, the PRNG/noise/APAVEMENT tables (gpu::Tables).
+// Per-file inputs shared by pptbf.comp, pptbf_cells.comp and pptbf_borders.comp: the uniform
+// block of host → uniform constants (§1.2; fields in pptbf_interface.h, C++ gpu::Uniforms), and
+// the PRNG/noise/APAVEMENT tables (gpu::Tables).
 #ifndef PPTBF_INPUTS_GLSL
 #define PPTBF_INPUTS_GLSL
 
-layout(std140, set = 0, binding = 0) uniform PptbfUniforms {
-    int tiling; int base; float psub; int D;
-    int Nx; int nrelax; float randx; float randy;
-    float jitter; float zoom; float cosA; float sinA;
-    float rescalex; float A0; float Gt; float Ft;
-    int shape; float footprint; float expFoot; float dalpha;
-    float larp; float wnorm; float wsmooth; float wblend;
-    float sigwcell; float expSig; int mixture; float fnorm;
-    float correl; float pow2aniso; int jmin; int jmax;
-    float sigcos; float sigcosvar; int freq; float cosPhase;
-    float sinPhase; float thickExp; float curvature; float orientation;
-    int negativeKeys; int pad0; int pad1; int pad2;
-} u;
+#include "pptbf_interface.h"
+
+layout(std140, set = 0, binding = kPptbfBindingUniforms) uniform PptbfUniforms { PPTBF_UNIFORM_FIELDS(SPT_FIELD) } u;
 
 // The tables as 32-bit words (gpu::Tables): P[1024] i32 at 0, RND[1024] f32 at 1024, then the
 // APAVEMENT SX, SY, DX0, DY0 [81] f32 at 2048 + 81·t. A uniform texel buffer, not a storage
 // buffer: on lavapipe a texel fetch is one vector gather, a storage-buffer load a per-lane loop.
-layout(set = 0, binding = 1) uniform usamplerBuffer pptbfTables;
+layout(set = 0, binding = kPptbfBindingTables) uniform usamplerBuffer pptbfTables;
 
 int pptbfPerm(int i) { return int(texelFetch(pptbfTables, i).x); }
 float pptbfNoise(int i) { return uintBitsToFloat(texelFetch(pptbfTables, 1024 + i).x); }

@@ -14,9 +14,7 @@
 #ifndef PPTBF_POINT_CACHE_GLSL
 #define PPTBF_POINT_CACHE_GLSL
 
-const int kBorderCandidates = 8;                                   // engine/pptbf/point_cache.h
-const uint kPointSlotHeader = 4u + 2u * uint(kBorderCandidates);
-const uint kPointSlotFloats = kPointSlotHeader + 6u * uint(PPTBF_MAX_POINTS);  // engine/pptbf/point_cache.h
+// kBorderCandidates, kPointSlotHeader and kPointSlotFloats: pptbf_interface.h.
 
 // Slot of `key` inside a block's rectangle of keys (ix0, iy0, w, h) starting at slot `base`,
 // or -1 when the key is outside it. S = pavementSubdivision().

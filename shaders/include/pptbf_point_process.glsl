@@ -3,7 +3,7 @@
 #ifndef PPTBF_POINT_PROCESS_GLSL
 #define PPTBF_POINT_PROCESS_GLSL
 
-#define PPTBF_MAX_POINTS 40
+#define PPTBF_MAX_POINTS kMaxPointSetPoints  // pptbf_interface.h
 #define BASE_REGULAR 0
 #define BASE_IRREGULAR 1
 #define BASE_IRREGULARX 2

@@ -1,0 +1,203 @@
+#include "engine/synthesis/recipe.h"
+
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <iterator>
+
+#include "spt_version.h"
+#include "engine/io/atomic_file.h"
+#include "engine/structure/exemplar_analysis.h"
+#include "engine/synthesis/procedural_guidance.h"
+
+namespace spt::synthesis {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string fileHash(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  if (!f) throw io::IoError(p.string() + ": cannot read");
+  const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  return textHash(bytes);
+}
+
+std::string textHash(const std::string& s) {
+  const uint64_t h = structure::fnv1a64(std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(s.data()), s.size()));
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)h);
+  return buf;
+}
+
+double defaultScale(int exemplarWidth) { return quantizeScale(400.0 / exemplarWidth); }
+
+namespace {
+
+// One synthesis::Params member: its JSON name, its allowed range, whether older recipes lack it
+// and the value those runs used, and how to read and write it.
+struct ParamField {
+  const char* name;
+  double lo, hi;
+  bool integer;
+  bool optional;     // absent in older recipes
+  double absent;     // the value those runs used
+  std::function<double(const Params&)> get;
+  std::function<void(Params&, double)> set;
+};
+
+template <class T>
+ParamField field(const char* name, T Params::*m, double lo, double hi, bool optional = false, double absent = 0) {
+  return ParamField{name, lo, hi, std::is_integral_v<T>, optional, absent,
+                    [m](const Params& p) { return double(p.*m); }, [m](Params& p, double v) { p.*m = T(v); }};
+}
+
+const std::vector<ParamField>& paramFields() {
+  static const std::vector<ParamField> f = {
+      field("seed", &Params::seed, 0, 4294967295.0),
+      field("levels", &Params::levels, 0, 16),
+      field("init_block", &Params::initBlock, 1, 64),
+      field("init_candidates", &Params::initCandidates, 1, 4096),
+      field("passes_coarse", &Params::passesCoarse, 0, 16),
+      field("passes_finest", &Params::passesFinest, 0, 16),
+      field("jitter", &Params::jitter, 0, 1),
+      field("jitter_finest", &Params::jitterFinest, 0, 1),
+      field("random_samples", &Params::randomSamples, 0, 16),
+      field("random_radius", &Params::randomRadius, 1, 4096),
+      field("random_penalty", &Params::randomPenalty, 0, 2),
+      field("guidance_weight", &Params::guidanceWeight, 0, 16),
+      field("label_weight", &Params::labelWeight, 0, 4),
+      // Terms added later: older recipes ran without them (coherence, sign) or with the values
+      // that were fixed then (k-coherence off, its penalty 0.5, one guidance weight everywhere).
+      field("coherence_penalty", &Params::coherencePenalty, 0, 8, true, 0.0),
+      field("sign_weight", &Params::signWeight, 0, 32, true, 0.0),
+      field("k_coherence", &Params::kCoherence, 0, 8, true, 0.0),
+      field("k_coherence_penalty", &Params::kCoherencePenalty, 0, 2, true, 0.5),
+      field("guidance_weight_finest", &Params::guidanceWeightFinest, -1, 16, true, -1.0),
+  };
+  return f;
+}
+
+json synthParamsJson(const Params& p) {
+  json j = json::object();
+  for (const ParamField& f : paramFields()) {
+    const double v = f.get(p);
+    if (f.integer) j[f.name] = (long long)v;
+    else j[f.name] = float(v);
+  }
+  return j;
+}
+
+// A number in [lo, hi] (an integer if asked), or a one-line error naming the file and field.
+double number(const json& v, const std::string& name, double lo, double hi, bool integer, const std::string& file) {
+  if (!v.is_number()) throw RecipeError(file + ": " + name + " = " + v.dump() + " is not a number");
+  const double d = v.get<double>();
+  if (!(d >= lo && d <= hi) || (integer && d != std::floor(d)))
+    throw RecipeError(file + ": " + name + " = " + v.dump() + " is outside [" + json(lo).dump() + ", " + json(hi).dump() +
+                      "]" + (integer ? " or not an integer" : ""));
+  return d;
+}
+double ranged(const json& j, const std::string& key, double lo, double hi, bool integer, const std::string& file,
+              const std::string& prefix) {
+  return number(j.at(key), prefix + key, lo, hi, integer, file);
+}
+
+Params synthParamsFrom(const json& j, const std::string& file) {
+  Params p;
+  for (const ParamField& f : paramFields()) {
+    if (!j.contains(f.name)) {
+      if (!f.optional) throw RecipeError(file + ": synthesis." + f.name + " is missing");
+      f.set(p, f.absent);
+      continue;
+    }
+    f.set(p, ranged(j, f.name, f.lo, f.hi, f.integer, file, "synthesis."));
+  }
+  return p;
+}
+
+}  // namespace
+
+json Recipe::toJson() const {
+  json maps = json::array();
+  for (const auto& m : this->maps) maps.push_back({{"name", m.name}, {"path", m.path.string()}, {"fnv1a64", m.hash}});
+  json pptbf{{"source", paramsSource}, {"text", paramsText}, {"fnv1a64", textHash(paramsText)}};
+  if (paramsSource == "preset") pptbf["name"] = paramsName;
+  else pptbf["path"] = paramsName;
+  return json{{"spt_version", SPT_VERSION},
+              {"command", "synth"},
+              {"exemplar", {{"path", exemplar.string()}, {"fnv1a64", exemplarHash}}},
+              {"maps", maps},
+              {"structure", {{"path", structure.string()}, {"fnv1a64", structureHash}}},
+              {"pptbf", pptbf},
+              {"size", {width, height}},
+              {"origin", {originX, originY}},
+              {"scale", scale},
+              {"scale_is_default", scaleIsDefault},
+              {"threshold", threshold},
+              {"threshold_is_override", thresholdOverride},
+              {"chi", chi},
+              {"epsilon", epsilon},
+              {"labels", nLabels},
+              {"distance_code", {{"range", code.range}, {"power", code.power}}},
+              {"tile", tile},
+              {"analysis", {{"distance_weight", distanceWeight}, {"k_coherence", analysisKCoherence},
+                            {"k_coherence_checks", analysisKChecks}}},
+              {"synthesis", synthParamsJson(synth)}};
+}
+
+Recipe Recipe::fromJson(const json& j, const std::string& file) {
+  Recipe r;
+  try {
+    if (j.at("command").get<std::string>() != "synth") throw RecipeError(file + ": not a synth recipe");
+    r.exemplar = j.at("exemplar").at("path").get<std::string>();
+    r.exemplarHash = j.at("exemplar").at("fnv1a64").get<std::string>();
+    for (const auto& m : j.at("maps"))
+      r.maps.push_back({m.at("name").get<std::string>(), m.at("path").get<std::string>(), m.at("fnv1a64").get<std::string>()});
+    r.structure = j.at("structure").at("path").get<std::string>();
+    r.structureHash = j.at("structure").at("fnv1a64").get<std::string>();
+    const json& p = j.at("pptbf");
+    r.paramsSource = p.at("source").get<std::string>();
+    r.paramsName = r.paramsSource == "preset" ? p.at("name").get<std::string>() : p.at("path").get<std::string>();
+    r.paramsText = p.at("text").get<std::string>();
+    if (textHash(r.paramsText) != p.at("fnv1a64").get<std::string>())
+      throw RecipeError(file + ": the PPTBF parameter text does not match its hash (edited recipe?)");
+    r.params = pptbf::parseParams(r.paramsText, file + " (pptbf text)");
+    r.width = int(number(j.at("size").at(0), "size[0]", 1, 65536, true, file));
+    r.height = int(number(j.at("size").at(1), "size[1]", 1, 65536, true, file));
+    r.originX = int(number(j.at("origin").at(0), "origin[0]", -(1 << 28), 1 << 28, true, file));
+    r.originY = int(number(j.at("origin").at(1), "origin[1]", -(1 << 28), 1 << 28, true, file));
+    r.scale = ranged(j, "scale", 1.0 / 512, 1024, false, file, "");
+    if (quantizeScale(r.scale) != r.scale)
+      throw RecipeError(file + ": scale = " + j.at("scale").dump() + " is not a multiple of 1/512");
+    r.scaleIsDefault = j.at("scale_is_default").get<bool>();
+    r.threshold = ranged(j, "threshold", 0, 1, false, file, "");
+    r.thresholdOverride = j.at("threshold_is_override").get<bool>();
+    r.chi = ranged(j, "chi", 0, 1, false, file, "");
+    r.epsilon = ranged(j, "epsilon", 0, 0.5, false, file, "");
+    r.nLabels = int(ranged(j, "labels", 1, 65535, true, file, ""));
+    r.code.range = float(ranged(j.at("distance_code"), "range", 1e-3, 1e6, false, file, "distance_code."));
+    r.code.power = float(ranged(j.at("distance_code"), "power", 1e-3, 16, false, file, "distance_code."));
+    r.tile = int(ranged(j, "tile", 64, 4096, true, file, ""));
+    if (j.contains("analysis")) {  // older recipes: the analysis options every run had then
+      const json& a = j.at("analysis");
+      r.distanceWeight = float(ranged(a, "distance_weight", 0, 16, false, file, "analysis."));
+      r.analysisKCoherence = int(ranged(a, "k_coherence", 0, 8, true, file, "analysis."));
+      r.analysisKChecks = int(ranged(a, "k_coherence_checks", 1, 4096, true, file, "analysis."));
+    }
+    r.synth = synthParamsFrom(j.at("synthesis"), file);
+  } catch (const json::exception& e) {
+    throw RecipeError(file + ": incomplete recipe (" + std::string(e.what()).substr(0, 120) + ")");
+  }
+  return r;
+}
+
+Recipe Recipe::load(const fs::path& file) {
+  const std::string text = io::readTextFile(file);
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const std::exception& e) {
+    throw RecipeError(file.string() + ": not a JSON recipe (" + std::string(e.what()).substr(0, 80) + ")");
+  }
+  return fromJson(j, file.string());
+}
+
+}  // namespace spt::synthesis
