@@ -12,6 +12,7 @@
 
 #include "engine/pptbf/gpu_layout.h"
 #include "engine/pptbf/point_cache.h"
+#include "engine/pptbf/variant.h"
 #include "engine/vk/context.h"
 
 namespace spt::pptbf {
@@ -52,47 +53,8 @@ const std::vector<VkDescriptorType>& mainBindings() {
   return b;
 }
 
-// A variant of shaders/pptbf.comp (its specialization constants, pptbf_interface.h kSpec*).
-struct Variant {
-  bool cacheOnly = false, cellular = true;
-  int32_t mixture = -1, shape = -1;  // −1: from the uniforms
-  bool l2 = false;                   // the window and feature norms are both 2
-  int32_t freq = -1;                 // −1: from the uniforms; 0: frequency 0; 1: not 0
-  bool borderCache = true;           // cache-only: the border cache is filled (else marched in place)
-  bool inPlace = false;              // no cache is read
-  uint32_t key() const {
-    return uint32_t(cacheOnly) | uint32_t(cellular) << 1 | uint32_t(mixture + 1) << 2 | uint32_t(shape + 1) << 6 |
-           uint32_t(l2) << 10 | uint32_t(freq + 1) << 11 | uint32_t(borderCache) << 13 | uint32_t(inPlace) << 14;
-  }
-  std::vector<uint32_t> specConstants() const {
-    std::vector<uint32_t> s(8);
-    s[kSpecCacheOnly] = cacheOnly;
-    s[kSpecCellular] = cellular;
-    s[kSpecMixture] = uint32_t(mixture);
-    s[kSpecShape] = uint32_t(shape);
-    s[kSpecL2] = l2;
-    s[kSpecFreq] = uint32_t(freq);
-    s[kSpecBorderCache] = borderCache;
-    s[kSpecInPlace] = inPlace;
-    return s;
-  }
-  std::string programKey() const {
-    return vk::ComputePipeline::programKey("pptbf", mainBindings(), uint32_t(sizeof(Push)), specConstants());
-  }
-};
-
-// The file's switches folded in; cache-only (else in place, for windows that fill no cache).
-Variant specializedFor(const Uniforms& v, bool cacheOnly, bool borderCache) {
-  Variant r;
-  r.cacheOnly = cacheOnly;
-  r.inPlace = !cacheOnly;
-  r.borderCache = cacheOnly && borderCache;
-  r.cellular = v.wblend != 0.0f;
-  if (v.mixture >= 0 && v.mixture <= 5) r.mixture = v.mixture;
-  if (v.shape >= 0 && v.shape <= 3) r.shape = v.shape;
-  r.l2 = v.wnorm == 2.0f && v.fnorm == 2.0f;
-  r.freq = v.freq != 0 ? 1 : 0;
-  return r;
+std::string programKey(const Variant& v) {
+  return vk::ComputePipeline::programKey("pptbf", mainBindings(), uint32_t(sizeof(Push)), v.specConstants());
 }
 
 }  // namespace
@@ -341,8 +303,8 @@ PptbfPass::Impl::Choice PptbfPass::Impl::choosePipelines(bool useCache) {
   const Variant main = specializedFor(u, useCache, !cellular || borderPoints > 0);
   const Variant fix = specializedFor(u, false, false);
   auto cold = [&](const Variant& v) {
-    return variants == Variants::Specialized && !mainPipes.count(v.key()) && !ctx.programIsWarm(v.programKey()) &&
-           ctx.programIsWarm(general.programKey());
+    return variants == Variants::Specialized && !mainPipes.count(v.key()) && !ctx.programIsWarm(programKey(v)) &&
+           ctx.programIsWarm(programKey(general));
   };
   if (cold(main)) {  // the general shader computes cache misses in place: no fix-up pass
     usedFallback = true;

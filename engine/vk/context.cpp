@@ -177,7 +177,10 @@ void Context::createInstance() {
   features.pEnabledValidationFeatures = &syncFeature;
   if (options_.validation) {
     ci.pNext = &dbg;  // also catches errors during instance creation
-    if (options_.synchronizationValidation) dbg.pNext = &features;
+    if (options_.synchronizationValidation) {
+      features.pNext = &dbg;
+      ci.pNext = &features;
+    }
   }
   VkResult r = vkCreateInstance(&ci, nullptr, &instance_);
   if (r == VK_ERROR_INCOMPATIBLE_DRIVER || r == VK_ERROR_INITIALIZATION_FAILED)

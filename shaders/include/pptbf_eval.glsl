@@ -74,14 +74,26 @@ vec2 localCoord(float originLocal, float scale, int i) {
     return vec2(xl, db);
 }
 
+// The window of the plane (plane.h PlaneBlocks): by default pptbf.comp's push constants; a
+// shader that evaluates several windows (pptbf_batch.comp) defines these from its instance.
+#ifndef PPTBF_PLANE_OXL
+#define PPTBF_PLANE_OXL pc.oxl
+#define PPTBF_PLANE_OYL pc.oyl
+#define PPTBF_PLANE_SCALE pc.scale
+#define PPTBF_PLANE_COLUMNS 0            // first column entry of the block table
+#define PPTBF_PLANE_ROWS pc.rowBase      // first row entry (= number of columns)
+#define PPTBF_PLANE_PERIOD_X pc.periodX
+#define PPTBF_PLANE_PERIOD_Y pc.periodY
+#endif
+
 // §2 window pixel → model coordinates, with the block offsets (pptbfBlock(entry, 0 | 1):
 // noise offsets for octaves 0.5, 1, 2, 4; then model x, model y offsets). `block` receives the
 // index column + row · columns of the pixel's block.
 vec2 modelCoordinates(int i, int j, out int block) {
-    vec2 cx = localCoord(pc.oxl, pc.scale, i);
-    vec2 cy = localCoord(pc.oyl, pc.scale, j);
-    int col = int(cx.y), row = pc.rowBase + int(cy.y);
-    block = int(cx.y) + int(cy.y) * pc.rowBase;
+    vec2 cx = localCoord(PPTBF_PLANE_OXL, PPTBF_PLANE_SCALE, i);
+    vec2 cy = localCoord(PPTBF_PLANE_OYL, PPTBF_PLANE_SCALE, j);
+    int col = PPTBF_PLANE_COLUMNS + int(cx.y), row = PPTBF_PLANE_ROWS + int(cy.y);
+    block = int(cx.y) + int(cy.y) * (PPTBF_PLANE_ROWS - PPTBF_PLANE_COLUMNS);
     vec4 colNoise = pptbfBlock(col, 0), colModel = pptbfBlock(col, 1);
     vec4 rowNoise = pptbfBlock(row, 0), rowModel = pptbfBlock(row, 1);
     precise float uu = cx.x / 400.0, vv = cy.x / 400.0;
@@ -103,9 +115,9 @@ vec2 modelCoordinates(int i, int j, out int block) {
     precise float ppy = (((yy + u.A0 * cnoise2D(ax0, ay0 + 5.0)) + a1 * cnoise2D(ax1, ay1 + 5.0)) +
                          a2 * cnoise2D(ax2, ay2 + 5.0)) + a3 * cnoise2D(ax3, ay3 + 5.0);
     precise float mx = colModel.x + rowModel.x;
-    if (mx >= pc.periodX) mx = mx - pc.periodX;
+    if (mx >= PPTBF_PLANE_PERIOD_X) mx = mx - PPTBF_PLANE_PERIOD_X;
     precise float my = colModel.y + rowModel.y;
-    if (my >= pc.periodY) my = my - pc.periodY;
+    if (my >= PPTBF_PLANE_PERIOD_Y) my = my - PPTBF_PLANE_PERIOD_Y;
     precise float x = (100.0 + (((ppx * u.cosA) + (ppy * u.sinA)) / u.rescalex) * u.zoom) + mx;
     precise float y = (100.0 + (((-ppx) * u.sinA) + (ppy * u.cosA)) * u.zoom) + my;
     return vec2(x, y);

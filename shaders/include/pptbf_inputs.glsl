@@ -6,7 +6,17 @@
 
 #include "pptbf_interface.h"
 
+#ifdef PPTBF_BATCH
+// Many windows, each with its own parameter set (pptbf_batch.comp): the sets in a storage
+// buffer, the invocation's own copied to `u` by main() before anything reads it.
+struct PptbfUniformsT { PPTBF_UNIFORM_FIELDS(SPT_FIELD) };
+layout(std430, set = 0, binding = kPptbfBindingUniforms) readonly buffer PptbfBatchUniforms {
+    PptbfUniformsT pptbfBatchUniforms[];
+};
+PptbfUniformsT u;
+#else
 layout(std140, set = 0, binding = kPptbfBindingUniforms) uniform PptbfUniforms { PPTBF_UNIFORM_FIELDS(SPT_FIELD) } u;
+#endif
 
 // The tables as 32-bit words (gpu::Tables): P[1024] i32 at 0, RND[1024] f32 at 1024, then the
 // APAVEMENT SX, SY, DX0, DY0 [81] f32 at 2048 + 81·t. A uniform texel buffer, not a storage

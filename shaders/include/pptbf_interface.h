@@ -45,6 +45,71 @@ SPT_CONST(int, kSpecFreq, 5)         // int: −1 from the uniforms, 0 frequency
 SPT_CONST(int, kSpecBorderCache, 6)  // bool: with kCacheOnly, the border cache is filled
 SPT_CONST(int, kSpecInPlace, 7)      // bool: no cache is read
 
+// ---- pptbf_batch.comp: N (parameter set, window) pairs in one dispatch per variant bucket ----
+// Bindings: kPptbfBindingUniforms (storage, PptbfUniformsT[] one per parameter set),
+// kPptbfBindingTables, kPptbfBindingBlocks (all windows' block tables, concatenated),
+// kPptbfBindingField / kPptbfBindingLabel (one slice per window), and:
+SPT_CONST(int, kBatchBindingInstances, 5)  // storage: PPTBF_BATCH_INSTANCE_FIELDS per window
+SPT_CONST(int, kBatchBindingCount, 6)
+// One window of a batch: its plane constants (plane.h PlaneBlocks), block-table entries, the
+// parameter set it uses and where its pixels go.
+#define PPTBF_BATCH_INSTANCE_FIELDS(F) \
+    F(int, width) F(int, height) \
+    F(float, oxl) F(float, oyl) F(float, scale) \
+    F(int, columns)     /* first column entry of its block table */ \
+    F(int, rows)        /* first row entry */ \
+    F(float, periodX) F(float, periodY) \
+    F(int, params)      /* index of its parameter set */ \
+    F(uint, offset)     /* first pixel of its slice in the field and label buffers */ \
+    F(int, pad)
+// Push constants: one tile of every window of a bucket (instances first .. first + groups z).
+#define PPTBF_BATCH_PUSH_FIELDS(F) \
+    F(int, tileX) F(int, tileY) F(int, tileW) F(int, tileH) F(int, first)
+
+// ---- pptbf_stats.comp: REF's normalization and percentile (spec §7.2) of a window, on the
+// device (engine/pptbf/threshold_stats_pass.h; host mirror: normalize.h computeThresholdStats and
+// structure::rawThreshold). Requests: a slice of a field buffer and up to kStatsThresholds
+// foreground fractions each. Five phases (push `phase`); the sequential ones run in chunks of
+// kStatsChunk values per dispatch (push `chunk`), because llvmpipe stops a loop nest after 65535
+// iterations.
+SPT_CONST(int, kStatsBins, 100)
+SPT_CONST(int, kStatsGroupSize, 256)
+SPT_CONST(int, kStatsLanes, 64)            // phases 1, 3, 4: one lane per request / bin / threshold
+SPT_CONST(int, kStatsThresholds, 4)
+SPT_CONST(uint, kStatsChunk, 32768u)
+SPT_CONST(int, kStatsPhaseMax, 0)          // per request: fmax (parallel), bins cleared
+SPT_CONST(int, kStatsPhaseSum, 1)          // per request, chunk by chunk: the ×255 sum, min, max, count
+SPT_CONST(int, kStatsPhaseHistogram, 2)    // per request: avg, the 100 bin counts (parallel)
+SPT_CONST(int, kStatsPhaseBins, 3)         // per (request, bin), chunk by chunk: the f32 accumulators
+SPT_CONST(int, kStatsPhasePercentile, 4)   // per (request, threshold): rangea and the raw threshold
+SPT_CONST(int, kStatsBindingField, 0)      // storage: float[] (the slices)
+SPT_CONST(int, kStatsBindingRequests, 1)   // storage: PPTBF_STATS_REQUEST_FIELDS per request
+SPT_CONST(int, kStatsBindingOut, 2)        // storage: PPTBF_STATS_FIELDS per (request, threshold)
+SPT_CONST(int, kStatsBindingState, 3)      // storage: PPTBF_STATS_STATE_FIELDS per request
+SPT_CONST(int, kStatsBindingBins, 4)       // storage: uint counts, float accumulators [request][bin]
+SPT_CONST(int, kStatsBindingCount, 5)
+#define PPTBF_STATS_REQUEST_FIELDS(F) \
+    F(uint, offset)    /* first value of the slice */ \
+    F(uint, count)     /* values in the slice (REF's W·H) */ \
+    F(int, thresholds) /* foreground fractions used, 1..kStatsThresholds */ \
+    F(int, exact)      /* PercentileMode: 0 Reference, 1 Exact */ \
+    F(float, t0) F(float, t1) F(float, t2) F(float, t3)
+#define PPTBF_STATS_STATE_FIELDS(F) \
+    F(float, fmax) F(float, sum) F(float, min) F(float, max) F(int, count) F(float, avg) F(int, pad0) F(int, pad1)
+#define PPTBF_STATS_FIELDS(F) \
+    F(float, fmax) F(float, min) F(float, avg) F(float, max) \
+    F(float, rangea)     /* threshold on the remapped value */ \
+    F(int, validCount) \
+    F(float, raw)        /* T: binary = field > T (structure::rawThreshold) */ \
+    F(float, pad)
+#define PPTBF_STATS_PUSH_FIELDS(F) F(int, phase) F(int, requests) F(uint, chunk) F(int, pad)
+// threshold_batch.comp: binary slices, field > T of each (request, threshold).
+SPT_CONST(int, kThresholdBatchBindingField, 0)   // storage: float[] slices
+SPT_CONST(int, kThresholdBatchBindingStats, 1)   // storage: the stats above
+SPT_CONST(int, kThresholdBatchBindingBinary, 2)  // storage: uint[] one slice per (request, threshold)
+#define PPTBF_THRESHOLD_BATCH_PUSH_FIELDS(F) \
+    F(uint, fieldOffset) F(uint, count) F(uint, statsIndex) F(uint, binaryOffset)
+
 // binding 0: the per-file constants (host → uniform conversions, spec §1.2; gpu::makeUniforms).
 // Only 4-byte scalars: std140 offsets are 4·index.
 #define PPTBF_UNIFORM_FIELDS(F) \
