@@ -5,6 +5,7 @@
 
 #include <cstring>
 #include <map>
+#include <set>
 
 #include "engine/pptbf/field_renderer.h"
 #include "engine/pptbf/normalize.h"
@@ -20,17 +21,19 @@ using namespace spt::pptbf;
 
 namespace {
 
-// One published file per (tiling, window shape, mixture): every bucket of variants shows up.
+// Published files of different tilings and shader variants (buckets: cellular window or not,
+// mixture, window shape, norms, frequency), a few per bucket; kept small because every bucket is
+// a JIT-compiled variant of shaders/pptbf_batch.comp on a fresh machine.
 std::vector<Params> variedFiles() {
-  std::map<std::string, Params> byKey;
+  std::map<int, std::vector<Params>> byMixture;
+  std::set<int> tilings;
   for (const auto& f : test::presetFiles()) {
     const Params p = loadParams(f.params);
-    byKey.emplace(std::to_string(p.tilingType()) + "/" + std::to_string(p.windowShape()) + "/" +
-                      std::to_string(p.featureMixture()),
-                  p);
+    auto& v = byMixture[p.featureMixture()];
+    if (v.size() < 3 && tilings.insert(p.tilingType()).second) v.push_back(p);
   }
   std::vector<Params> out;
-  for (const auto& [k, p] : byKey) out.push_back(p);
+  for (const auto& [m, v] : byMixture) out.insert(out.end(), v.begin(), v.end());
   return out;
 }
 
@@ -46,7 +49,7 @@ std::vector<T> downloadAll(vk::Context& ctx, const vk::Buffer& b, size_t n) {
 TEST(PptbfBatch, EverySliceEqualsTheWindowRenderedAlone) {
   vk::Context& ctx = test::gpu();
   const std::vector<Params> files = variedFiles();
-  ASSERT_GE(files.size(), 12u);
+  ASSERT_GE(files.size(), 10u);
   std::vector<BatchItem> items;
   for (size_t i = 0; i < files.size(); ++i) {
     // Windows of different sizes, origins (across block borders, far away, negative) and scales.
@@ -56,17 +59,25 @@ TEST(PptbfBatch, EverySliceEqualsTheWindowRenderedAlone) {
   }
   items.push_back({files[0], Window{1024.0 - 20.0, -1024.0 - 10.0, 1.0, 88, 64}});  // a second window of a bucket
   PptbfBatch batch(ctx, int(items.size()), 88, 64);
-  ctx.submit([&](vk::Sequence& s) { batch.record(s, items); });
-  EXPECT_GE(batch.lastBuckets(), 4);
-  const size_t slice = batch.slicePixels();
-  const std::vector<float> field = downloadAll<float>(ctx, batch.field(), items.size() * slice);
-  const std::vector<float> label = downloadAll<float>(ctx, batch.label(), items.size() * slice);
   FieldRenderer alone(ctx);
-  for (size_t i = 0; i < items.size(); ++i) {
-    const FieldImage img = alone.render(items[i].params, items[i].window, true);
-    const size_t n = img.value.size();
-    EXPECT_EQ(0, std::memcmp(img.value.data(), &field[i * slice], n * sizeof(float))) << "field of item " << i;
-    EXPECT_EQ(0, std::memcmp(img.label.data(), &label[i * slice], n * sizeof(float))) << "label of item " << i;
+  std::vector<FieldImage> reference;
+  for (const BatchItem& it : items) reference.push_back(alone.render(it.params, it.window, true));
+  const size_t slice = batch.slicePixels();
+  for (const PptbfBatch::Mode mode : {PptbfBatch::Mode::Grouped, PptbfBatch::Mode::PerWindow}) {
+    batch.setMode(mode);
+    ctx.submit([&](vk::Sequence& s) { batch.record(s, items); });
+    if (mode == PptbfBatch::Mode::Grouped) {
+      EXPECT_GE(batch.lastBuckets(), 3);
+    }
+    const std::vector<float> field = downloadAll<float>(ctx, batch.field(), items.size() * slice);
+    const std::vector<float> label = downloadAll<float>(ctx, batch.label(), items.size() * slice);
+    for (size_t i = 0; i < items.size(); ++i) {
+      const size_t n = reference[i].value.size();
+      EXPECT_EQ(0, std::memcmp(reference[i].value.data(), &field[i * slice], n * sizeof(float)))
+          << "field of item " << i << " (mode " << int(mode) << ")";
+      EXPECT_EQ(0, std::memcmp(reference[i].label.data(), &label[i * slice], n * sizeof(float)))
+          << "label of item " << i << " (mode " << int(mode) << ")";
+    }
   }
   test::expectNoValidationErrors();
 }

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "engine/pptbf/gpu_layout.h"
+#include "engine/pptbf/pptbf_pass.h"
 #include "engine/pptbf/variant.h"
 #include "engine/vk/context.h"
 #include "engine/vk/pipeline.h"
@@ -52,6 +53,9 @@ struct PptbfBatch::Impl {
   };
   std::map<uint32_t, Pipeline> pipes;
   int lastBuckets = 0;
+  Mode mode = Mode::Grouped;
+  std::unique_ptr<PptbfPass> pass;  // PerWindow
+  void recordPerWindow(VkCommandBuffer cmd, std::span<const BatchItem> items);
 
   Pipeline& pipeline(const Variant& v) {
     Pipeline& p = pipes[v.key()];
@@ -74,6 +78,27 @@ struct PptbfBatch::Impl {
 PptbfBatch::PptbfBatch(vk::Context& ctx, int maxItems, int maxWidth, int maxHeight) {
   if (maxItems < 1 || maxWidth < 1 || maxHeight < 1) throw std::invalid_argument("PptbfBatch: empty size");
   impl_ = std::make_unique<Impl>(ctx, maxItems, maxWidth, maxHeight);
+  setMode(ctx.isSoftware() ? Mode::PerWindow : Mode::Grouped);
+}
+
+void PptbfBatch::setMode(Mode mode) {
+  impl_->mode = mode;
+  if (mode == Mode::PerWindow && !impl_->pass) impl_->pass = std::make_unique<PptbfPass>(impl_->ctx, impl_->maxW, impl_->maxH);
+}
+
+PptbfBatch::Mode PptbfBatch::mode() const { return impl_->mode; }
+
+void PptbfBatch::Impl::recordPerWindow(VkCommandBuffer cmd, std::span<const BatchItem> items) {
+  for (size_t i = 0; i < items.size(); ++i) {
+    const Window& w = items[i].window;
+    pass->setParams(items[i].params, items[i].keys);
+    pass->record(cmd, w);  // starts with a barrier against the previous window's copy
+    const size_t bytes = size_t(w.width) * w.height * sizeof(float);
+    vk::recordCopy(cmd, pass->field(), field, bytes, 0, i * slice * sizeof(float));
+    vk::recordCopy(cmd, pass->label(), label, bytes, 0, i * slice * sizeof(float));
+  }
+  vk::transferBarrier(cmd);
+  lastBuckets = 0;
 }
 
 PptbfBatch::~PptbfBatch() {
@@ -85,6 +110,11 @@ void PptbfBatch::record(VkCommandBuffer cmd, std::span<const BatchItem> items) {
   Impl& m = *impl_;
   if (items.empty()) return;
   if (int(items.size()) > m.maxItems) throw std::invalid_argument("PptbfBatch: more items than the batch was made for");
+  for (const BatchItem& it : items)
+    if (it.window.width > m.maxW || it.window.height > m.maxH)
+      throw std::invalid_argument("PptbfBatch: window larger than the batch was made for");
+  vk::beforeTransferWrite(cmd);  // earlier readers of the slices
+  if (m.mode == Mode::PerWindow) return m.recordPerWindow(cmd, items);
   // Buckets: the in-place variant each file specializes to; windows of a bucket are contiguous.
   std::vector<Uniforms> uniforms(items.size());
   std::map<uint32_t, std::vector<uint32_t>> buckets;

@@ -1,11 +1,17 @@
 #pragma once
-// PptbfBatch: many (parameter set, window) pairs evaluated by one submission
-// (shaders/pptbf_batch.comp) — the structure database renders hundreds of thousands of small
-// windows. Per window: its parameter set (uniform block in a storage array), its plane constants
-// and its block-table entries (concatenated), and its own slice of the output buffers. The
-// windows are bucketed by the shader variant their files specialize to (variant.h; in place, no
-// per-key caches), each bucket is one dispatch per tile with work group z = the window, and each
-// window gives exactly the pixels PptbfPass gives it alone (tested).
+// PptbfBatch: many (parameter set, window) pairs evaluated by one submission — the structure
+// database renders hundreds of thousands of small windows. Each window gets its own slice of the
+// output buffers and exactly the pixels PptbfPass gives it alone (tested, in both modes):
+//   Grouped   (shaders/pptbf_batch.comp) per window its parameter set (a storage array), plane
+//             constants and block-table entries (concatenated); the windows are bucketed by the
+//             shader variant their files specialize to (variant.h; in place), and each bucket is
+//             ONE dispatch per tile with work group z = the window. Few dispatches: for GPUs.
+//   PerWindow PptbfPass records every window in turn into the same command buffer (its
+//             parameters travel in it) and copies the field to the window's slice. On lavapipe
+//             this is 2.2× faster than Grouped (docs/performance.md, "Batches"): llvmpipe keeps a
+//             parameter that comes from a work-group-z index per lane instead of one scalar
+//             (+35 %), and only PptbfPass has the per-key point-set cache (×1.6).
+// Default: PerWindow on a CPU device, Grouped otherwise.
 //
 // Like PptbfPass, everything a record() needs travels inside the command buffer and every record
 // starts with a barrier against earlier work on the buffers, so batches may be in flight
@@ -29,7 +35,10 @@ struct BatchItem {
 
 class PptbfBatch {
  public:
+  enum class Mode { Grouped, PerWindow };
   PptbfBatch(vk::Context& ctx, int maxItems, int maxWidth, int maxHeight);
+  void setMode(Mode mode);
+  Mode mode() const;
   ~PptbfBatch();
   PptbfBatch(const PptbfBatch&) = delete;
   PptbfBatch& operator=(const PptbfBatch&) = delete;
@@ -42,7 +51,7 @@ class PptbfBatch {
   const vk::Buffer& label() const;
   size_t slicePixels() const;  // maxWidth · maxHeight
   int maxItems() const;
-  // Shader variants (buckets) the last record() dispatched.
+  // Shader variants (buckets) the last record() dispatched (Grouped; 0 for PerWindow).
   int lastBuckets() const;
 
  private:
