@@ -17,7 +17,18 @@ function(spt_engine_room name dir)
 endfunction()
 
 spt_engine_room(spt_vk vk Vulkan::Vulkan spt_shaders)
-spt_engine_room(spt_io io PkgConfig::OIIO)
+# Image I/O: PNG through libpng and EXR through OpenEXR, linked; the other formats through
+# OpenImageIO in a plugin loaded on demand (engine/io/png_codec.h says why).
+find_package(PNG REQUIRED)
+find_package(OpenEXR REQUIRED)
+spt_engine_room(spt_io io PNG::PNG OpenEXR::OpenEXR ${CMAKE_DL_LIBS})
+add_library(spt_oiio MODULE ${CMAKE_CURRENT_SOURCE_DIR}/io/oiio/oiio_plugin.cpp)
+target_include_directories(spt_oiio PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(spt_oiio PRIVATE PkgConfig::OIIO)
+set_target_properties(spt_oiio PROPERTIES PREFIX "lib" OUTPUT_NAME "spt_oiio"
+                      LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/app)
+target_compile_definitions(spt_io PRIVATE SPT_OIIO_PLUGIN_PATH="$<TARGET_FILE:spt_oiio>")
+add_dependencies(spt_io spt_oiio)
 # The published PPTBF library (presets/) is compiled into spt_io.
 file(GLOB_RECURSE SPT_PRESET_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/presets/*_pptbf_params.txt)
 set(SPT_PRESETS_CPP ${CMAKE_CURRENT_BINARY_DIR}/presets_data.cpp)

@@ -14,6 +14,9 @@ cd "$(dirname "$0")/.."
 bash scripts/build.sh
 mkdir -p out
 SPT=./${SPT_BUILD_DIR:-build}/app/spt
+# The general PPTBF shader and the cache pre-passes, compiled once per machine (seconds): any
+# published file then renders at once, with its own specialized shaders compiled below.
+"$SPT" presets warm --shared-only
 for preset in cells/stones_seg_scrop grains/whiteash_seg_scrop lines/phasor_seg_scrop \
               dots/TexturesCom_MetalRivets0059_1_S_seg_scrop; do
   name=$(basename "$preset")
@@ -25,3 +28,7 @@ done
 "$SPT" synth --exemplar tests/data/exemplars/cc0/gravel.png --structure out/gravel_structure.png \
   --preset piles/pebbles_seg_scrop --scale 3 --threshold 0.63 --size 512x512 --out out/gravel
 echo "wrote out/gravel/albedo.png (and coords.exr, structure.png, band.png, recipe.json)"
+# Every shader variant the 147 published files use, compiled once per machine in the background
+# (a few minutes on 2 cores; until then a file renders with the general shader, 3-4x slower).
+nohup nice -n 10 "$SPT" -q presets warm > /dev/null 2>&1 &
+echo "compiling the shader variants of the 147 published files in the background (spt presets warm, pid $!)"

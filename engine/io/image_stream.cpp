@@ -1,20 +1,18 @@
 #include "engine/io/image_stream.h"
 
-#include <OpenImageIO/imageio.h>
-
 #include <atomic>
 #include <string>
 #include <system_error>
 #include <unistd.h>
 
 #include "engine/io/atomic_file.h"
-#include "engine/io/quiet_stderr.h"
+#include "engine/io/png_codec.h"
 
 namespace spt::io {
 namespace fs = std::filesystem;
 
 struct ImageStreamWriter::Impl {
-  std::unique_ptr<OIIO::ImageOutput> out;
+  std::unique_ptr<ScanlineWriter> out;
 };
 
 ImageStreamWriter::ImageStreamWriter(const fs::path& path, int width, int height, int channels, PixelType type)
@@ -24,24 +22,16 @@ ImageStreamWriter::ImageStreamWriter(const fs::path& path, int width, int height
   tmp_ = path;
   tmp_.replace_filename("." + path.stem().string() + ".tmp" + std::to_string(::getpid()) + "-" +
                         std::to_string(counter++) + path.extension().string());
-  impl_->out = OIIO::ImageOutput::create(path.string());
-  if (!impl_->out) throw IoError(path.string() + ": unsupported image format for writing");
-  const OIIO::TypeDesc td = type == PixelType::U8    ? OIIO::TypeDesc::UINT8
-                            : type == PixelType::U16 ? OIIO::TypeDesc::UINT16
-                                                     : OIIO::TypeDesc::FLOAT;
-  OIIO::ImageSpec spec(width, height, channels, td);
-  // No time stamp in the file: the same pixels give the same bytes (recipes reproduce files).
-  spec.attribute("DateTime", "");
-  if (!impl_->out->open(tmp_.string(), spec))
-    throw IoError(path.string() + ": cannot open for writing (" + impl_->out->geterror() + ")");
+  std::string ext = path.extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".png") impl_->out = makePngWriter(tmp_, path.string(), width, height, channels, type);
+  else if (ext == ".exr") impl_->out = makeExrWriter(tmp_, path.string(), width, height, channels);
+  else throw IoError(path.string() + ": streamed outputs are PNG or EXR");
 }
 
 ImageStreamWriter::~ImageStreamWriter() {
   if (done_) return;
-  if (impl_->out) {
-    QuietStderr quiet;  // closing a PNG abandoned before its rows makes libpng print
-    impl_->out->close();
-  }
+  impl_->out.reset();
   std::error_code ec;
   fs::remove(tmp_, ec);
 }
@@ -49,14 +39,13 @@ ImageStreamWriter::~ImageStreamWriter() {
 void ImageStreamWriter::writeRows(int rows, const float* pixels) {
   if (rows <= 0) return;
   if (next_ + rows > height_) throw std::logic_error("ImageStreamWriter: too many rows");
-  if (!impl_->out->write_scanlines(next_, next_ + rows, 0, OIIO::TypeDesc::FLOAT, pixels))
-    throw IoError(path_.string() + ": write failed (" + impl_->out->geterror() + ")");
+  impl_->out->writeRows(rows, pixels);
   next_ += rows;
 }
 
 void ImageStreamWriter::finish() {
   if (next_ != height_) throw std::logic_error("ImageStreamWriter: image incomplete");
-  if (!impl_->out->close()) throw IoError(path_.string() + ": write failed (" + impl_->out->geterror() + ")");
+  impl_->out->finish();
   impl_->out.reset();
   std::error_code ec;
   fs::rename(tmp_, path_, ec);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <future>
 #include <map>
 #include <memory>
@@ -135,14 +136,45 @@ struct PptbfPass::Impl {
     }
     return p;
   }
-  // Two variants a record needs: compiled at the same time when neither exists yet (pipeline
-  // creation is thread-safe, and lavapipe spends ≈ 0.2 s per pptbf variant in it).
-  void prepareMainPipelines(const Variant& a, const Variant& b) {
-    if (mainPipes.count(a.key()) || mainPipes.count(b.key()) || a.key() == b.key()) return;
-    auto second = std::async(std::launch::async, [&] { return makeMain(b); });
-    auto first = makeMain(a);
-    mainPipes[a.key()].pipe = std::move(first);
-    mainPipes[b.key()].pipe = second.get();
+  // Every pipeline the file's records can use, made at once, concurrently (pipeline creation is
+  // thread-safe; lavapipe spends ≈ 0.15 s in SPIR-V → NIR per pptbf variant, and a 400² render
+  // needs four): the cache pre-passes and the specialized cache-only and in-place variants (or
+  // the general shader where those are not warm). Programs are shared through the Context, so a
+  // program a record never uses costs its creation once per process.
+  uint32_t prefetched = ~0u;
+  void prefetchPipelines() {
+    const Variant general{};
+    const bool cellular = u.wblend != 0.0f;
+    std::vector<Variant> wanted;
+    if (variants == Variants::General) {
+      wanted.push_back(general);
+    } else {
+      for (const Variant& v : {specializedFor(u, true, !cellular || borderSectorCount() <= kMaxBorderSectors),
+                               specializedFor(u, false, false)})
+        wanted.push_back(variants == Variants::Specialized && !ctx.programIsWarm(programKey(v)) &&
+                                 ctx.programIsWarm(programKey(general))
+                             ? general
+                             : v);
+    }
+    const uint32_t key = wanted.front().key() * 31u + wanted.back().key() + (cellular ? 7u : 0u);
+    if (key == prefetched) return;
+    prefetched = key;
+    std::vector<std::function<void()>> jobs;
+    std::vector<std::unique_ptr<vk::ComputePipeline>> made(wanted.size());
+    for (size_t i = 0; i < wanted.size(); ++i)
+      if (!mainPipes.count(wanted[i].key()) && (i == 0 || wanted[i].key() != wanted[0].key()))
+        jobs.push_back([this, &made, &wanted, i] { made[i] = makeMain(wanted[i]); });
+    if (variants != Variants::General || cacheEnabled) {
+      if (!cells.pipe) jobs.push_back([this] { cellsPipeline(); });
+      if (cellular && !bordersPipe.pipe) jobs.push_back([this] { bordersPipeline(); });
+    }
+    if (jobs.empty()) return;
+    std::vector<std::future<void>> rest;
+    for (size_t j = 1; j < jobs.size(); ++j) rest.push_back(std::async(std::launch::async, jobs[j]));
+    jobs[0]();
+    for (auto& f : rest) f.get();
+    for (size_t i = 0; i < wanted.size(); ++i)
+      if (made[i]) mainPipes[wanted[i].key()].pipe = std::move(made[i]);
   }
   Pipeline& cellsPipeline() {
     if (!cells.pipe)
@@ -316,7 +348,6 @@ PptbfPass::Impl::Choice PptbfPass::Impl::choosePipelines(bool useCache) {
       usedFallback = true;
       c.fixup = &mainPipeline(general);  // reads the list, computes its pixels in place
     } else {
-      prepareMainPipelines(main, fix);
       c.fixup = &mainPipeline(fix);
     }
   }
@@ -392,6 +423,7 @@ void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, 
   if (rowBegin < 0) rowBegin = 0;
   if (rowBegin >= rowEnd) return;
 
+  m.prefetchPipelines();
   const PlaneBlocks blocks = m.recordWindow(cmd, window);
   const bool useCache = m.recordPointCache(cmd, blocks, window, rowBegin, rowEnd);
   const Impl::Choice pipes = m.choosePipelines(useCache);
@@ -404,23 +436,26 @@ void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, 
   vk::computeBarrier(cmd);
 }
 
-void PptbfPass::recordWarmUp(VkCommandBuffer cmd) {
+void PptbfPass::recordWarmUp(VkCommandBuffer cmd, bool specialized, bool shared) {
   Impl& m = *impl_;
   if (!m.haveParams) throw std::logic_error("PptbfPass::recordWarmUp before setParams");
   // A dispatch of zero-sized tiles: every invocation returns at once, but the driver compiles
   // the pipeline for it (lavapipe JIT-compiles at the first dispatch).
   Push push{};
-  std::vector<Variant> wanted = {Variant{}, specializedFor(m.u, false, false)};
   const bool cellular = m.u.wblend != 0.0f;
-  wanted.push_back(specializedFor(m.u, true, !cellular || m.borderSectorCount() <= kMaxBorderSectors));
+  std::vector<Variant> wanted;
+  if (specialized)
+    wanted = {specializedFor(m.u, false, false),
+              specializedFor(m.u, true, !cellular || m.borderSectorCount() <= kMaxBorderSectors)};
+  if (shared) wanted.push_back(Variant{});
   vk::recordUpdate(cmd, m.uniforms, &m.u, sizeof m.u);
   for (const Variant& v : wanted) {
     Impl::Pipeline& p = m.mainPipeline(v);
     p.pipe->dispatch(cmd, p.set, &push, 1, 1);
   }
-  CellsPush cells{};
-  m.cellsPipeline().pipe->dispatch(cmd, m.cells.set, &cells, 1);
-  if (cellular) {
+  if (shared) {
+    CellsPush cells{};
+    m.cellsPipeline().pipe->dispatch(cmd, m.cells.set, &cells, 1);
     BordersPush borders{};
     m.bordersPipeline().pipe->dispatch(cmd, m.bordersPipe.set, &borders, 1);
   }

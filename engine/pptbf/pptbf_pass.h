@@ -63,9 +63,10 @@ class PptbfPass {
   enum class Variants { Specialized, General, SpecializedAlways };
   void setVariants(Variants v);
   void setSpecialized(bool specialized) { setVariants(specialized ? Variants::SpecializedAlways : Variants::General); }
-  // Makes sure every pipeline this file can use is compiled and JIT-warm: records one empty
-  // dispatch of each (the cache pre-passes, the specialized variants, the general shader).
-  void recordWarmUp(VkCommandBuffer cmd);
+  // Makes sure the pipelines this file can use are compiled and JIT-warm: records one empty
+  // dispatch of each of its specialized variants (`specialized`) and of the pipelines every file
+  // shares: the general shader and the cache pre-passes (`shared`). See warm_up.h.
+  void recordWarmUp(VkCommandBuffer cmd, bool specialized = true, bool shared = true);
   // The last record() ran the general shader where a specialized variant was wanted (not warm).
   bool lastUsedFallback() const;
 

@@ -1,6 +1,5 @@
 #include "engine/structure/exemplar_analysis.h"
 
-#include <OpenImageIO/imageio.h>
 
 #include <cstdio>
 #include <cstring>

@@ -13,7 +13,14 @@ namespace spt::vk {
 
 Buffer::Buffer(Context& ctx, VkDeviceSize bytes, MemoryUse use, VkBufferUsageFlags extraUsage)
     : device_(ctx.device()), size_(bytes), use_(use) {
-  if (bytes == 0) bytes = 4;  // Vulkan forbids zero-sized buffers; keep size_() honest
+  if (bytes == 0) bytes = 4;  // Vulkan forbids zero-sized buffers
+  // Texel buffers are never a power of two long: lavapipe compiles a pipeline for the
+  // power-of-two-ness of every texel buffer bound to it (llvmpipe's sampler key), so a buffer that
+  // happened to be 2^k bytes would JIT-compile the same pipeline a second time (seconds).
+  if ((extraUsage & (VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT)) &&
+      (bytes & (bytes - 1)) == 0)
+    bytes += 16;
+  size_ = bytes;
   VkBufferCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
   ci.size = bytes;
   ci.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |

@@ -1,0 +1,69 @@
+#include "engine/pptbf/warm_up.h"
+
+#include <atomic>
+#include <chrono>
+#include <map>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "engine/pptbf/gpu_layout.h"
+#include "engine/pptbf/pptbf_pass.h"
+#include "engine/pptbf/variant.h"
+#include "engine/vk/sequence.h"
+
+namespace spt::pptbf {
+
+WarmUpReport warmUpPrograms(const vk::ContextOptions& options, std::span<const Params> files, int threads,
+                            const std::function<void(size_t, size_t)>& progress, bool sharedOnly) {
+  const auto t0 = std::chrono::steady_clock::now();
+  // One representative file per pair of specialized variants (in place, cache-only).
+  std::map<std::pair<uint32_t, uint32_t>, size_t> groups;
+  for (size_t i = 0; i < files.size(); ++i) {
+    const gpu::Uniforms u = gpu::makeUniforms(files[i]);
+    groups.emplace(std::make_pair(specializedFor(u, false, false).key(), specializedFor(u, true, true).key()), i);
+  }
+  std::vector<size_t> reps;
+  for (const auto& [key, i] : groups) reps.push_back(i);
+  if (sharedOnly && !reps.empty()) reps.resize(1);
+  threads = std::max(1, std::min<int>(threads, int(reps.size())));
+  std::atomic<size_t> next{0}, done{0};
+  std::mutex progressMutex;
+  std::exception_ptr failure;
+  std::mutex failureMutex;
+  auto worker = [&](int id) {
+    try {
+      vk::Context ctx(options);  // its own queue: lavapipe compiles on the queue's thread
+      PptbfPass pass(ctx, 16, 16);
+      bool first = true;
+      for (size_t k; (k = next.fetch_add(1)) < reps.size();) {
+        pass.setParams(files[reps[k]]);
+        vk::Sequence seq(ctx);
+        pass.recordWarmUp(seq, !sharedOnly, id == 0 && first);  // the shared pipelines once
+        first = false;
+        seq.submit();
+        seq.wait();
+        const size_t d = ++done;
+        if (progress) {
+          std::lock_guard<std::mutex> lock(progressMutex);
+          progress(d, reps.size());
+        }
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(failureMutex);
+      if (!failure) failure = std::current_exception();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker, t);
+  worker(0);
+  for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+  WarmUpReport r;
+  r.files = files.size();
+  r.variants = sharedOnly ? 0 : reps.size();
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace spt::pptbf
