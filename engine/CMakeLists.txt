@@ -1,4 +1,4 @@
-# Engine libraries, one per room of DESIGN.md §2. Sources are globbed so each room grows on its own.
+# Engine libraries, one per room of docs/DESIGN.md §2. Sources are globbed so each room grows on its own.
 # -ffp-contract=off: the C++ reference must not fuse a*b+c (GCC does by default), spec §0.
 add_compile_options(-ffp-contract=off)
 

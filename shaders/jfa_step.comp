@@ -4,9 +4,7 @@
 // which documents the algorithm: p itself first, then the 8 neighbours p + step·(dx, dy), dy outer,
 // dx inner; jfaCandidate of each; the strictly nearest wins; neighbours outside the grid skipped).
 // Buffers row-major, index i + j·W, j = 0 the bottom row.
-//   binding 0: uniform texel buffer (R32_UINT) wordsIn[W·H] (read)
-//   binding 1: uint wordsOut[W·H] (write)
-//   push (16 bytes): uint width; uint height; int step; int log2Step
+// Bindings and push constants: shaders/include/structure_interface.h.
 //
 // Layout of the work, for speed on lavapipe (where every load of a storage buffer is a loop over
 // the lanes, and a texel fetch is one vector gather): an invocation computes the 2×2 pixels
@@ -17,10 +15,10 @@
 // classes, i.e. the far point, which never wins (as if skipped, see jfa_reference.h).
 #include "structure_jfa.glsl"
 
-layout(local_size_x = 8, local_size_y = 8) in;
-layout(set = 0, binding = 0) uniform usamplerBuffer wordsIn;
-layout(std430, set = 0, binding = 1) writeonly buffer WordsOut { uint wordsOut[]; };
-layout(push_constant) uniform Push { uint width; uint height; int step; int log2Step; } pc;
+layout(local_size_x = kJfaStepGroup, local_size_y = kJfaStepGroup) in;
+layout(set = 0, binding = kJfaStepBindingIn) uniform usamplerBuffer wordsIn;
+layout(std430, set = 0, binding = kJfaStepBindingOut) writeonly buffer WordsOut { uint wordsOut[]; };
+layout(push_constant) uniform Push { JFA_STEP_PUSH_FIELDS(SPT_FIELD) } pc;
 
 void main() {
   int W = int(pc.width), H = int(pc.height), s = pc.step, l = pc.log2Step;

@@ -1,5 +1,5 @@
 #version 460
-// PPTBF field of one window (pptbf-spec.md §2–§7.1), one invocation per pixel, 8×8 work groups.
+// PPTBF field of one window (docs/pptbf-spec.md §2–§7.1), one invocation per pixel, 8×8 work groups.
 // The math lives in shaders/include/pptbf_*.glsl, mirroring engine/pptbf/reference.cpp; the C++
 // structs matching these blocks are in engine/pptbf/gpu_layout.h.
 //

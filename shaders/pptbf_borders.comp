@@ -1,5 +1,5 @@
 #version 460
-// Border pre-pass of shaders/pptbf.comp (pptbf-spec.md §5.3): one invocation per (key slot,
+// Border pre-pass of shaders/pptbf.comp (docs/pptbf-spec.md §5.3): one invocation per (key slot,
 // border candidate c, sector fm) of the point-set cache, the four border points of that sector written to
 // the border cache (layout in pptbf_border_cache.glsl). Runs after pptbf_cells.comp, only for
 // files with a cellular window (ω ≠ 0).

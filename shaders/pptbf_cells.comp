@@ -1,6 +1,6 @@
 #version 460
 // Point-set pre-pass of shaders/pptbf.comp: one invocation per tessellation key of a block's
-// rectangle, distributeKey (pptbf-spec.md §4.1–4.8, relaxation included) written to its slot,
+// rectangle, distributeKey (docs/pptbf-spec.md §4.1–4.8, relaxation included) written to its slot,
 // with the points that are candidates for the border cache (pptbf_point_cache.glsl).
 // Keys and slots: pptbf_point_cache.glsl; rectangles: engine/pptbf/point_cache.h.
 //

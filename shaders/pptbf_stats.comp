@@ -1,5 +1,5 @@
 #version 460
-// REF's normalization and percentile threshold (pptbf-spec.md §7.2, docs/pptbf-spec.md) of field
+// REF's normalization and percentile threshold (docs/pptbf-spec.md §7.2, docs/pptbf-spec.md) of field
 // slices, equal to the host's computeThresholdStats + rawThreshold (engine/pptbf/normalize.cpp,
 // engine/structure/threshold_reference.cpp) wherever f32 division is IEEE (lavapipe; tested):
 // the maximum and the histogram counts are order-free (parallel), the ×255 sum is REF's

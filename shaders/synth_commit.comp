@@ -3,10 +3,10 @@
 #extension GL_GOOGLE_include_directive : require
 #include "synth_common.glsl"
 
-layout(local_size_x = 8, local_size_y = 8) in;
-layout(std430, set = 0, binding = 0) readonly buffer Scratch { ivec2 scratch[]; };
-layout(std430, set = 0, binding = 1) buffer State { ivec2 state[]; };
-layout(push_constant) uniform Push { ivec2 origin; ivec2 size; ivec2 parity; } pc;
+layout(local_size_x = kSynthGroup2D, local_size_y = kSynthGroup2D) in;
+layout(std430, set = 0, binding = kCommitBindingScratch) readonly buffer Scratch { ivec2 scratch[]; };
+layout(std430, set = 0, binding = kCommitBindingState) buffer State { ivec2 state[]; };
+layout(push_constant) uniform Push { SYNTH_COMMIT_PUSH_FIELDS(SPT_FIELD) } pc;
 
 void main() {
   ivec2 g = ivec2(gl_GlobalInvocationID.xy);

@@ -21,31 +21,26 @@
 #extension GL_GOOGLE_include_directive : require
 #include "synth_common.glsl"
 
-layout(local_size_x = 8, local_size_y = 8) in;
+layout(local_size_x = kSynthGroup2D, local_size_y = kSynthGroup2D) in;
 // Texel formats (Synthesizer): state RG32 (x, y) per pixel; app RG32 {a.x | a.y << 16, a.z | a.w << 16};
 // nbh RGBA32, 4 words of two int16 (dimensions 2j, 2j + 1); eguide R32, code | label << 16 (int16 each).
-layout(set = 0, binding = 0) uniform usamplerBuffer state;
-layout(std430, set = 0, binding = 1) writeonly buffer Scratch { ivec2 scratch[]; };
-layout(set = 0, binding = 2) uniform usamplerBuffer app;
-layout(set = 0, binding = 3) uniform usamplerBuffer nbh;
-layout(set = 0, binding = 4) uniform usamplerBuffer eguide;
+layout(set = 0, binding = kCorrectBindingState) uniform usamplerBuffer state;
+layout(std430, set = 0, binding = kCorrectBindingScratch) writeonly buffer Scratch { ivec2 scratch[]; };
+layout(set = 0, binding = kCorrectBindingApp) uniform usamplerBuffer app;
+layout(set = 0, binding = kCorrectBindingNbh) uniform usamplerBuffer nbh;
+layout(set = 0, binding = kCorrectBindingEGuide) uniform usamplerBuffer eguide;
 // This level's projection, transposed: proj[(t·4 + c)·2 + h] = rows 4h..4h+3 at tap t, channel c.
-layout(std140, set = 0, binding = 5) uniform Proj { ivec4 proj[kNbhTaps * 8]; };
+layout(std140, set = 0, binding = kCorrectBindingProj) uniform Proj { ivec4 proj[kNbhTaps * 8]; };
 // tguide: RGBA32, vec4 per pixel (float bits; x, y, z used).
-layout(set = 0, binding = 6) uniform usamplerBuffer tguide;
+layout(set = 0, binding = kCorrectBindingTGuide) uniform usamplerBuffer tguide;
 // k-coherence sets of every level: kcoh[(level·w·h + u.y·w + u.x)·kStride + j] = x | y << 16.
-layout(set = 0, binding = 7) uniform usamplerBuffer kcoh;
+layout(set = 0, binding = kCorrectBindingKCoh) uniform usamplerBuffer kcoh;
 // k-coherence candidates per source (Params::kCoherence clamped to the analysis' k). A
 // specialization constant: on lavapipe a loop body runs at least once, masked, so a push
 // constant 0 would still cost a candidate per source.
-layout(constant_id = 0) const int kCount = 0;
+layout(constant_id = kCorrectSpecCount) const int kCount = 0;
 
-layout(push_constant) uniform Push {
-  ivec2 origin; ivec2 size; ivec2 exSize; ivec2 parity;
-  int level; int spacing; uint seed; int pass;
-  int randomSamples; int randomRadius; int guidanceQ; int lambdaQ; int penaltyQ;
-  int kStride; int kPenaltyQ; int coherenceQ; int signQ;
-} pc;
+layout(push_constant) uniform Push { SYNTH_CORRECT_PUSH_FIELDS(SPT_FIELD) } pc;
 
 int gLevelBase;
 ivec4 nS0, nS1;

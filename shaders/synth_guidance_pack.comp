@@ -4,9 +4,12 @@
 //   out = {distanceCode(dF), label / N, χ, 0} over the core of the padded window, where
 //   dF = sign(d)·((|d| − ½)·2^k + ½) is the level distance d converted to finest pixels and
 //   distanceCode(x) = sign(x)·min(|x|/range, 1)^power.
-//   binding 0: float distance[PW·PH]   (jump flood, signed, level pixels; PW = W + 2·pad)
-//   binding 1: Guidance guidance[PW·PH] {float code; float chi; uint label; uint reserved}
-//   binding 2: vec4 packed[W·H]        (write; row-major, j = 0 the bottom row)
+// Bindings and push constants: shaders/include/synth_interface.h (distance: jump flood, signed,
+// level pixels over the padded window PW = W + 2·pad; guidance: the structure stage's; packed:
+// the core, row-major, j = 0 the bottom row).
+#extension GL_GOOGLE_include_directive : require
+#include "synth_interface.h"
+
 layout(local_size_x = 16, local_size_y = 16) in;
 struct Guidance {
   float code;
@@ -14,19 +17,10 @@ struct Guidance {
   uint label;
   uint reserved;
 };
-layout(std430, set = 0, binding = 0) readonly buffer Distance { float distance[]; };
-layout(std430, set = 0, binding = 1) readonly buffer GuidanceIn { Guidance guidance[]; };
-layout(std430, set = 0, binding = 2) writeonly buffer Packed { vec4 packed[]; };
-layout(push_constant) uniform Push {
-  uint width;
-  uint height;
-  uint paddedWidth;
-  uint pad;
-  float spacing;  // 2^k
-  float range;
-  float power;
-  float nLabels;
-} pc;
+layout(std430, set = 0, binding = kPackBindingDistance) readonly buffer Distance { float distance[]; };
+layout(std430, set = 0, binding = kPackBindingGuidance) readonly buffer GuidanceIn { Guidance guidance[]; };
+layout(std430, set = 0, binding = kPackBindingPacked) writeonly buffer Packed { vec4 packed[]; };
+layout(push_constant) uniform Push { SYNTH_PACK_PUSH_FIELDS(SPT_FIELD) } pc;
 
 void main() {
   uvec2 p = gl_GlobalInvocationID.xy;

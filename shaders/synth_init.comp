@@ -6,16 +6,13 @@
 #extension GL_GOOGLE_include_directive : require
 #include "synth_common.glsl"
 
-layout(local_size_x = 64) in;
-layout(std430, set = 0, binding = 0) writeonly buffer State { ivec2 state[]; };
+layout(local_size_x = kSynthInitGroup) in;
+layout(std430, set = 0, binding = kInitBindingState) writeonly buffer State { ivec2 state[]; };
 // Read-only inputs as uniform texel buffers (R32_UINT; see synth_correct.comp):
 // eguide: code | label << 16 (int16 each); tguide: vec4 per pixel (float bits; x, y, z used).
-layout(set = 0, binding = 1) uniform usamplerBuffer eguide;
-layout(set = 0, binding = 2) uniform usamplerBuffer tguide;
-layout(push_constant) uniform Push {
-  ivec2 origin; ivec2 size; ivec2 exSize;
-  int level; int spacing; int block; int candidates; uint seed; int guidanceQ; int lambdaQ;
-} pc;
+layout(set = 0, binding = kInitBindingEGuide) uniform usamplerBuffer eguide;
+layout(set = 0, binding = kInitBindingTGuide) uniform usamplerBuffer tguide;
+layout(push_constant) uniform Push { SYNTH_INIT_PUSH_FIELDS(SPT_FIELD) } pc;
 
 void main() {
   int nbx = pc.size.x / pc.block, nby = pc.size.y / pc.block;

@@ -4,14 +4,12 @@
 #extension GL_GOOGLE_include_directive : require
 #include "synth_common.glsl"
 
-layout(local_size_x = 8, local_size_y = 8) in;
-layout(std430, set = 0, binding = 0) readonly buffer State { ivec2 state[]; };
-layout(std430, set = 0, binding = 1) readonly buffer Maps { vec4 maps[]; };
-layout(std430, set = 0, binding = 2) writeonly buffer OutCoords { ivec2 outCoords[]; };
-layout(std430, set = 0, binding = 3) writeonly buffer OutMaps { vec4 outMaps[]; };
-layout(push_constant) uniform Push {
-  ivec2 origin; ivec2 size; ivec2 window; ivec2 windowSize; ivec2 exSize; int nMaps;
-} pc;
+layout(local_size_x = kSynthGroup2D, local_size_y = kSynthGroup2D) in;
+layout(std430, set = 0, binding = kLookupBindingState) readonly buffer State { ivec2 state[]; };
+layout(std430, set = 0, binding = kLookupBindingMaps) readonly buffer Maps { vec4 maps[]; };
+layout(std430, set = 0, binding = kLookupBindingCoords) writeonly buffer OutCoords { ivec2 outCoords[]; };
+layout(std430, set = 0, binding = kLookupBindingOutMaps) writeonly buffer OutMaps { vec4 outMaps[]; };
+layout(push_constant) uniform Push { SYNTH_LOOKUP_PUSH_FIELDS(SPT_FIELD) } pc;
 
 void main() {
   ivec2 g = ivec2(gl_GlobalInvocationID.xy);

@@ -5,13 +5,10 @@
 #extension GL_GOOGLE_include_directive : require
 #include "synth_common.glsl"
 
-layout(local_size_x = 8, local_size_y = 8) in;
-layout(std430, set = 0, binding = 0) readonly buffer Src { ivec2 src[]; };
-layout(std430, set = 0, binding = 1) writeonly buffer Dst { ivec2 dst[]; };
-layout(push_constant) uniform Push {
-  ivec2 origin; ivec2 size; ivec2 srcOrigin; ivec2 srcSize; ivec2 exSize;
-  int level; int spacing; int upsample; uint seed; int jitterQ;
-} pc;
+layout(local_size_x = kSynthGroup2D, local_size_y = kSynthGroup2D) in;
+layout(std430, set = 0, binding = kUpsampleBindingSrc) readonly buffer Src { ivec2 src[]; };
+layout(std430, set = 0, binding = kUpsampleBindingDst) writeonly buffer Dst { ivec2 dst[]; };
+layout(push_constant) uniform Push { SYNTH_UPSAMPLE_PUSH_FIELDS(SPT_FIELD) } pc;
 
 void main() {
   ivec2 g = ivec2(gl_GlobalInvocationID.xy);

@@ -1,4 +1,4 @@
-// Parameter files (pptbf-spec.md §1): parsing, strict validation, round trip, fuzzing.
+// Parameter files (docs/pptbf-spec.md §1): parsing, strict validation, round trip, fuzzing.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,5 +1,5 @@
 // The procedural structure stage end to end on the GPU (PptbfPass → StructurePipeline) and the
-// exemplar side (ExemplarAnalysis + cache), under the validation layer:
+// exemplar side (ExemplarStructure + cache), under the validation layer:
 //   * a window computed alone equals the same window cut from a larger one (binary, distance,
 //     labels, χ, guidance: bit for bit), also across a block border and at scale 0.5;
 //   * the distance agrees with the exact EDT within the JFA's error, up to the clamp;
@@ -172,7 +172,7 @@ TEST(StructurePipeline, OutputsAgreeWithTheReferenceDefinitions) {
       const GuidancePixel& g = run.maps.guidance(i, j);
       ASSERT_EQ(g.label, d > 0.0f ? labelFromValue(ell[k], nLabels) : 0u);
       ASSERT_EQ(g.chi, guidanceChi(run.paddedField[k], band.lo, band.hi, 0.6f));
-      ASSERT_NEAR(g.code, distanceCode(d, 32.0f, 0.1f), 2e-5f);
+      ASSERT_NEAR(g.code, unitDistanceCode(d, 32.0f, 0.1f), 2e-5f);
     }
   std::printf("distance vs exact EDT (clamp 32): max error %.3f px, %.4f %% exact\n", maxErr, 100.0 * exactCount / n);
   EXPECT_LE(maxErr, 0.5);
@@ -264,11 +264,11 @@ TEST(StructurePipeline, ChiEpsilonThresholdChangesDoNotReevaluateThePptbf) {
 
 // ---- exemplar side -----------------------------------------------------------------------------
 
-TEST(ExemplarAnalysis, AsphaltAndCellsStructures) {
+TEST(ExemplarStructure, AsphaltAndCellsStructures) {
   for (const char* name : {"asphalt", "cells"}) {
     const fs::path file = dataDir() / "exemplars" / name / "structure.png";
     const Binary input = loadBinaryStructure(file);
-    const ExemplarAnalysis a = analyzeExemplarStructure(input);
+    const ExemplarStructure a = analyzeExemplarStructure(input);
     const ExemplarGuidance& r = a.result;
     EXPECT_EQ(r.structure.data, majority3x3(input).data);
     EXPECT_EQ(r.distance.data, signedDistance(r.structure, 32.0f).data);  // exact EDT
@@ -299,19 +299,19 @@ TEST(ExemplarAnalysis, AsphaltAndCellsStructures) {
     // N given: labels quantized into 1..N.
     ExemplarGuidanceOptions o;
     o.labels.nLabels = 4;
-    const ExemplarAnalysis q = analyzeExemplarStructure(input, o);
+    const ExemplarStructure q = analyzeExemplarStructure(input, o);
     EXPECT_EQ(q.result.labels.nLabels, 4);
     for (uint32_t l : q.result.labels.label.data) ASSERT_LE(l, 4u);
   }
 }
 
-TEST(ExemplarAnalysis, CacheInMemoryAndOnDisk) {
+TEST(ExemplarStructure, CacheInMemoryAndOnDisk) {
   const fs::path src = dataDir() / "exemplars" / "cells" / "structure.png";
   const fs::path dir = tempDir() / "cache";
   ExemplarGuidanceOptions options;
-  std::shared_ptr<const ExemplarAnalysis> a;
+  std::shared_ptr<const ExemplarStructure> a;
   {
-    ExemplarAnalysisCache cache(dir);
+    ExemplarStructureCache cache(dir);
     a = cache.analyze(src, options);
     EXPECT_EQ(cache.counters().misses, 1);
     EXPECT_EQ(cache.analyze(src, options).get(), a.get());  // memory hit: the same object
@@ -328,7 +328,7 @@ TEST(ExemplarAnalysis, CacheInMemoryAndOnDisk) {
     EXPECT_EQ(cache.counters().misses, 2);
     EXPECT_TRUE(fs::exists(cache.diskPath(a->key)));
   }
-  ExemplarAnalysisCache fresh(dir);
+  ExemplarStructureCache fresh(dir);
   const auto b = fresh.analyze(src, options);
   EXPECT_EQ(fresh.counters().diskHits, 1);
   EXPECT_EQ(fresh.counters().misses, 0);
@@ -346,14 +346,14 @@ TEST(ExemplarAnalysis, CacheInMemoryAndOnDisk) {
   const fs::path file = fresh.diskPath(a->key);
   fs::resize_file(file, fs::file_size(file) / 2);
   EXPECT_EQ(readAnalysisFile(file, a->key), nullptr);
-  ExemplarAnalysisCache third(dir);
+  ExemplarStructureCache third(dir);
   EXPECT_EQ(third.analyze(src, options)->result.distance.data, a->result.distance.data);
   EXPECT_EQ(third.counters().misses, 1);
   EXPECT_NE(readAnalysisFile(file, a->key), nullptr);
   EXPECT_EQ(readAnalysisFile(file, "0000000000000000"), nullptr);  // another key
 }
 
-TEST(ExemplarAnalysis, RejectsImagesOfTheWrongKind) {
+TEST(ExemplarStructure, RejectsImagesOfTheWrongKind) {
   auto image = [](int w, int h, int c, int bits, float v) {
     io::Image img;
     img.width = w, img.height = h, img.channels = c, img.bitsPerChannel = bits;

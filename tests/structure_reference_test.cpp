@@ -516,13 +516,13 @@ TEST(Guidance, LabelsAndDistanceCode) {
   EXPECT_EQ(labelFromValue(NAN, 5), 1u);
   EXPECT_EQ(labelFromValue(INFINITY, 5), 5u);
   EXPECT_EQ(guidanceLabel(false, 0.7f, 5), 0u);
-  EXPECT_EQ(distanceCode(32.0f, 32.0f, 0.1f), 1.0f);
-  EXPECT_EQ(distanceCode(-40.0f, 32.0f, 0.1f), 0.0f);
-  EXPECT_EQ(distanceCode(4.0f, 32.0f, 1.0f), 0.5625f);
-  EXPECT_EQ(distanceCode(-4.0f, 32.0f, 1.0f), 0.4375f);
+  EXPECT_EQ(unitDistanceCode(32.0f, 32.0f, 0.1f), 1.0f);
+  EXPECT_EQ(unitDistanceCode(-40.0f, 32.0f, 0.1f), 0.0f);
+  EXPECT_EQ(unitDistanceCode(4.0f, 32.0f, 1.0f), 0.5625f);
+  EXPECT_EQ(unitDistanceCode(-4.0f, 32.0f, 1.0f), 0.4375f);
   float prev = -1.0f;
   for (float d : {-32.f, -10.f, -2.f, -1.f, 1.f, 1.5f, 3.f, 20.f, 32.f}) {
-    const float c = distanceCode(d, 32.0f, 0.1f);
+    const float c = unitDistanceCode(d, 32.0f, 0.1f);
     EXPECT_GT(c, prev);
     EXPECT_EQ(c > 0.5f, d > 0.0f);
     prev = c;

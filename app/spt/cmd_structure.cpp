@@ -221,8 +221,8 @@ void runAnalyze(const AnalyzeArgs& a, const Globals& g) {
   options.labels.nLabels = parseLabelCount(a.labelsCount, 0);
   options.labels.seed = a.seed;
   io::StagedDirectory out(a.out, kOutputNames, {a.structure});
-  structure::ExemplarAnalysisCache cache(a.cache.empty() ? fs::path() : fs::path(a.cache));
-  std::shared_ptr<const structure::ExemplarAnalysis> analysis = cache.analyze(a.structure, options);
+  structure::ExemplarStructureCache cache(a.cache.empty() ? fs::path() : fs::path(a.cache));
+  std::shared_ptr<const structure::ExemplarStructure> analysis = cache.analyze(a.structure, options);
   const structure::ExemplarGuidance& r = analysis->result;
   writeStructureMaps(out, r.structure, r.distance, r.guidance, std::max(r.labels.nLabels, 1), options.codeRange);
   if (!g.quiet) {

@@ -1,5 +1,5 @@
 #pragma once
-// Host normalization and percentile threshold of REF (pptbf-spec.md §7.2), with the UB fixed:
+// Host normalization and percentile threshold of REF (docs/pptbf-spec.md §7.2), with the UB fixed:
 // statistics come from an explicit statistics field (default: the 400×400 reference window), then
 // any window is thresholded per pixel with the same stats, so tiles agree seamlessly.
 #include <cstdint>

@@ -1,5 +1,5 @@
 #pragma once
-// PPTBF parameters: the 28-value text format of the reference (pptbf-spec.md §1).
+// PPTBF parameters: the 28-value text format of the reference (docs/pptbf-spec.md §1).
 #include <array>
 #include <filesystem>
 #include <stdexcept>

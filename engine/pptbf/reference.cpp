@@ -1,6 +1,6 @@
 // C++ reference of the per-pixel PPTBF. Every expression keeps the spec's parenthesization and
 // is evaluated in f32 (the library is built with -ffp-contract=off: no fused multiply-add).
-// Comments cite pptbf-spec.md sections. The GLSL port (shaders/include/pptbf_*.glsl) mirrors
+// Comments cite docs/pptbf-spec.md sections. The GLSL port (shaders/include/pptbf_*.glsl) mirrors
 // these functions one by one, with the same names.
 #include "engine/pptbf/reference.h"
 

@@ -1,5 +1,5 @@
 #pragma once
-// Plain C++ reference of the per-pixel PPTBF (pptbf-spec.md §2–§7.1), f32 in the spec's
+// Plain C++ reference of the per-pixel PPTBF (docs/pptbf-spec.md §2–§7.1), f32 in the spec's
 // evaluation order. shaders/include/pptbf_*.glsl mirrors it function by function.
 #include <cstdint>
 #include <vector>

@@ -1,4 +1,4 @@
-// Data tables of the PPTBF reference (pptbf-spec.md Appendices A-C), generated from the spec text.
+// Data tables of the PPTBF reference (docs/pptbf-spec.md Appendices A-C), generated from the spec text.
 // The checksums of the spec are verified in tests/pptbf_reference_test.cpp.
 #include "engine/pptbf/tables.h"
 

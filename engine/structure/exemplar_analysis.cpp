@@ -100,8 +100,8 @@ Binary loadBinaryStructure(const fs::path& path) {
   return binaryStructureFromImage(image, path.string(), alpha);
 }
 
-ExemplarAnalysis analyzeExemplarStructure(const Binary& structure, const ExemplarGuidanceOptions& options) {
-  ExemplarAnalysis a;
+ExemplarStructure analyzeExemplarStructure(const Binary& structure, const ExemplarGuidanceOptions& options) {
+  ExemplarStructure a;
   a.result = exemplarGuidance(structure, options);
   std::size_t fg = 0;
   for (uint8_t v : a.result.structure.data) fg += v ? 1 : 0;
@@ -169,7 +169,7 @@ struct Reader {
 };
 }  // namespace
 
-void writeAnalysisFile(const fs::path& path, const ExemplarAnalysis& a) {
+void writeAnalysisFile(const fs::path& path, const ExemplarStructure& a) {
   const ExemplarGuidance& r = a.result;
   Writer w;
   w.out.append(kMagic, sizeof kMagic);
@@ -193,7 +193,7 @@ void writeAnalysisFile(const fs::path& path, const ExemplarAnalysis& a) {
   io::writeTextFile(path, w.out);
 }
 
-std::shared_ptr<ExemplarAnalysis> readAnalysisFile(const fs::path& path, const std::string& key) {
+std::shared_ptr<ExemplarStructure> readAnalysisFile(const fs::path& path, const std::string& key) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return nullptr;
   std::string bytes;
@@ -210,7 +210,7 @@ std::shared_ptr<ExemplarAnalysis> readAnalysisFile(const fs::path& path, const s
     return nullptr;
   r.pos += keyLen;
   const int32_t W = r.get<int32_t>(), H = r.get<int32_t>();
-  auto a = std::make_shared<ExemplarAnalysis>();
+  auto a = std::make_shared<ExemplarStructure>();
   a->key = key;
   a->foregroundFraction = r.get<double>();
   const int32_t nLabels = r.get<int32_t>(), kept = r.get<int32_t>();
@@ -243,16 +243,16 @@ std::shared_ptr<ExemplarAnalysis> readAnalysisFile(const fs::path& path, const s
 }
 
 // ---- cache -----------------------------------------------------------------------------------
-ExemplarAnalysisCache::ExemplarAnalysisCache(fs::path diskDir) : dir_(std::move(diskDir)) {}
+ExemplarStructureCache::ExemplarStructureCache(fs::path diskDir) : dir_(std::move(diskDir)) {}
 
-fs::path ExemplarAnalysisCache::diskPath(const std::string& key) const { return dir_ / (key + ".sptstructure"); }
+fs::path ExemplarStructureCache::diskPath(const std::string& key) const { return dir_ / (key + ".sptstructure"); }
 
-ExemplarAnalysisCache::Counters ExemplarAnalysisCache::counters() const {
+ExemplarStructureCache::Counters ExemplarStructureCache::counters() const {
   std::lock_guard lock(mutex_);
   return counters_;
 }
 
-std::shared_ptr<const ExemplarAnalysis> ExemplarAnalysisCache::analyze(const fs::path& file,
+std::shared_ptr<const ExemplarStructure> ExemplarStructureCache::analyze(const fs::path& file,
                                                                        const ExemplarGuidanceOptions& options) {
   const std::vector<uint8_t> bytes = readBytes(file);
   const std::string key = analysisKey(bytes, options);
@@ -263,7 +263,7 @@ std::shared_ptr<const ExemplarAnalysis> ExemplarAnalysisCache::analyze(const fs:
       return it->second;
     }
   }
-  std::shared_ptr<const ExemplarAnalysis> result;
+  std::shared_ptr<const ExemplarStructure> result;
   bool fromDisk = false;
   if (!dir_.empty()) {
     if (auto a = readAnalysisFile(diskPath(key), key)) {
@@ -272,7 +272,7 @@ std::shared_ptr<const ExemplarAnalysis> ExemplarAnalysisCache::analyze(const fs:
     }
   }
   if (!result) {
-    auto a = std::make_shared<ExemplarAnalysis>(analyzeExemplarStructure(loadBinaryStructure(file), options));
+    auto a = std::make_shared<ExemplarStructure>(analyzeExemplarStructure(loadBinaryStructure(file), options));
     a->key = key;
     if (!dir_.empty()) {
       std::error_code ec;

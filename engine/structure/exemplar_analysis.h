@@ -1,5 +1,5 @@
 #pragma once
-// Exemplar side of the structure stage (DESIGN.md §4): a binary structure image → the same
+// Exemplar side of the structure stage (docs/DESIGN.md §4): a binary structure image → the same
 // encoding as the procedural side (exact signed distance clamped at codeRange, distance code,
 // connected-component labels; guidance_reference.h, components.h), once per exemplar, cached.
 //
@@ -23,7 +23,7 @@
 // the 8-connected components of the eroded structure with the size filter of spec §9.4 (box >
 // 20×20 px and ≥ 4 px from every border, or > 100 px on either axis; components.h) and χ = 1.
 //
-// Cache (ExemplarAnalysisCache): key = 64-bit FNV-1a of the file's bytes, combined with the
+// Cache (ExemplarStructureCache): key = 64-bit FNV-1a of the file's bytes, combined with the
 // canonical text of the options and kAnalysisFormatVersion, as 16 hex digits. In memory for the
 // object's life; with a directory, also on disk as <dir>/<key>.sptstructure (a small binary
 // file, written atomically; a file that is unreadable, truncated or of another version or key is
@@ -71,25 +71,25 @@ Binary loadBinaryStructure(const std::filesystem::path& path);
 // too many channels, alpha only. Throws StructureImageError.
 void checkImageShape(const io::Image& image, const std::string& name, int alphaChannel = -2);
 
-struct ExemplarAnalysis {
+struct ExemplarStructure {
   std::string key;          // cache key (16 hex digits)
   ExemplarGuidance result;  // structure (after the majority filter), distance, labels, guidance
   double foregroundFraction = 0.0;  // of result.structure
 };
 
-ExemplarAnalysis analyzeExemplarStructure(const Binary& structure, const ExemplarGuidanceOptions& options = {});
+ExemplarStructure analyzeExemplarStructure(const Binary& structure, const ExemplarGuidanceOptions& options = {});
 
 uint64_t fnv1a64(std::span<const uint8_t> bytes, uint64_t seed = 0xcbf29ce484222325ull);
 std::string optionsKey(const ExemplarGuidanceOptions& options);  // canonical text
 std::string analysisKey(std::span<const uint8_t> fileBytes, const ExemplarGuidanceOptions& options);
 
-class ExemplarAnalysisCache {
+class ExemplarStructureCache {
  public:
-  explicit ExemplarAnalysisCache(std::filesystem::path diskDir = {});
+  explicit ExemplarStructureCache(std::filesystem::path diskDir = {});
 
   // Reads the file's bytes, looks the key up (memory, then disk), else loads, validates and
   // analyzes it and stores the result. Thread-safe.
-  std::shared_ptr<const ExemplarAnalysis> analyze(const std::filesystem::path& structureFile,
+  std::shared_ptr<const ExemplarStructure> analyze(const std::filesystem::path& structureFile,
                                                   const ExemplarGuidanceOptions& options = {});
 
   struct Counters {
@@ -102,13 +102,13 @@ class ExemplarAnalysisCache {
  private:
   std::filesystem::path dir_;
   mutable std::mutex mutex_;
-  std::map<std::string, std::shared_ptr<const ExemplarAnalysis>> memory_;
+  std::map<std::string, std::shared_ptr<const ExemplarStructure>> memory_;
   Counters counters_;
 };
 
 // The on-disk form (exposed for tests).
-void writeAnalysisFile(const std::filesystem::path& path, const ExemplarAnalysis& analysis);
+void writeAnalysisFile(const std::filesystem::path& path, const ExemplarStructure& analysis);
 // Returns nullptr when the file is missing or not a valid analysis with that key.
-std::shared_ptr<ExemplarAnalysis> readAnalysisFile(const std::filesystem::path& path, const std::string& key);
+std::shared_ptr<ExemplarStructure> readAnalysisFile(const std::filesystem::path& path, const std::string& key);
 
 }  // namespace spt::structure

@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "engine/structure/gpu_interface.h"
+
 namespace spt::structure {
 
 GuidancePass::GuidancePass(vk::Context& ctx, const vk::Buffer& field, const vk::Buffer& ell,
@@ -9,23 +11,26 @@ GuidancePass::GuidancePass(vk::Context& ctx, const vk::Buffer& field, const vk::
     : width_(width),
       height_(height),
       guidance_(ctx, VkDeviceSize(width) * VkDeviceSize(height) * sizeof(GuidancePixel)),
-      pipeline_(ctx, "guidance", std::vector<VkDescriptorType>(4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER), 32) {
+      pipeline_(ctx, "guidance",
+                vk::named({{gpu::kGuidanceBindingField, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                           {gpu::kGuidanceBindingEll, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                           {gpu::kGuidanceBindingDistance, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                           {gpu::kGuidanceBindingOut, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER}}),
+                sizeof(gpu::GuidancePush)) {
   if (width <= 0 || height <= 0) throw std::invalid_argument("GuidancePass: empty size");
   const VkDeviceSize floats = VkDeviceSize(width) * VkDeviceSize(height) * 4;
   if (field.size() < floats || ell.size() < floats || distance.size() < floats)
     throw std::invalid_argument("GuidancePass: input buffer too small");
-  set_ = pipeline_.makeSet({&field, &ell, &distance, &guidance_});
+  set_ = pipeline_.makeSet(vk::named({{gpu::kGuidanceBindingField, &field}, {gpu::kGuidanceBindingEll, &ell},
+                                      {gpu::kGuidanceBindingDistance, &distance}, {gpu::kGuidanceBindingOut, &guidance_}}));
 }
 
 void GuidancePass::record(VkCommandBuffer cmd, const GuidanceParams& p) const {
   if (p.nLabels < 1) throw std::invalid_argument("GuidancePass: nLabels < 1");
-  struct {
-    uint32_t width, height;
-    int32_t nLabels;
-    float chi, bandLo, bandHi, codeRange, codePower;
-  } push{uint32_t(width_), uint32_t(height_), p.nLabels, p.chi, p.band.lo, p.band.hi, p.codeRange, p.codePower};
-  static_assert(sizeof(push) == 32);
-  pipeline_.dispatch(cmd, set_, &push, vk::groupsFor(width_, 16), vk::groupsFor(height_, 16));
+  const gpu::GuidancePush push{uint32_t(width_), uint32_t(height_), p.nLabels, p.chi,
+                               p.band.lo,         p.band.hi,          p.codeRange, p.codePower};
+  pipeline_.dispatch(cmd, set_, &push, vk::groupsFor(width_, gpu::kStructureGroup),
+                     vk::groupsFor(height_, gpu::kStructureGroup));
   vk::computeBarrier(cmd);
 }
 

@@ -54,11 +54,13 @@ uint32_t guidanceLabel(bool foreground, float ell, int nLabels) {
   return foreground ? labelFromValue(ell, nLabels) : 0u;
 }
 
-float distanceCode(float d, float range, float power) {
-  const float a = std::min(std::fabs(d) / range, 1.0f);
-  const float s = std::pow(a, power);
-  return d > 0.0f ? 0.5f + 0.5f * s : (d < 0.0f ? 0.5f - 0.5f * s : 0.5f);
+float signedDistanceCode(float d, float range, float power) {
+  const float m = std::pow(std::min(std::fabs(d) / range, 1.0f), power);
+  return d > 0.0f ? m : -m;
 }
+
+// 0.5 + 0.5·(−s) is 0.5 − 0.5·s exactly, so this is the shader's unitDistanceCode bit for bit.
+float unitDistanceCode(float d, float range, float power) { return 0.5f + 0.5f * signedDistanceCode(d, range, power); }
 
 float guidanceChi(float field, float bandLo, float bandHi, float chi) {
   return (bandLo < field && field <= bandHi) ? 0.0f : chi;
@@ -66,7 +68,7 @@ float guidanceChi(float field, float bandLo, float bandHi, float chi) {
 
 GuidancePixel guidancePixel(float field, float ell, float sd, const GuidanceParams& p) {
   GuidancePixel g;
-  g.code = distanceCode(sd, p.codeRange, p.codePower);
+  g.code = unitDistanceCode(sd, p.codeRange, p.codePower);
   g.chi = guidanceChi(field, p.band.lo, p.band.hi, p.chi);
   g.label = guidanceLabel(sd > 0.0f, ell, p.nLabels);
   return g;
@@ -95,7 +97,7 @@ ExemplarGuidance exemplarGuidance(const Binary& structure, const ExemplarGuidanc
   out.guidance = Grid<GuidancePixel>(structure.width, structure.height);
   for (std::size_t k = 0; k < out.guidance.size(); ++k) {
     GuidancePixel& g = out.guidance.data[k];
-    g.code = distanceCode(out.distance.data[k], o.codeRange, o.codePower);
+    g.code = unitDistanceCode(out.distance.data[k], o.codeRange, o.codePower);
     g.chi = 1.0f;
     g.label = out.labels.label.data[k];
   }

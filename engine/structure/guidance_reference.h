@@ -15,8 +15,10 @@
 // and GUIDE ∈ [0,1] it ran from percentile P'·GUIDE to P' + (1−P')·(1−GUIDE); ε is our one
 // symmetric width. NaN fields are background and never in the band.
 //
-// Distance code (distanceCode), one channel in [0, 1], the same function on both sides:
-//   code(d) = 0.5 + 0.5·sign(d)·min(|d|/range, 1)^power
+// Distance code. One function of the signed distance, signedDistanceCode(d) =
+// sign(d)·min(|d|/range, 1)^power ∈ [−1, 1] (the synthesis guidance, synthesis/guidance.h); the
+// structure stage's guidance map stores it in [0, 1], the same function on both sides:
+//   unitDistanceCode(d) = 0.5 + 0.5·signedDistanceCode(d)
 // with d the signed distance of edt_reference.h (pixels, |d| ≥ 1, + inside), range = the JFA clamp
 // (pixels; default 32) and power = FEATPOWER (0.1, the authors' value, spec §9.3). > 0.5 is
 // foreground, < 0.5 background; power < 1 stresses the border (d = ±1 already gives 0.5 ± 0.35
@@ -58,7 +60,8 @@ Band chiBand(const PercentileTable& stats, double foregroundFraction, double eps
 uint32_t thresholdBinary(float field, float threshold);  // 1 if field > threshold
 uint32_t labelFromValue(float ell, int nLabels);
 uint32_t guidanceLabel(bool foreground, float ell, int nLabels);
-float distanceCode(float signedDistance, float range, float power);
+float signedDistanceCode(float signedDistance, float range, float power);  // [−1, 1]
+float unitDistanceCode(float signedDistance, float range, float power);    // [0, 1]
 float guidanceChi(float field, float bandLo, float bandHi, float chi);
 
 struct GuidanceParams {

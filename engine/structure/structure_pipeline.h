@@ -1,5 +1,5 @@
 #pragma once
-// StructurePipeline: the procedural structure stage (DESIGN.md §4) as one object.
+// StructurePipeline: the procedural structure stage (docs/DESIGN.md §4) as one object.
 //
 //   PPTBF field + ℓ (device buffers, e.g. PptbfPass::field()/label())
 //     → ThresholdPass (binary = field > T) → JumpFloodPass (signed distance) → GuidancePass

@@ -7,27 +7,31 @@
 #include <string>
 #include <vector>
 
+#include "engine/synthesis/gpu_interface.h"
+
 namespace spt::synthesis {
 
-// ---- fixed sizes (mirrored in synth_common.glsl) ----
-inline constexpr int kAppDims = 4;    // D': per-pixel appearance vector (3 PCA dims of the maps + distance code)
-inline constexpr int kNbhDims = 8;    // d: PCA dims of the 5×5 neighbourhood of appearance vectors
-inline constexpr int kNbhTaps = 25;   // 5×5
+// ---- fixed sizes (those the shaders share: shaders/include/synth_interface.h) ----
+using gpu::kAppDims;  // D': per-pixel appearance vector (3 PCA dims of the maps + distance code)
+using gpu::kNbhDims;  // d: PCA dims of the 5×5 neighbourhood of appearance vectors
+using gpu::kNbhTaps;  // 5×5
 inline constexpr int kAppScale = 1024;  // appearance quantization: 1.0 → 1024
 inline constexpr int kAppClamp = 2047;
 inline constexpr int kProjScale = 4096;  // projection entries × 4096, sums >> 12
 inline constexpr int kProjShift = 12;
-inline constexpr int kDiffClamp = 8191;  // per-dim neighbourhood difference clamp before squaring
-// A correction cost saturates here before the coherence penalty: ×(1 + 8) and then ×(1 + 2) keep
-// it inside 32 bits.
-inline constexpr uint32_t kCostCap = (1u << 27) - 1u;
+using gpu::kDiffClamp;  // per-dim neighbourhood difference clamp before squaring
+// A correction cost saturates at kCostCap before the coherence penalty: ×(1 + 8) and then ×(1 + 2)
+// keep it inside 32 bits.
+using gpu::kCostCap;
 inline constexpr int kCodeScale = 1024;  // distance and label codes: [−1, 1] → [−1024, 1024]
 inline constexpr int kChiScale = 256;    // χ: [0, 1] → [0, 256]
 inline constexpr int kSubPassRadius = 2;  // a correction sub-pass reads the state within 2 px
 inline constexpr int kSubPasses = 4;      // 2×2 parity classes of absolute positions
 
 // Hash salts (the "purpose" key of each random choice).
-inline constexpr uint32_t kSaltInit = 1, kSaltJitter = 2, kSaltRandom = 16;
+using gpu::kSaltInit;
+using gpu::kSaltJitter;
+using gpu::kSaltRandom;
 
 // A rectangle of absolute pixels of one level: [x0, x0+w) × [y0, y0+h). Coordinates are world
 // pixels of that level (finest level: the plane's output pixels); |x|, |y| < 2^30.

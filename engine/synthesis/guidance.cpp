@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "engine/structure/edt_reference.h"
+#include "engine/structure/guidance_reference.h"
 #include "engine/vk/context.h"
 #include "engine/vk/sequence.h"
 
@@ -49,10 +50,7 @@ void HostGuidance::record(vk::Sequence& seq, int level, const Rect& rect, vk::Bu
   seq.keep(std::move(staging));
 }
 
-float distanceCode(float d, const CodeParams& p) {
-  const float m = std::pow(std::min(std::abs(d) / p.range, 1.0f), p.power);
-  return d > 0 ? m : -m;
-}
+float distanceCode(float d, const CodeParams& p) { return structure::signedDistanceCode(d, p.range, p.power); }
 
 std::vector<glm::vec4> exemplarGuidanceFromBinary(const structure::Binary& b, const CodeParams& p) {
   const auto sd = structure::signedDistance(b, p.range);

@@ -25,12 +25,7 @@ glm::vec4 packGuidance(float d, const structure::GuidancePixel& g, int level, in
   return glm::vec4(d > 0.0f ? m : -m, float(g.label) / float(nLabels), g.chi, 0.0f);
 }
 
-namespace {
-struct PackPush {
-  uint32_t width, height, paddedWidth, pad;
-  float spacing, range, power, nLabels;
-};
-}  // namespace
+using gpu::PackPush;
 
 struct ProceduralGuidance::Entry {
   Entry(vk::Context& ctx, vk::ComputePipeline& pack, const pptbf::Params& params, int w, int h,
@@ -39,7 +34,9 @@ struct ProceduralGuidance::Entry {
         pipe(ctx, pass.field(), pass.label(), w, h, jfa),
         packed(ctx, size_t(w) * h * sizeof(glm::vec4)) {
     pass.setParams(params);
-    set = pack.makeSet({&pipe.jumpFloodPass().distance(), &pipe.guidancePass().guidance(), &packed});
+    set = pack.makeSet(vk::named({{gpu::kPackBindingDistance, &pipe.jumpFloodPass().distance()},
+                                  {gpu::kPackBindingGuidance, &pipe.guidancePass().guidance()},
+                                  {gpu::kPackBindingPacked, &packed}}));
   }
   pptbf::PptbfPass pass;
   structure::StructurePipeline pipe;

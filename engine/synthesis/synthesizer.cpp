@@ -15,32 +15,11 @@ constexpr VkDescriptorType kSB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
 constexpr VkDescriptorType kTB = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
 constexpr VkBufferUsageFlags kTexelUsage = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
 
-struct InitPush {
-  glm::ivec2 origin, size, exSize;
-  int level, spacing, block, candidates;
-  uint32_t seed;
-  int guidanceQ, lambdaQ;
-};
-struct UpsamplePush {
-  glm::ivec2 origin, size, srcOrigin, srcSize, exSize;
-  int level, spacing, upsample;
-  uint32_t seed;
-  int jitterQ;
-};
-struct CorrectPush {
-  glm::ivec2 origin, size, exSize, parity;
-  int level, spacing;
-  uint32_t seed;
-  int pass, randomSamples, randomRadius, guidanceQ, lambdaQ, penaltyQ;
-  int kStride, kPenaltyQ, coherenceQ, signQ;
-};
-struct CommitPush {
-  glm::ivec2 origin, size, parity;
-};
-struct LookupPush {
-  glm::ivec2 origin, size, window, windowSize, exSize;
-  int nMaps;
-};
+using gpu::CommitPush;
+using gpu::CorrectPush;
+using gpu::InitPush;
+using gpu::LookupPush;
+using gpu::UpsamplePush;
 
 // A buffer for texel-buffer views: at most maxTexelBufferElements 4-byte texels.
 vk::Buffer texelBuffer(vk::Context& ctx, size_t bytes, const char* what) {
@@ -143,11 +122,20 @@ Synthesizer::Synthesizer(vk::Context& ctx, std::shared_ptr<const ExemplarAnalysi
     projLevel_.push_back(deviceBuffer(ctx, tr));
   }
   maps_ = deviceBuffer(ctx, maps);
-  init_ = std::make_unique<vk::ComputePipeline>(ctx, "synth_init", std::vector{kSB, kTB, kTB}, sizeof(InitPush));
-  upsample_ = std::make_unique<vk::ComputePipeline>(ctx, "synth_upsample", std::vector{kSB, kSB}, sizeof(UpsamplePush));
+  using namespace gpu;
+  init_ = std::make_unique<vk::ComputePipeline>(
+      ctx, "synth_init", vk::named({{kInitBindingState, kSB}, {kInitBindingEGuide, kTB}, {kInitBindingTGuide, kTB}}),
+      sizeof(InitPush));
+  upsample_ = std::make_unique<vk::ComputePipeline>(
+      ctx, "synth_upsample", vk::named({{kUpsampleBindingSrc, kSB}, {kUpsampleBindingDst, kSB}}), sizeof(UpsamplePush));
   makeCorrectPipeline();
-  commit_ = std::make_unique<vk::ComputePipeline>(ctx, "synth_commit", std::vector{kSB, kSB}, sizeof(CommitPush));
-  lookup_ = std::make_unique<vk::ComputePipeline>(ctx, "synth_lookup", std::vector{kSB, kSB, kSB, kSB}, sizeof(LookupPush));
+  commit_ = std::make_unique<vk::ComputePipeline>(
+      ctx, "synth_commit", vk::named({{kCommitBindingScratch, kSB}, {kCommitBindingState, kSB}}), sizeof(CommitPush));
+  lookup_ = std::make_unique<vk::ComputePipeline>(
+      ctx, "synth_lookup",
+      vk::named({{kLookupBindingState, kSB}, {kLookupBindingMaps, kSB}, {kLookupBindingCoords, kSB},
+                 {kLookupBindingOutMaps, kSB}}),
+      sizeof(LookupPush));
   own_ = std::make_unique<Workspace>(*this);
 }
 
@@ -167,14 +155,21 @@ int Synthesizer::kCount() const { return std::clamp(params_.kCoherence, 0, ex_->
 void Synthesizer::makeCorrectPipeline() {
   if (correct_) ctx_.retire(std::move(correct_));
   correctK_ = kCount();
+  using namespace gpu;
+  std::vector<uint32_t> spec(1);
+  spec[kCorrectSpecCount] = uint32_t(correctK_);
   correct_ = std::make_unique<vk::ComputePipeline>(
-      ctx_, "synth_correct", std::vector{kTB, kSB, kTB, kTB, kTB, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, kTB, kTB},
-      sizeof(CorrectPush), std::vector<uint32_t>{uint32_t(correctK_)});
+      ctx_, "synth_correct",
+      vk::named({{kCorrectBindingState, kTB}, {kCorrectBindingScratch, kSB}, {kCorrectBindingApp, kTB},
+                 {kCorrectBindingNbh, kTB}, {kCorrectBindingEGuide, kTB},
+                 {kCorrectBindingProj, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER}, {kCorrectBindingTGuide, kTB},
+                 {kCorrectBindingKCoh, kTB}}),
+      sizeof(CorrectPush), spec);
   // A pixel's words in one fetch (state, app: 2; nbh, tguide: 4).
-  correct_->setTexelFormat(0, VK_FORMAT_R32G32_UINT);
-  correct_->setTexelFormat(2, VK_FORMAT_R32G32_UINT);
-  correct_->setTexelFormat(3, VK_FORMAT_R32G32B32A32_UINT);
-  correct_->setTexelFormat(6, VK_FORMAT_R32G32B32A32_UINT);
+  correct_->setTexelFormat(kCorrectBindingState, VK_FORMAT_R32G32_UINT);
+  correct_->setTexelFormat(kCorrectBindingApp, VK_FORMAT_R32G32_UINT);
+  correct_->setTexelFormat(kCorrectBindingNbh, VK_FORMAT_R32G32B32A32_UINT);
+  correct_->setTexelFormat(kCorrectBindingTGuide, VK_FORMAT_R32G32B32A32_UINT);
   ++pipelineGeneration_;
 }
 
@@ -277,16 +272,24 @@ void Synthesizer::Workspace::State::makeSets() {
   for (size_t k = 0; k < level.size(); ++k) {
     Level& L = level[k];
     if (!L.state.valid()) continue;
-    L.initSet = syn.init_->makeSet({&L.state, &syn.eguide_, &L.guide});
-    L.jitterSet = syn.upsample_->makeSet({&L.state, &L.scratch});
+    using namespace gpu;
+    L.initSet = syn.init_->makeSet(
+        vk::named({{kInitBindingState, &L.state}, {kInitBindingEGuide, &syn.eguide_}, {kInitBindingTGuide, &L.guide}}));
+    L.jitterSet = syn.upsample_->makeSet(vk::named({{kUpsampleBindingSrc, &L.state}, {kUpsampleBindingDst, &L.scratch}}));
     if (k + 1 < level.size() && level[k + 1].state.valid())
-      L.upSet = syn.upsample_->makeSet({&level[k + 1].state, &L.state});
-    L.correctSet = syn.correct_->makeSet(
-        {&L.state, &L.scratch, &syn.app_, &syn.nbh_, &syn.eguide_, &syn.projLevel_[k], &L.guide, &syn.kcoh_});
-    L.commitSet = syn.commit_->makeSet({&L.scratch, &L.state});
+      L.upSet = syn.upsample_->makeSet(
+          vk::named({{kUpsampleBindingSrc, &level[k + 1].state}, {kUpsampleBindingDst, &L.state}}));
+    L.correctSet = syn.correct_->makeSet(vk::named(
+        {{kCorrectBindingState, &L.state}, {kCorrectBindingScratch, &L.scratch}, {kCorrectBindingApp, &syn.app_},
+         {kCorrectBindingNbh, &syn.nbh_}, {kCorrectBindingEGuide, &syn.eguide_}, {kCorrectBindingProj, &syn.projLevel_[k]},
+         {kCorrectBindingTGuide, &L.guide}, {kCorrectBindingKCoh, &syn.kcoh_}}));
+    L.commitSet = syn.commit_->makeSet(vk::named({{kCommitBindingScratch, &L.scratch}, {kCommitBindingState, &L.state}}));
   }
   if (level[0].state.valid() && outCoords.valid())
-    lookupSet = syn.lookup_->makeSet({&level[0].state, &syn.maps_, &outCoords, &outMaps});
+    lookupSet = syn.lookup_->makeSet(vk::named({{gpu::kLookupBindingState, &level[0].state},
+                                                {gpu::kLookupBindingMaps, &syn.maps_},
+                                                {gpu::kLookupBindingCoords, &outCoords},
+                                                {gpu::kLookupBindingOutMaps, &outMaps}}));
   setsGeneration = syn.pipelineGeneration_;
 }
 

@@ -19,8 +19,9 @@ class VulkanError : public std::runtime_error {
 
 const char* resultName(VkResult r);
 
-// Throws VulkanError("<what>: VK_ERROR_...") unless r is VK_SUCCESS (or another success code
-// listed by the caller as acceptable, e.g. VK_INCOMPLETE for enumerations).
+// Throws VulkanError("<what>: VK_ERROR_...") when r is an error code (negative). Success codes
+// (VK_SUCCESS, VK_INCOMPLETE, VK_NOT_READY, VK_TIMEOUT, VK_SUBOPTIMAL_KHR, ...) pass: a caller
+// that must tell them apart looks at r itself.
 inline void check(VkResult r, const char* what) {
   if (r < 0) throw VulkanError(std::string(what) + ": " + resultName(r), r);
 }

@@ -1,4 +1,4 @@
-// Per-key cache of the cellular window's border points (pptbf-spec.md §5.3). A border point
+// Per-key cache of the cellular window's border points (docs/pptbf-spec.md §5.3). A border point
 // depends only on the P set (hence on the tessellation key), the point k, its sector fm and the
 // variant of the ray angle (sectorAngle), so pptbf_borders.comp computes the four borders of
 // (key, k, fm) once and pptbf.comp fetches three of them per pixel instead of marching celldist

@@ -1,4 +1,4 @@
-// PPTBF per-pixel evaluation (pptbf-spec.md §2, §4.10, §5–§7.1) and the infinite-plane mapping
+// PPTBF per-pixel evaluation (docs/pptbf-spec.md §2, §4.10, §5–§7.1) and the infinite-plane mapping
 // (engine/pptbf/plane.h), mirroring engine/pptbf/reference.cpp.
 #ifndef PPTBF_EVAL_GLSL
 #define PPTBF_EVAL_GLSL

@@ -1,4 +1,4 @@
-// PPTBF feature function (pptbf-spec.md §6), mirroring engine/pptbf/reference.cpp.
+// PPTBF feature function (docs/pptbf-spec.md §6), mirroring engine/pptbf/reference.cpp.
 #ifndef PPTBF_FEATURE_GLSL
 #define PPTBF_FEATURE_GLSL
 

@@ -1,4 +1,4 @@
-// Per-key cache of the point process (pptbf-spec.md §4.7): distribute() depends only on the
+// Per-key cache of the point process (docs/pptbf-spec.md §4.7): distribute() depends only on the
 // tessellation key (pavementKey), so pptbf_cells.comp computes the P set once per key of the
 // window and pptbf.comp loads it instead of recomputing it per pixel. Same functions, same
 // inputs: the loaded set is bit-identical to distribute(x, y).

@@ -1,4 +1,4 @@
-// PPTBF point process (pptbf-spec.md §4), mirroring engine/pptbf/reference.cpp function by
+// PPTBF point process (docs/pptbf-spec.md §4), mirroring engine/pptbf/reference.cpp function by
 // function. Needs pptbf_prng.glsl, the uniform block `u` (PptbfUniforms) and the APAVEMENT tables.
 #ifndef PPTBF_POINT_PROCESS_GLSL
 #define PPTBF_POINT_PROCESS_GLSL

@@ -1,4 +1,4 @@
-// PPTBF PRNG and value noise (pptbf-spec.md §3), mirroring engine/pptbf/reference.cpp.
+// PPTBF PRNG and value noise (docs/pptbf-spec.md §3), mirroring engine/pptbf/reference.cpp.
 // Needs: the table accessors pptbfPerm, pptbfNoise (pptbf_inputs.glsl).
 #ifndef PPTBF_PRNG_GLSL
 #define PPTBF_PRNG_GLSL

@@ -1,4 +1,4 @@
-// PPTBF window functions (pptbf-spec.md §5), mirroring engine/pptbf/reference.cpp.
+// PPTBF window functions (docs/pptbf-spec.md §5), mirroring engine/pptbf/reference.cpp.
 #ifndef PPTBF_WINDOW_GLSL
 #define PPTBF_WINDOW_GLSL
 

@@ -2,6 +2,7 @@
 // definitions of the threshold, the χ band, the distance code and the labels are documented there).
 #ifndef STRUCTURE_GUIDANCE_GLSL
 #define STRUCTURE_GUIDANCE_GLSL
+#include "structure_interface.h"
 
 uint thresholdBinary(float field, float threshold) { return field > threshold ? 1u : 0u; }
 
@@ -17,8 +18,8 @@ uint guidanceLabel(bool foreground, float ell, int nLabels) {
   return foreground ? labelFromValue(ell, nLabels) : 0u;
 }
 
-// 0.5 + 0.5·sign(d)·min(|d|/range, 1)^power.
-float distanceCode(float signedDistance, float range, float power) {
+// 0.5 + 0.5·sign(d)·min(|d|/range, 1)^power (guidance_reference.h unitDistanceCode).
+float unitDistanceCode(float signedDistance, float range, float power) {
   float a = min(abs(signedDistance) / range, 1.0);
   float s = pow(a, power);
   return signedDistance > 0.0 ? 0.5 + 0.5 * s : (signedDistance < 0.0 ? 0.5 - 0.5 * s : 0.5);

@@ -4,6 +4,7 @@
 // or kJfaNoSeed = (32767, 32767) = none found yet: a far point, so it needs no test in a step.
 #ifndef STRUCTURE_JFA_GLSL
 #define STRUCTURE_JFA_GLSL
+#include "structure_interface.h"
 
 const uint kJfaForeground = 0x80000000u;
 const uint kJfaNoSeed = 0x7FFF7FFFu;

@@ -3,13 +3,7 @@
 #ifndef SYNTH_COMMON_GLSL
 #define SYNTH_COMMON_GLSL
 
-const int kNbhDims = 8;
-const int kNbhTaps = 25;
-const int kDiffClamp = 8191;
-const uint kCostCap = (1u << 27) - 1u;
-const uint kSaltInit = 1u;
-const uint kSaltJitter = 2u;
-const uint kSaltRandom = 16u;
+#include "synth_interface.h"  // kNbhDims, kNbhTaps, kDiffClamp, kCostCap, the salts, bindings, push layouts
 
 uint synthMix(uint x) {
   x ^= x >> 16; x *= 0x7feb352du; x ^= x >> 15; x *= 0x846ca68bu; x ^= x >> 16;
