@@ -5,4 +5,7 @@ cd "$(dirname "$0")/.."
 SPT_CMAKE_ARGS="-DSPT_WERROR=ON ${SPT_CMAKE_ARGS:-}" bash scripts/build.sh
 BUILD_DIR=${SPT_BUILD_DIR:-build}
 export SPT_VALIDATION=1
+# The PPTBF shader variants of the published files, compiled once per machine on both cores
+# (each test process would otherwise compile the ones it meets on one core, at first use).
+SPT_PIPELINE_CACHE_DIR="$PWD/$BUILD_DIR/pipeline-cache" "$BUILD_DIR/app/spt" -q presets warm
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j 1 "$@"
