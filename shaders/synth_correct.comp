@@ -11,7 +11,11 @@
 // coordinate S(p), then for each coherence source u = S(p + d) − spacing·d (d = 0 first, then the
 // 3×3 neighbours in row order; a source equal to an earlier one is skipped): u itself (not for
 // d = 0) and its k-coherence set (the analysis' similar positions, kcoh[u][j], j < kCount); then
-// the random walk around the best.
+// the random walk around the best. Strict (the valid region, synth_interface.h): a candidate
+// outside the level's valid region is not produced (the random walk draws inside it), nor one
+// equal to the coordinate of one of the pixel's 4 neighbours (two neighbours showing the same
+// exemplar pixel make the streaks of issue 13); else (recipes from before) candidates are clamped
+// to the exemplar.
 // Reads `state`, writes `scratch` (synth_commit copies the class back). Mirror: reference.cpp.
 // Written with vectors and a uniform projection matrix so software rasterizers stay fast; every
 // read-only input is a uniform texel buffer: on lavapipe a texel fetch is one vector gather while
@@ -44,6 +48,13 @@ layout(push_constant) uniform Push { SYNTH_CORRECT_PUSH_FIELDS(SPT_FIELD) } pc;
 
 int gLevelBase;
 ivec4 nS0, nS1;
+int gNeighbours[4];  // strict: the 4 neighbours' coordinates, packed (candidates equal to one are refused)
+bool refused(ivec2 u) {
+  if (pc.strict == 0) return false;
+  if (!synthValid(u, pc.validLo, pc.validHi)) return true;
+  int pu = (u.x & 0xffff) | (u.y << 16);
+  return pu == gNeighbours[0] || pu == gNeighbours[1] || pu == gNeighbours[2] || pu == gNeighbours[3];
+}
 ivec4 tCodeA, tLabelA, tWeightA;  // cross samples 1..4
 int tCode0, tLabel0, tWeight0;     // centre
 int tSign0;                        // χ·σQ at the centre (the structure term)
@@ -102,6 +113,7 @@ void kCoherenceCandidates(ivec2 u, inout ivec2 best, inout uint bestCost) {
   for (int j = 0; j < kCount; ++j) {
     uint v = texelFetch(kcoh, kb + j).r;
     ivec2 k = ivec2(int(v & 0xffffu), int(v >> 16));
+    if (refused(k)) continue;
     uint cc = cost(k);
     cc += (cc >> 4) * uint(pc.kPenaltyQ);
     if (cc < bestCost) { bestCost = cc; best = k; }
@@ -152,6 +164,10 @@ void main() {
 
   // Coherence sources and their k-coherence sets (self first: ties keep it). The d = 0 source
   // is outside the loop: its own cost is the pixel's (a masked call would still cost its time).
+  gNeighbours[0] = packXY(s3[1]);
+  gNeighbours[1] = packXY(s3[3]);
+  gNeighbours[2] = packXY(s3[5]);
+  gNeighbours[3] = packXY(s3[7]);
   ivec2 best = s3[4];
   uint bestCost = cost(best);
   ivec2 src[9];
@@ -161,7 +177,9 @@ void main() {
   for (int t = 1; t < 9; ++t) {
     int n = t <= 4 ? t - 1 : t;  // the 3×3 neighbours 0..8 without the centre 4
     ivec2 d = ivec2(n % 3 - 1, n / 3 - 1);
-    ivec2 u = clampEx(s3[n] - pc.spacing * d);
+    ivec2 u = s3[n] - pc.spacing * d;
+    if (refused(u)) continue;
+    u = clampEx(u);
     bool seen = false;
     for (int j = 0; j < nSrc; ++j) seen = seen || all(equal(src[j], u));
     if (seen) continue;
@@ -175,7 +193,15 @@ void main() {
     int r = max((pc.randomRadius * pc.spacing) >> i, 1);
     uint m = uint(2 * r + 1);
     uint h = synthHash(pc.seed, kSaltRandom + uint(pc.pass * 8 + i), pc.level, p);
-    ivec2 u = clampEx(best + ivec2(int(h % m) - r, int(synthMix(h) % m) - r));
+    ivec2 u;
+    if (pc.strict != 0) {  // uniform in the part of the square inside the valid region
+      ivec2 lo = max(best - r, pc.validLo), hi = min(best + r, pc.validHi);
+      uvec2 n = uvec2(hi - lo + 1);
+      u = lo + ivec2(int(h % n.x), int(synthMix(h) % n.y));
+      if (refused(u)) continue;
+    } else {
+      u = clampEx(best + ivec2(int(h % m) - r, int(synthMix(h) % m) - r));
+    }
     uint cc = cost(u);
     cc += (cc >> 4) * uint(pc.penaltyQ);  // coherence preference
     if (cc < bestCost) { bestCost = cc; best = u; }

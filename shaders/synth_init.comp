@@ -20,13 +20,15 @@ void main() {
   if (id >= nbx * nby) return;
   ivec2 b0 = pc.origin + pc.block * ivec2(id % nbx, id / nbx);
   ivec2 bi = ivec2(synthFloorDiv(b0.x, pc.block), synthFloorDiv(b0.y, pc.block));
-  ivec2 range = max(pc.exSize - pc.spacing * (pc.block - 1), ivec2(1));
+  // Candidates whose whole block lies in the valid region (strict), else in the exemplar.
+  ivec2 lo = pc.strict != 0 ? pc.validLo : ivec2(0), hi = pc.strict != 0 ? pc.validHi : pc.exSize - 1;
+  ivec2 range = max(hi - lo + 1 - pc.spacing * (pc.block - 1), ivec2(1));
   int base = pc.level * pc.exSize.x * pc.exSize.y;
   ivec2 best = ivec2(0);
   uint bestCost = 0xffffffffu;
   for (int c = 0; c < pc.candidates; ++c) {
     uint h = synthHash(pc.seed, (kSaltInit << 16) | uint(c), pc.level, bi);
-    ivec2 u = ivec2(int(h % uint(range.x)), int(synthMix(h) % uint(range.y)));
+    ivec2 u = lo + ivec2(int(h % uint(range.x)), int(synthMix(h) % uint(range.y)));
     uint cost = 0u;
     for (int y = 0; y < pc.block; ++y)
       for (int x = 0; x < pc.block; ++x) {
@@ -44,5 +46,5 @@ void main() {
   for (int y = 0; y < pc.block; ++y)
     for (int x = 0; x < pc.block; ++x)
       state[synthRectIndex(b0 + ivec2(x, y), pc.origin, pc.size)] =
-          clamp(best + pc.spacing * ivec2(x, y), ivec2(0), pc.exSize - 1);
+          clamp(best + pc.spacing * ivec2(x, y), lo, hi);
 }

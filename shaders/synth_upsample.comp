@@ -1,7 +1,11 @@
 #version 450
 // Upsample + jitter (Lefebvre–Hoppe 2005 §3.1–3.2). Child p of parent ⌊p/2⌋ gets
 // S[⌊p/2⌋] + spacing·(p mod 2); then the jitter ⌊spacing·r·H(p) + ½⌋, H ∈ [−1, 1]² hashed from
-// (seed, level, p); clamped to the exemplar. upsample = 0: jitter only, src = dst allowed.
+// (seed, level, p). upsample = 0: jitter only, src = dst allowed.
+// Strict (the valid region, synth_interface.h): a parent in its level's valid region (margin
+// 2·2^(k+1)) gives children inside this level's (margin 2·2^k) with their coherent offsets kept,
+// and an axis whose jitter would leave the region is not jittered; nothing is clamped. Else
+// (recipes from before) the result is clamped to the exemplar.
 #extension GL_GOOGLE_include_directive : require
 #include "synth_common.glsl"
 
@@ -24,8 +28,14 @@ void main() {
   if (pc.jitterQ > 0) {
     uint h = synthHash(pc.seed, kSaltJitter, pc.level, p);
     ivec2 hq = ivec2(int(h % 2001u) - 1000, int(synthMix(h) % 2001u) - 1000);
-    u += ivec2(synthFloorDiv(pc.spacing * pc.jitterQ * hq.x + 500000, 1000000),
-               synthFloorDiv(pc.spacing * pc.jitterQ * hq.y + 500000, 1000000));
+    ivec2 j = u + ivec2(synthFloorDiv(pc.spacing * pc.jitterQ * hq.x + 500000, 1000000),
+                        synthFloorDiv(pc.spacing * pc.jitterQ * hq.y + 500000, 1000000));
+    if (pc.strict != 0) {
+      if (j.x >= pc.validLo.x && j.x <= pc.validHi.x) u.x = j.x;
+      if (j.y >= pc.validLo.y && j.y <= pc.validHi.y) u.y = j.y;
+    } else {
+      u = j;
+    }
   }
-  dst[g.y * pc.size.x + g.x] = clamp(u, ivec2(0), pc.exSize - 1);
+  dst[g.y * pc.size.x + g.x] = pc.strict != 0 ? clamp(u, pc.validLo, pc.validHi) : clamp(u, ivec2(0), pc.exSize - 1);
 }

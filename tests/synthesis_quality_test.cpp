@@ -4,7 +4,9 @@
 // (400 / exemplar width), χ = 1, ε = 0.02, at 1024² — and also at a far, negative window, so the
 // defaults are not tuned to one window. Asserts the issue's targets: adherence ≥ 0.95, patch energy
 // ratio ≤ the peer's (Embark texture-synthesis guided: asphalt 0.62, cells 0.50), largest verbatim
-// region ≤ 1 %, colour EMD ≤ 0.03.
+// region ≤ 1 %, colour EMD ≤ 0.03; and issue 13's: no coordinate pinned to the exemplar's border
+// (border share ≤ 0.2 %) and no streaks (duplicate share ≤ 0.1 %), also on the three CC0 photos
+// with structures made as `spt structure make` makes them, filled into published presets.
 // SPT_SYNTH_SIZE=N another size, SPT_SYNTH_PARAMS="key=value,..." other synthesis parameters,
 // SPT_SYNTH_DUMP=dir writes the albedo and coordinate images, SPT_SYNTH_NO_VALIDATION=1 times
 // without the validation layer.
@@ -19,7 +21,9 @@
 #include <string>
 
 #include "engine/io/image_io.h"
+#include "engine/io/presets.h"
 #include "engine/pptbf/params.h"
+#include "engine/structure/structure_make.h"
 #include "engine/synthesis/exemplar.h"
 #include "engine/synthesis/guidance.h"
 #include "engine/synthesis/procedural_guidance.h"
@@ -65,7 +69,22 @@ void dump(const std::string& dir, const std::string& name, const SynthesisResult
   io::writeImage(dir + "/" + name + "_coords.exr", c, io::PixelType::F32);
 }
 
-void runCase(const std::string& name, glm::ivec2 origin, double peerEnergy) {
+// A test case: an exemplar, its structure (the file beside it, or made from the photo) and the
+// PPTBF target (its parameter file, or a preset with a scale and threshold).
+struct Case {
+  std::string name;
+  glm::ivec2 origin;
+  double peerEnergy = 0;         // 0: only the border and duplicate targets
+  structure::ForegroundClass madeForeground = structure::ForegroundClass::Bright;  // cc0: the structure
+  std::string preset;            // cc0: the target
+  double scale = 0, threshold = -1;
+  int size = 1024;
+};
+
+void runCase(const Case& c) {
+  const std::string& name = c.name;
+  const glm::ivec2 origin = c.origin;
+  const double peerEnergy = c.peerEnergy;
   // SPT_SYNTH_NO_VALIDATION=1: a context without the validation layer, for honest timings.
   static std::unique_ptr<vk::Context> plain;
   if (std::getenv("SPT_SYNTH_NO_VALIDATION") && !plain) {
@@ -75,24 +94,37 @@ void runCase(const std::string& name, glm::ivec2 origin, double peerEnergy) {
   }
   vk::Context& ctx = plain ? *plain : test::gpu();
   const char* sizeEnv = std::getenv("SPT_SYNTH_SIZE");
-  const int size = sizeEnv ? std::atoi(sizeEnv) : 1024;
+  const int size = sizeEnv ? std::atoi(sizeEnv) : c.size;
   const char* dumpEnv = std::getenv("SPT_SYNTH_DUMP");
   auto t0 = std::chrono::steady_clock::now();
   ExemplarInput in;
-  in.maps.push_back({name + "/exemplar.png", io::readImage(kData + "/exemplars/" + name + "/exemplar.png")});
+  const bool photo = !c.preset.empty();
+  const std::string exemplarFile = photo ? kData + "/exemplars/cc0/" + name + ".png" : kData + "/exemplars/" + name + "/exemplar.png";
+  in.maps.push_back({name + ".png", io::readImage(exemplarFile)});
   const CodeParams code{};  // the product's distance code (spt synth's recipe default)
-  in.guidance = exemplarGuidanceFromBinary(loadBinary(kData + "/exemplars/" + name + "/structure.png"), code);
-  in.guidanceName = name + "/structure.png";
+  structure::Binary exemplarStructure;
+  if (photo) {  // as `spt structure make --foreground bright|dark --clean 1`
+    const io::Image& im = in.maps[0].image;
+    structure::MakeOptions mo;
+    mo.foreground = c.madeForeground;
+    mo.cleanRadius = 1;
+    exemplarStructure = structure::makeStructure(structure::luminance(im.pixels.data(), im.width, im.height, im.channels, true), mo).structure;
+  } else {
+    exemplarStructure = loadBinary(kData + "/exemplars/" + name + "/structure.png");
+  }
+  in.guidance = exemplarGuidanceFromBinary(exemplarStructure, code);
+  in.guidanceName = name + " structure";
   if (const char* e = std::getenv("SPT_SYNTH_ANALYSIS")) {  // "k,checks"
     in.kCoherence = std::atoi(e);
     if (const char* c = std::strchr(e, ',')) in.kCoherenceChecks = std::atoi(c + 1);
   }
   auto ex = analyzeExemplar(in);
   const double tAnalysis = seconds(t0);
-  const pptbf::Params pp = pptbf::loadParams(kData + "/exemplars/" + name + "/pptbf_params.txt");
+  const pptbf::Params pp = photo ? pptbf::parseParams(io::findPreset(c.preset)->text, c.preset)
+                                 : pptbf::loadParams(kData + "/exemplars/" + name + "/pptbf_params.txt");
   ProceduralGuidanceSettings gs;
-  gs.scale = quantizeScale(400.0 / ex->width);  // spt synth's default scale
-  gs.foregroundFraction = pp.threshold;
+  gs.scale = quantizeScale(c.scale > 0 ? c.scale : 400.0 / ex->width);  // spt synth's default scale
+  gs.foregroundFraction = c.threshold >= 0 ? c.threshold : pp.threshold;
   gs.epsilon = 0.02;
   gs.chi = 1.0f;
   gs.code = code;
@@ -148,21 +180,41 @@ void runCase(const std::string& name, glm::ivec2 origin, double peerEnergy) {
   const auto tg = guide.readWindow(planLevels(window, params, syn.levels())[0].rect, window);
   const auto q = measureQuality(r.coords, r.maps[0], size, size, tg, *ex);
   std::printf("[quality] %s %dx%d at (%d, %d) from %dx%d (%d levels): adherence %.4f  patch energy ratio %.3f (%.4f / %.4f)  "
-              "largest verbatim %.4f%%  colour EMD %.4f\n",
+              "largest verbatim %.4f%%  colour EMD %.4f  border %.3f%%  duplicates %.3f%%\n",
               name.c_str(), size, size, origin.x, origin.y, ex->width, ex->height, ex->levels, q.structureAdherence,
-              q.patchEnergyRatio, q.patchEnergy, q.exemplarPatchEnergy, 100.0 * q.largestVerbatim, q.colourEmd);
+              q.patchEnergyRatio, q.patchEnergy, q.exemplarPatchEnergy, 100.0 * q.largestVerbatim, q.colourEmd,
+              100.0 * q.borderShare, 100.0 * q.duplicateShare);
   if (dumpEnv) dump(dumpEnv, name, r, ex->height);
-  EXPECT_GE(q.structureAdherence, 0.95);
-  EXPECT_LE(q.largestVerbatim, 0.01);
-  EXPECT_LE(q.colourEmd, 0.03);
-  EXPECT_LE(q.patchEnergyRatio, peerEnergy);
+  EXPECT_LE(q.borderShare, 0.002);
+  EXPECT_LE(q.duplicateShare, 0.001);
+  if (peerEnergy > 0) {
+    EXPECT_GE(q.structureAdherence, 0.95);
+    EXPECT_LE(q.largestVerbatim, 0.01);
+    EXPECT_LE(q.colourEmd, 0.03);
+    EXPECT_LE(q.patchEnergyRatio, peerEnergy);
+  }
   test::expectNoValidationErrors();
 }
 
 }  // namespace
 
 // The bench's window (origin 0, 0) and a far, negative one.
-TEST(SynthesisQuality, Asphalt) { runCase("asphalt", {0, 0}, 0.62); }
-TEST(SynthesisQuality, AsphaltFarWindow) { runCase("asphalt", {-12345, 67890}, 0.62); }
-TEST(SynthesisQuality, Cells) { runCase("cells", {0, 0}, 0.50); }
-TEST(SynthesisQuality, CellsFarWindow) { runCase("cells", {-12345, 67890}, 0.50); }
+TEST(SynthesisQuality, Asphalt) { runCase({"asphalt", {0, 0}, 0.62}); }
+TEST(SynthesisQuality, AsphaltFarWindow) { runCase({"asphalt", {-12345, 67890}, 0.62}); }
+TEST(SynthesisQuality, Cells) { runCase({"cells", {0, 0}, 0.50}); }
+TEST(SynthesisQuality, CellsFarWindow) { runCase({"cells", {-12345, 67890}, 0.50}); }
+// The CC0 photos, as a user brings them (512², structure by `spt structure make`): gravel as the
+// demo makes it (bright stones into pebbles), brick with the bricks as foreground, grass blades.
+const Case kGravel{"gravel", {0, 0}, 0, structure::ForegroundClass::Bright, "piles/pebbles_seg_scrop", 3.0, 0.63, 512};
+const Case kBrick{"brick", {0, 0}, 0, structure::ForegroundClass::Dark, "tilings/TexturesCom_BrickRound0134_2_seamless_S_seg_scrop", 0, -1, 512};
+const Case kGrass{"grass", {0, 0}, 0, structure::ForegroundClass::Bright, "lines/TexturesCom_SoilMud0040_1_seamless_S_seg_scrop", 0, -1, 512};
+Case far(Case c) {
+  c.origin = {-12345, 67890};
+  return c;
+}
+TEST(SynthesisQuality, Gravel) { runCase(kGravel); }
+TEST(SynthesisQuality, GravelFarWindow) { runCase(far(kGravel)); }
+TEST(SynthesisQuality, Brick) { runCase(kBrick); }
+TEST(SynthesisQuality, BrickFarWindow) { runCase(far(kBrick)); }
+TEST(SynthesisQuality, Grass) { runCase(kGrass); }
+TEST(SynthesisQuality, GrassFarWindow) { runCase(far(kGrass)); }

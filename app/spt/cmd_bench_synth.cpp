@@ -170,7 +170,8 @@ std::vector<glm::vec4> targetGuidance(Run& r, const synthesis::Rect& w) {
 json qualityJson(const synthesis::QualityReport& q) {
   return json{{"structure_adherence", q.structureAdherence}, {"patch_energy_ratio", q.patchEnergyRatio},
               {"patch_energy", q.patchEnergy}, {"exemplar_patch_energy", q.exemplarPatchEnergy},
-              {"largest_verbatim", q.largestVerbatim}, {"colour_emd", q.colourEmd}};
+              {"largest_verbatim", q.largestVerbatim}, {"colour_emd", q.colourEmd}, {"border_share", q.borderShare},
+              {"duplicate_share", q.duplicateShare}};
 }
 
 double kPeerEnergy(const std::string& name) { return name == "cells" ? 0.50 : 0.62; }
@@ -216,9 +217,10 @@ void runBenchSynth(const BenchSynthArgs& a, const Globals& g) {
                                                     r.ex->maps[0].rgba[(size_t(u.y) * ew + u.x) * 4 + 2], 1.0f);
       }
     const auto q = synthesis::measureQuality(coords, albedo, c.width, c.height, tg, *r.ex);
-    std::printf("score %s (%s, %dx%d): adherence %.4f  energy ratio %.3f  largest verbatim %.3f %%  colour EMD %.4f\n",
+    std::printf("score %s (%s, %dx%d): adherence %.4f  energy ratio %.3f  largest verbatim %.3f %%  colour EMD %.4f  "
+                "border %.3f %%  duplicates %.3f %%\n",
                 a.scoreCoords.c_str(), a.scoreCase.c_str(), c.width, c.height, q.structureAdherence, q.patchEnergyRatio,
-                100 * q.largestVerbatim, q.colourEmd);
+                100 * q.largestVerbatim, q.colourEmd, 100 * q.borderShare, 100 * q.duplicateShare);
     report["score"] = qualityJson(q);
     report["score"]["case"] = a.scoreCase;
     report["score"]["coords"] = a.scoreCoords;
@@ -312,7 +314,8 @@ void runBenchSynth(const BenchSynthArgs& a, const Globals& g) {
   if (a.quality) {
     const std::vector<int> qsizes = parseIntList(a.qualitySizes, "--quality-sizes", 64, 8192);
     json rows = json::array();
-    std::printf("\n%-8s %6s %10s %13s %10s %10s %8s\n", "case", "size", "adherence", "energy ratio", "verbatim%", "colourEMD", "synth s");
+    std::printf("\n%-8s %6s %10s %13s %10s %10s %9s %9s %8s\n", "case", "size", "adherence", "energy ratio", "verbatim%",
+                "colourEMD", "border%", "dup%", "synth s");
     for (const std::string name : {"asphalt", "cells"})
       for (int size : qsizes) {
         synthesis::Recipe job = caseJob(dir, name, size);
@@ -322,17 +325,20 @@ void runBenchSynth(const BenchSynthArgs& a, const Globals& g) {
         const synthesis::Rect w{0, 0, size, size};
         const auto tg = targetGuidance(r, w);
         const auto q = synthesis::measureQuality(r.result.coords, r.result.maps[0], size, size, tg, *r.ex);
-        std::printf("%-8s %6d %10.4f %13.3f %10.3f %10.4f %8.2f\n", name.c_str(), size, q.structureAdherence,
-                    q.patchEnergyRatio, 100 * q.largestVerbatim, q.colourEmd, r.firstS);
+        std::printf("%-8s %6d %10.4f %13.3f %10.3f %10.4f %9.3f %9.3f %8.2f\n", name.c_str(), size, q.structureAdherence,
+                    q.patchEnergyRatio, 100 * q.largestVerbatim, q.colourEmd, 100 * q.borderShare, 100 * q.duplicateShare,
+                    r.firstS);
         json row = qualityJson(q);
         row["case"] = name;
         row["size"] = size;
         row["synthesis_s"] = r.firstS;
         row["pass"] = {{"adherence", q.structureAdherence >= 0.95}, {"energy", q.patchEnergyRatio <= kPeerEnergy(name)},
-                       {"verbatim", q.largestVerbatim <= 0.01}, {"emd", q.colourEmd <= 0.03}};
+                       {"verbatim", q.largestVerbatim <= 0.01}, {"emd", q.colourEmd <= 0.03},
+                       {"border", q.borderShare <= 0.002}, {"duplicates", q.duplicateShare <= 0.001}};
         rows.push_back(row);
       }
-    std::printf("targets: adherence >= 0.95, energy ratio <= peer (asphalt 0.62, cells 0.50), verbatim <= 1 %%, EMD <= 0.03\n");
+    std::printf("targets: adherence >= 0.95, energy ratio <= peer (asphalt 0.62, cells 0.50), verbatim <= 1 %%, EMD <= 0.03, "
+                "border <= 0.2 %%, duplicates <= 0.1 %%\n");
     report["quality"] = rows;
   }
   if (!a.json.empty()) writeJsonReport(a.json, report);

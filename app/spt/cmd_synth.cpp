@@ -151,6 +151,8 @@ void runSynth(const SynthArgs& a, const Globals& g, CLI::App* cmd) {
   recipe.synth.levels = 0;  // automatic (the analysis decides)
   vk::Context ctx(contextOptions(g));
   synthesis::Session session(ctx, recipe, std::move(in));
+  // The synthesis still runs (the user may mean it), but a gross mismatch is named.
+  if (const std::string w = session.mismatchWarning(); !w.empty()) std::fprintf(stderr, "spt: warning: %s\n", w.c_str());
   SynthOutputs files(out, session, W, band);
   const int tilesX = (W + recipe.tile - 1) / recipe.tile, tilesY = (H + recipe.tile - 1) / recipe.tile;
   Progress bar("synth", uint64_t(tilesX) * tilesY, g.quiet);

@@ -52,6 +52,12 @@ int Params::penaltyQ() const {
   return int(std::lround(std::clamp(randomPenalty, 0.0f, 2.0f) * 16.0f));
 }
 
+ValidRange validRange(int level, int w, int h) {
+  const int m = 2 << level;
+  const int mx = std::min(m, (w - 1) / 2), my = std::min(m, (h - 1) / 2);
+  return {mx, my, w - 1 - mx, h - 1 - my};
+}
+
 std::vector<LevelPlan> planLevels(const Rect& window, const Params& params, int levels) {
   if (window.w <= 0 || window.h <= 0) throw std::invalid_argument("synthesis: empty window");
   if (levels < 1) throw std::invalid_argument("synthesis: need at least one level");

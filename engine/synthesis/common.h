@@ -100,6 +100,10 @@ struct Params {
   float signWeight = 16.0f;  // σ, ≤ 32
   float guidanceWeightFinest = -1.0f;  // w of the correction at the finest level (< 0: guidanceWeight);
                                        // levels between: geometric (or linear, with a 0) blend
+  // Keep every coordinate in its level's valid region (validRange): no coordinate is pinned to the
+  // exemplar's border, where a 5×5 neighbourhood does not exist (clamped there, border pixels
+  // repeated along rows and columns: the "smears" of recipes from before, which run with false).
+  bool validRegion = true;
 
   int passes(int level) const { return level == 0 ? passesFinest : passesCoarse; }
   int padding(int level) const { return passes(level) * kSubPasses * kSubPassRadius; }
@@ -113,6 +117,17 @@ struct Params {
   int signQ() const;              // σ × 4096, in [0, 2^17] (× χ(×256): the cost)
   int guidanceQ(int level, int levels) const;  // the correction's w × 16 at `level`
 };
+
+// The valid region of a level: exemplar coordinates u (finest pixels, bottom-up) whose whole 5×5
+// neighbourhood u + 2^level·Δ, |Δ| ≤ 2, and guidance cross u ± 2·2^level lie inside the exemplar,
+// i.e. margin m = 2·2^level on each side (at most (size − 1)/2, so it is never empty). A parent in
+// level k + 1's region gives children in level k's (margin 4s − s ≥ 2s, s = 2^k), and a jitter of
+// at most s from them too, so the synthesis keeps every coordinate valid without clamping.
+struct ValidRange {
+  int x0, y0, x1, y1;  // inclusive
+  bool contains(int x, int y) const { return x >= x0 && x <= x1 && y >= y0 && y <= y1; }
+};
+ValidRange validRange(int level, int exWidth, int exHeight);
 
 // One level of a window's plan: the absolute rectangle computed there.
 struct LevelPlan {

@@ -179,11 +179,37 @@ void patchEnergy(const std::vector<glm::vec4>& out, int w, int h, const std::vec
   exemplarEnergy = run(ex, ew, grid(ew, eh), true);
 }
 
+double borderShare(const std::vector<glm::ivec2>& coords, int exWidth, int exHeight) {
+  if (coords.empty()) return 0.0;
+  size_t n = 0;
+  for (const glm::ivec2& u : coords) n += u.x <= 1 || u.y <= 1 || u.x >= exWidth - 2 || u.y >= exHeight - 2;
+  return double(n) / double(coords.size());
+}
+
+double duplicateShare(const std::vector<glm::ivec2>& coords, int w, int h) {
+  size_t pairs = 0, same = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const glm::ivec2 u = coords[size_t(y) * w + x];
+      if (x + 1 < w) {
+        ++pairs;
+        same += u == coords[size_t(y) * w + x + 1];
+      }
+      if (y + 1 < h) {
+        ++pairs;
+        same += u == coords[size_t(y + 1) * w + x];
+      }
+    }
+  return pairs ? double(same) / double(pairs) : 0.0;
+}
+
 QualityReport measureQuality(const std::vector<glm::ivec2>& coords, const std::vector<glm::vec4>& albedo, int w,
                              int h, const std::vector<glm::vec4>& tg, const ExemplarAnalysis& ex, int patchSamples) {
   QualityReport q;
   q.structureAdherence = ex.hasGuidance ? structureAdherence(coords, tg, ex) : 1.0;
   q.largestVerbatim = largestVerbatim(coords, w, h);
+  q.borderShare = borderShare(coords, ex.width, ex.height);
+  q.duplicateShare = duplicateShare(coords, w, h);
   std::vector<glm::vec4> exAlbedo(ex.pixels());
   for (size_t i = 0; i < exAlbedo.size(); ++i)
     exAlbedo[i] = {ex.maps[0].rgba[4 * i], ex.maps[0].rgba[4 * i + 1], ex.maps[0].rgba[4 * i + 2], 1.0f};

@@ -12,7 +12,12 @@
 //                       differ by exactly (1, 0) and vertical ones by (0, 1), as a fraction of
 //                       the window;
 //   colourEmd           mean over channels of the 1-D earth mover's distance between the output
-//                       and exemplar histograms (256 bins on [0, 1]), in units of the value range.
+//                       and exemplar histograms (256 bins on [0, 1]), in units of the value range;
+//   borderShare         share of the output pixels whose source lies within 1 pixel of the
+//                       exemplar's edge (its outermost two rows or columns), where no 5×5
+//                       neighbourhood exists: coordinates pinned there repeat border colours;
+//   duplicateShare      share of the adjacent output pixel pairs (horizontal and vertical
+//                       together) whose sources are the same exemplar pixel (streaks, bars).
 // Images here are bottom-up RGBA (vec4), as the synthesizer returns them.
 #include <glm/vec2.hpp>
 #include <glm/vec4.hpp>
@@ -31,11 +36,15 @@ struct QualityReport {
   double exemplarPatchEnergy = 0.0;  // mean RMS exemplar → nearest other exemplar patch
   double largestVerbatim = 0.0;
   double colourEmd = 0.0;
+  double borderShare = 0.0;
+  double duplicateShare = 0.0;
 };
 
 double structureAdherence(const std::vector<glm::ivec2>& coords, const std::vector<glm::vec4>& targetGuidance,
                           const ExemplarAnalysis& ex);
 double largestVerbatim(const std::vector<glm::ivec2>& coords, int width, int height);
+double borderShare(const std::vector<glm::ivec2>& coords, int exWidth, int exHeight);
+double duplicateShare(const std::vector<glm::ivec2>& coords, int width, int height);
 double colourEmd(const std::vector<glm::vec4>& output, const std::vector<glm::vec4>& exemplar, int channels = 3);
 // samples: output patches on a regular grid (about that many); exemplar self-energy uses as many.
 void patchEnergy(const std::vector<glm::vec4>& output, int width, int height,

@@ -49,6 +49,11 @@ ParamField field(const char* name, T Params::*m, double lo, double hi, bool opti
   return ParamField{name, lo, hi, std::is_integral_v<T>, optional, absent,
                     [m](const Params& p) { return double(p.*m); }, [m](Params& p, double v) { p.*m = T(v); }};
 }
+template <>
+ParamField field(const char* name, bool Params::*m, double lo, double hi, bool optional, double absent) {
+  return ParamField{name, lo, hi, true, optional, absent, [m](const Params& p) { return p.*m ? 1.0 : 0.0; },
+                    [m](Params& p, double v) { p.*m = v != 0.0; }};
+}
 
 const std::vector<ParamField>& paramFields() {
   static const std::vector<ParamField> f = {
@@ -72,6 +77,8 @@ const std::vector<ParamField>& paramFields() {
       field("k_coherence", &Params::kCoherence, 0, 8, true, 0.0),
       field("k_coherence_penalty", &Params::kCoherencePenalty, 0, 2, true, 0.5),
       field("guidance_weight_finest", &Params::guidanceWeightFinest, -1, 16, true, -1.0),
+      // Coordinates kept in each level's valid region (no border smears); older runs clamped.
+      field("valid_region", &Params::validRegion, 0, 1, true, 0.0),
   };
   return f;
 }

@@ -41,7 +41,10 @@ void initialize(const ExemplarAnalysis& ex, const Params& p, const LevelPlan& pl
   out.rect = r;
   out.s.assign(size_t(r.area()), ivec2(0));
   const ExemplarLevel& L = ex.level[plan.level];
-  const ivec2 range = glm::max(ivec2(ex.width, ex.height) - sp * (B - 1), ivec2(1));
+  const ValidRange v = validRange(plan.level, ex.width, ex.height);
+  const ivec2 lo = p.validRegion ? ivec2(v.x0, v.y0) : ivec2(0);
+  const ivec2 hi = p.validRegion ? ivec2(v.x1, v.y1) : ivec2(ex.width - 1, ex.height - 1);
+  const ivec2 range = glm::max(hi - lo + 1 - sp * (B - 1), ivec2(1));
   for (int by = 0; by < r.h / B; ++by)
     for (int bx = 0; bx < r.w / B; ++bx) {
       const ivec2 b0 = ivec2(r.x0, r.y0) + B * ivec2(bx, by);
@@ -50,7 +53,7 @@ void initialize(const ExemplarAnalysis& ex, const Params& p, const LevelPlan& pl
       uint32_t bestCost = 0xffffffffu;
       for (int c = 0; c < p.initCandidates; ++c) {
         const uint32_t h = synthHash(p.seed, (kSaltInit << 16) | uint32_t(c), plan.level, bi.x, bi.y);
-        const ivec2 u(int(h % uint32_t(range.x)), int(synthMix(h) % uint32_t(range.y)));
+        const ivec2 u = lo + ivec2(int(h % uint32_t(range.x)), int(synthMix(h) % uint32_t(range.y)));
         uint32_t cost = 0;
         for (int y = 0; y < B; ++y)
           for (int x = 0; x < B; ++x) {
@@ -65,11 +68,11 @@ void initialize(const ExemplarAnalysis& ex, const Params& p, const LevelPlan& pl
       }
       for (int y = 0; y < B; ++y)
         for (int x = 0; x < B; ++x)
-          out.s[rectIndex(b0 + ivec2(x, y), r)] = clampEx(ex, best + sp * ivec2(x, y));
+          out.s[rectIndex(b0 + ivec2(x, y), r)] = glm::clamp(best + sp * ivec2(x, y), lo, hi);
     }
 }
 
-ivec2 jitterOffset(const Params& p, int level, int spacing, ivec2 pos) {
+ivec2 jitterOffset(const Params& p, int level, int spacing, ivec2 pos) {  // (synth_upsample.comp)
   const int jq = p.jitterQ(level);
   if (jq <= 0) return ivec2(0);
   const uint32_t h = synthHash(p.seed, kSaltJitter, level, pos.x, pos.y);
@@ -80,6 +83,7 @@ ivec2 jitterOffset(const Params& p, int level, int spacing, ivec2 pos) {
 void upsampleJitter(const ExemplarAnalysis& ex, const Params& p, const LevelPlan& plan,
                     const LevelState* parent, LevelState& out) {
   const Rect& r = plan.rect;
+  const ValidRange v = validRange(plan.level, ex.width, ex.height);
   std::vector<ivec2> dst(size_t(r.area()));
   for (int y = 0; y < r.h; ++y)
     for (int x = 0; x < r.w; ++x) {
@@ -91,7 +95,14 @@ void upsampleJitter(const ExemplarAnalysis& ex, const Params& p, const LevelPlan
       } else {
         u = out.s[rectIndex(pos, out.rect)];
       }
-      dst[size_t(y) * r.w + x] = clampEx(ex, u + jitterOffset(p, plan.level, plan.spacing, pos));
+      const ivec2 j = u + jitterOffset(p, plan.level, plan.spacing, pos);
+      if (p.validRegion) {  // an axis whose jitter would leave the valid region keeps its value
+        if (j.x >= v.x0 && j.x <= v.x1) u.x = j.x;
+        if (j.y >= v.y0 && j.y <= v.y1) u.y = j.y;
+        dst[size_t(y) * r.w + x] = glm::clamp(u, ivec2(v.x0, v.y0), ivec2(v.x1, v.y1));
+      } else {
+        dst[size_t(y) * r.w + x] = clampEx(ex, j);
+      }
     }
   out.rect = r;
   out.s = std::move(dst);
@@ -104,6 +115,14 @@ void correctionSubPass(const ExemplarAnalysis& ex, const Params& p, const LevelP
   const int sp = plan.spacing;
   const int gq = p.guidanceQ(plan.level, ex.levels), lq = p.lambdaQ(), cq = p.coherenceQ(), sq0 = p.signQ();
   const int kCount = std::clamp(p.kCoherence, 0, ex.kCoherence);
+  const ValidRange valid = validRange(plan.level, ex.width, ex.height);
+  auto allowed = [&](ivec2 u) { return !p.validRegion || valid.contains(u.x, u.y); };
+  ivec2 neighbours[4];
+  // Strict: refused candidates are outside the valid region or equal to a 4-neighbour's coordinate.
+  auto refused = [&](ivec2 u) {
+    return p.validRegion && (!valid.contains(u.x, u.y) || u == neighbours[0] || u == neighbours[1] ||
+                             u == neighbours[2] || u == neighbours[3]);
+  };
   auto S = [&](ivec2 q) { return st.s[rectIndex(q, r)]; };
   auto exIndex = [&](ivec2 u) { return size_t(u.y) * ex.width + u.x; };
   const ivec2 origin(r.x0, r.y0);
@@ -146,6 +165,10 @@ void correctionSubPass(const ExemplarAnalysis& ex, const Params& p, const LevelP
         for (int t = 0; t < kNbhTaps; ++t) a += s5[t] == u + sp * ivec2(t % 5 - 2, t / 5 - 2) ? 1 : 0;
         return c + (c >> 4) * coherenceMul(cq, a);
       };
+      neighbours[0] = S(pos + ivec2(0, -1));
+      neighbours[1] = S(pos + ivec2(-1, 0));
+      neighbours[2] = S(pos + ivec2(1, 0));
+      neighbours[3] = S(pos + ivec2(0, 1));
       ivec2 best = S(pos);
       uint32_t bestCost = cost(best);
       auto consider = [&](ivec2 u) {
@@ -153,6 +176,7 @@ void correctionSubPass(const ExemplarAnalysis& ex, const Params& p, const LevelP
         if (c < bestCost) { bestCost = c; best = u; }
       };
       auto considerK = [&](ivec2 u) {
+        if (refused(u)) return;
         uint32_t c = cost(u);
         c += (c >> 4) * uint32_t(p.kPenaltyQ());
         if (c < bestCost) { bestCost = c; best = u; }
@@ -162,7 +186,9 @@ void correctionSubPass(const ExemplarAnalysis& ex, const Params& p, const LevelP
       for (int t = 0; t < 9; ++t) {
         const int n = t == 0 ? 4 : (t <= 4 ? t - 1 : t);  // d = 0 first, then row order
         const ivec2 d(n % 3 - 1, n / 3 - 1);
-        const ivec2 u = clampEx(ex, S(pos + d) - sp * d);
+        const ivec2 raw = S(pos + d) - sp * d;
+        if (t != 0 ? refused(raw) : !allowed(raw)) continue;
+        const ivec2 u = clampEx(ex, raw);
         if (std::find(src, src + nSrc, u) != src + nSrc) continue;
         src[nSrc++] = u;
         if (t != 0) consider(u);
@@ -175,7 +201,15 @@ void correctionSubPass(const ExemplarAnalysis& ex, const Params& p, const LevelP
         const int rad = std::max((p.randomRadius * sp) >> i, 1);
         const uint32_t m = uint32_t(2 * rad + 1);
         const uint32_t h = synthHash(p.seed, kSaltRandom + uint32_t(pass * 8 + i), plan.level, x, y);
-        const ivec2 u = clampEx(ex, best + ivec2(int(h % m) - rad, int(synthMix(h) % m) - rad));
+        ivec2 u;
+        if (p.validRegion) {  // uniform in the part of the square inside the valid region
+          const ivec2 lo = glm::max(best - rad, ivec2(valid.x0, valid.y0)), hi = glm::min(best + rad, ivec2(valid.x1, valid.y1));
+          const glm::uvec2 n(hi - lo + 1);
+          u = lo + ivec2(int(h % n.x), int(synthMix(h) % n.y));
+          if (refused(u)) continue;
+        } else {
+          u = clampEx(ex, best + ivec2(int(h % m) - rad, int(synthMix(h) % m) - rad));
+        }
         uint32_t c = cost(u);
         c += (c >> 4) * uint32_t(p.penaltyQ());
         if (c < bestCost) { bestCost = c; best = u; }

@@ -1,6 +1,8 @@
 #include "engine/synthesis/session.h"
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <deque>
 #include <future>
 #include <regex>
@@ -216,6 +218,28 @@ Session::Session(vk::Context& ctx, Recipe recipe, SessionInputs in)
 Session::~Session() = default;
 
 Rect Session::window() const { return Rect{recipe_.originX, recipe_.originY, recipe_.width, recipe_.height}; }
+
+double Session::exemplarForegroundShare() const {
+  size_t fg = 0;
+  for (uint8_t v : in_.structure.data) fg += v != 0;
+  return in_.structure.data.empty() ? 0.0 : double(fg) / double(in_.structure.data.size());
+}
+
+double Session::targetForegroundShare() const { return 1.0 - guidance_->threshold().backgroundRank(); }
+
+std::string Session::mismatchWarning() const {
+  const double e = exemplarForegroundShare(), t = targetForegroundShare();
+  if (std::abs(e - t) <= kForegroundMismatch) return "";
+  char buf[640];
+  std::snprintf(buf, sizeof buf,
+                "the exemplar structure %s is %.0f %% foreground but the target structure (%s %s, threshold %.2f) is "
+                "%.0f %%: each part of the target is filled from the other class of the exemplar; make the exemplar's "
+                "structure with its other class as foreground (spt structure make --invert, or --foreground "
+                "bright|dark) or give --threshold %.2f",
+                recipe_.structure.filename().c_str(), 100.0 * e, recipe_.paramsSource == "preset" ? "preset" : "file",
+                recipe_.paramsName.c_str(), recipe_.threshold, 100.0 * t, e);
+  return buf;
+}
 
 namespace {
 // The target guidance of `window`, cut from the finest rect the synthesizer computed.

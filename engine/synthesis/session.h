@@ -89,6 +89,15 @@ class Session {
   Synthesizer& synthesizer() { return *synth_; }
   // The recipe's window: [originX, originX + width) × [originY, originY + height).
   Rect window() const;
+  // Foreground shares of the exemplar's structure and of the target (the PPTBF thresholded, on
+  // the statistics window). When they differ grossly the synthesis fills each class of the target
+  // from the other class of the exemplar (spt synth warns: mismatchWarning()).
+  double exemplarForegroundShare() const;
+  double targetForegroundShare() const;
+  // One line naming both shares and the options that fix them, or "" when they roughly agree
+  // (within kForegroundMismatch).
+  static constexpr double kForegroundMismatch = 0.25;
+  std::string mismatchWarning() const;
 
   // One window, synchronously (on the session's first workspace).
   SessionTile run(const Rect& window, bool withMaps = true);

@@ -338,15 +338,19 @@ void Synthesizer::record(vk::Sequence& seq, const Rect& window, GuidanceSource& 
     const LevelPlan& pl = plan[k];
     const Rect& r = pl.rect;
     const uint32_t gx = vk::groupsFor(uint32_t(r.w), 8), gy = vk::groupsFor(uint32_t(r.h), 8);
+    const ValidRange v = validRange(k, ex.width, ex.height);
+    const struct { glm::ivec2 lo, hi; } vr{{v.x0, v.y0}, {v.x1, v.y1}};
+    const int strict = p.validRegion ? 1 : 0;
     if (k == ex.levels - 1) {
-      InitPush ip{origin(r), size(r), exSize, k, pl.spacing, p.initBlock, p.initCandidates,
-                  p.seed, p.guidanceQ(), p.lambdaQ()};
+      InitPush ip{origin(r), size(r), exSize, vr.lo, vr.hi, k, pl.spacing, p.initBlock, p.initCandidates,
+                  p.seed, p.guidanceQ(), p.lambdaQ(), strict};
       const uint32_t blocks = uint32_t((r.w / p.initBlock) * (r.h / p.initBlock));
       init_->dispatch(seq, L.initSet, &ip, vk::groupsFor(blocks, 64));
       vk::computeBarrier(seq);
       stamp(kInitPass);
       // Jitter of the initialization: state → scratch, copied back (src and dst stay distinct).
-      UpsamplePush up{origin(r), size(r), origin(r), size(r), exSize, k, pl.spacing, 0, p.seed, p.jitterQ(k)};
+      UpsamplePush up{origin(r), size(r), origin(r), size(r), exSize, vr.lo, vr.hi, k, pl.spacing, 0, p.seed, p.jitterQ(k),
+                      strict};
       upsample_->dispatch(seq, L.jitterSet, &up, gx, gy);
       vk::computeBarrier(seq);
       stamp(kUpsamplePass);
@@ -355,14 +359,15 @@ void Synthesizer::record(vk::Sequence& seq, const Rect& window, GuidanceSource& 
       stamp(kCopyPass);
     } else {
       const Rect& pr = plan[k + 1].rect;
-      UpsamplePush up{origin(r), size(r), origin(pr), size(pr), exSize, k, pl.spacing, 1, p.seed, p.jitterQ(k)};
+      UpsamplePush up{origin(r), size(r), origin(pr), size(pr), exSize, vr.lo, vr.hi, k, pl.spacing, 1, p.seed,
+                      p.jitterQ(k), strict};
       upsample_->dispatch(seq, L.upSet, &up, gx, gy);
       vk::computeBarrier(seq);
       stamp(kUpsamplePass);
     }
     for (int pass = 0; pass < pl.passes; ++pass)
       for (const glm::ivec2 par : {glm::ivec2(0, 0), glm::ivec2(1, 1), glm::ivec2(0, 1), glm::ivec2(1, 0)}) {
-        CorrectPush cp{origin(r), size(r), exSize, par, k, pl.spacing, p.seed, pass,
+        CorrectPush cp{origin(r), size(r), exSize, par, vr.lo, vr.hi, k, pl.spacing, p.seed, pass, strict,
                        p.randomSamples, p.randomRadius, p.guidanceQ(k, ex.levels), p.lambdaQ(), p.penaltyQ(),
                        ex.kCoherence, p.kPenaltyQ(), p.coherenceQ(), p.signQ()};
         const uint32_t cx = vk::groupsFor(uint32_t(r.w + 1) / 2, 8), cy = vk::groupsFor(uint32_t(r.h + 1) / 2, 8);

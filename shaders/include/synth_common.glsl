@@ -40,6 +40,9 @@ uint synthSq(int d) {
   return uint(c * c);
 }
 
+// Whether u lies in the level's valid region [validLo, validHi] (push constants).
+bool synthValid(ivec2 u, ivec2 lo, ivec2 hi) { return all(greaterThanEqual(u, lo)) && all(lessThanEqual(u, hi)); }
+
 // Index of absolute pixel q, clamped into the rectangle (origin, size).
 int synthRectIndex(ivec2 q, ivec2 origin, ivec2 size) {
   ivec2 c = clamp(q - origin, ivec2(0), size - 1);

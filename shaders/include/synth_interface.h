@@ -50,15 +50,19 @@ SPT_CONST(int, kPackBindingGuidance, 1)   // storage: structure Guidance (padded
 SPT_CONST(int, kPackBindingPacked, 2)     // storage: vec4 out (core)
 
 // ---- push constants ----
+// validLo, validHi: the level's valid region (synthValidRange / Params::validRange): coordinates
+// whose whole 5×5 neighbourhood and guidance cross lie inside the exemplar; strict = 1 keeps every
+// coordinate there (0: recipes from before, coordinates clamped to the exemplar).
 #define SYNTH_INIT_PUSH_FIELDS(F) \
-    F(ivec2, origin) F(ivec2, size) F(ivec2, exSize) \
-    F(int, level) F(int, spacing) F(int, block) F(int, candidates) F(uint, seed) F(int, guidanceQ) F(int, lambdaQ)
+    F(ivec2, origin) F(ivec2, size) F(ivec2, exSize) F(ivec2, validLo) F(ivec2, validHi) \
+    F(int, level) F(int, spacing) F(int, block) F(int, candidates) F(uint, seed) F(int, guidanceQ) F(int, lambdaQ) \
+    F(int, strict)
 #define SYNTH_UPSAMPLE_PUSH_FIELDS(F) \
-    F(ivec2, origin) F(ivec2, size) F(ivec2, srcOrigin) F(ivec2, srcSize) F(ivec2, exSize) \
-    F(int, level) F(int, spacing) F(int, upsample) F(uint, seed) F(int, jitterQ)
+    F(ivec2, origin) F(ivec2, size) F(ivec2, srcOrigin) F(ivec2, srcSize) F(ivec2, exSize) F(ivec2, validLo) \
+    F(ivec2, validHi) F(int, level) F(int, spacing) F(int, upsample) F(uint, seed) F(int, jitterQ) F(int, strict)
 #define SYNTH_CORRECT_PUSH_FIELDS(F) \
-    F(ivec2, origin) F(ivec2, size) F(ivec2, exSize) F(ivec2, parity) \
-    F(int, level) F(int, spacing) F(uint, seed) F(int, pass) \
+    F(ivec2, origin) F(ivec2, size) F(ivec2, exSize) F(ivec2, parity) F(ivec2, validLo) F(ivec2, validHi) \
+    F(int, level) F(int, spacing) F(uint, seed) F(int, pass) F(int, strict) \
     F(int, randomSamples) F(int, randomRadius) F(int, guidanceQ) F(int, lambdaQ) F(int, penaltyQ) \
     F(int, kStride) F(int, kPenaltyQ) F(int, coherenceQ) F(int, signQ)
 #define SYNTH_COMMIT_PUSH_FIELDS(F) F(ivec2, origin) F(ivec2, size) F(ivec2, parity)
