@@ -14,8 +14,9 @@
 // the random walk around the best. Strict (the valid region, synth_interface.h): a candidate
 // outside the level's valid region is not produced (the random walk draws inside it), nor one
 // equal to the coordinate of one of the pixel's 4 neighbours (two neighbours showing the same
-// exemplar pixel make the streaks of issue 13); else (recipes from before) candidates are clamped
-// to the exemplar.
+// exemplar pixel make the streaks of issue 13; the pixel's own coordinate, when it is such a
+// repeat, loses to any other candidate); else (recipes from before) candidates are clamped to the
+// exemplar.
 // Reads `state`, writes `scratch` (synth_commit copies the class back). Mirror: reference.cpp.
 // Written with vectors and a uniform projection matrix so software rasterizers stay fast; every
 // read-only input is a uniform texel buffer: on lavapipe a texel fetch is one vector gather while
@@ -169,7 +170,9 @@ void main() {
   gNeighbours[2] = packXY(s3[5]);
   gNeighbours[3] = packXY(s3[7]);
   ivec2 best = s3[4];
-  uint bestCost = cost(best);
+  // Strict: the pixel's own coordinate when it repeats a neighbour's (two upsampled children that
+  // collide) competes as the worst candidate, so any other one replaces it.
+  uint bestCost = refused(best) ? 0xffffffffu : cost(best);
   ivec2 src[9];
   src[0] = clampEx(s3[4]);
   int nSrc = 1;

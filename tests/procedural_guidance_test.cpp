@@ -152,3 +152,36 @@ TEST(ProceduralGuidance, ChiEpsilonThresholdChangesDoNotReevaluateThePptbf) {
   EXPECT_FALSE(sameBits(changed, first));
   test::expectNoValidationErrors();
 }
+
+// Rects are cached separately (several windows in flight) under a memory bound: the least
+// recently used are retired, a rect still cached is not re-rendered, an evicted one is rendered
+// again with the same values.
+TEST(ProceduralGuidance, RectCacheIsBoundedLeastRecentlyUsed) {
+  vk::Context& ctx = test::gpu();
+  ProceduralGuidanceSettings s = settings();
+  const Rect a{0, 0, 64, 48}, b{64, 0, 64, 48}, c{0, 48, 64, 48};
+  {
+    ProceduralGuidance probe(ctx, asphalt(), s);
+    probe.read(0, a);
+    s.cacheBytes = probe.cachedBytes() * 2 + 1;  // room for two of these rects
+  }
+  ProceduralGuidance g(ctx, asphalt(), s);
+  const std::vector<glm::vec4> ga = g.read(0, a);
+  g.read(0, b);
+  EXPECT_EQ(g.cachedRects(), 2u);
+  g.read(0, a);  // cached: no evaluation, a becomes the most recent
+  EXPECT_EQ(g.pptbfEvaluations(), 2);
+  g.read(0, c);  // evicts b, the least recently used
+  EXPECT_EQ(g.cachedRects(), 2u);
+  EXPECT_LE(g.cachedBytes(), s.cacheBytes);
+  EXPECT_EQ(g.pptbfEvaluations(), 3);
+  g.read(0, a);
+  EXPECT_EQ(g.pptbfEvaluations(), 3);  // a stayed
+  g.read(0, b);
+  EXPECT_EQ(g.pptbfEvaluations(), 4);  // b was evicted: rendered again
+  EXPECT_TRUE(sameBits(ga, g.read(0, a)));  // a is still cached (c went): same values, no evaluation
+  EXPECT_EQ(g.pptbfEvaluations(), 4);
+  ProceduralGuidance fresh(ctx, asphalt(), settings());
+  EXPECT_TRUE(sameBits(g.read(0, b), fresh.read(0, b)));
+  test::expectNoValidationErrors();
+}

@@ -170,7 +170,7 @@ void correctionSubPass(const ExemplarAnalysis& ex, const Params& p, const LevelP
       neighbours[2] = S(pos + ivec2(1, 0));
       neighbours[3] = S(pos + ivec2(0, 1));
       ivec2 best = S(pos);
-      uint32_t bestCost = cost(best);
+      uint32_t bestCost = refused(best) ? 0xffffffffu : cost(best);
       auto consider = [&](ivec2 u) {
         const uint32_t c = cost(u);
         if (c < bestCost) { bestCost = c; best = u; }
