@@ -156,6 +156,7 @@ void runCase(const Case& c) {
       else if (k == "guidanceWeightFinest") params.guidanceWeightFinest = float(v);
       else if (k == "coherencePenalty") params.coherencePenalty = float(v);
       else if (k == "signWeight") params.signWeight = float(v);
+      else if (k == "signWeightFinest") params.signWeightFinest = float(v);
       else ADD_FAILURE() << "unknown parameter " << k;
       pos = end + 1;
     }

@@ -72,6 +72,7 @@ TEST(SynthesisRecipe, EverySynthesisParameterRoundTrips) {
   p.coherencePenalty = 3.0f;
   p.signWeight = 9.0f;
   p.guidanceWeightFinest = 1.25f;
+  p.signWeightFinest = 5.0f;
   p.validRegion = false;
   r.distanceWeight = 0.75f;
   r.analysisKCoherence = 3;
@@ -98,19 +99,20 @@ TEST(SynthesisRecipe, EverySynthesisParameterRoundTrips) {
   EXPECT_EQ(q.coherencePenalty, p.coherencePenalty);
   EXPECT_EQ(q.signWeight, p.signWeight);
   EXPECT_EQ(q.guidanceWeightFinest, p.guidanceWeightFinest);
+  EXPECT_EQ(q.signWeightFinest, p.signWeightFinest);
   EXPECT_EQ(q.validRegion, p.validRegion);
   EXPECT_EQ(back.distanceWeight, r.distanceWeight);
   EXPECT_EQ(back.analysisKCoherence, r.analysisKCoherence);
   EXPECT_EQ(back.analysisKChecks, r.analysisKChecks);
   // The synthesis object holds exactly these fields: a new member must join the recipe table
   // (and this test), or the size changes.
-  static_assert(sizeof(Params) == 19 * 4, "a new synthesis parameter: add it to recipe.cpp's table and here");
+  static_assert(sizeof(Params) == 20 * 4, "a new synthesis parameter: add it to recipe.cpp's table and here");
 }
 
 TEST(SynthesisRecipe, FieldsAddedLaterReadAsOlderRunsHadThem) {
   nlohmann::json j = cellsBuilder().recipe().toJson();
   for (const char* k : {"coherence_penalty", "sign_weight", "k_coherence", "k_coherence_penalty", "guidance_weight_finest",
-                        "valid_region"})
+                        "sign_weight_finest", "valid_region"})
     j["synthesis"].erase(k);
   j.erase("analysis");
   const Recipe r = Recipe::fromJson(j, "old.json");
@@ -119,6 +121,7 @@ TEST(SynthesisRecipe, FieldsAddedLaterReadAsOlderRunsHadThem) {
   EXPECT_EQ(r.synth.kCoherence, 0);
   EXPECT_EQ(r.synth.kCoherencePenalty, 0.5f);
   EXPECT_EQ(r.synth.guidanceWeightFinest, -1.0f);
+  EXPECT_EQ(r.synth.signWeightFinest, -1.0f);
   EXPECT_FALSE(r.synth.validRegion);
   EXPECT_EQ(r.distanceWeight, 0.5f);
   EXPECT_EQ(r.analysisKCoherence, 0);

@@ -36,8 +36,9 @@ int Params::kPenaltyQ() const {
 int Params::coherenceQ() const {
   return int(std::lround(std::clamp(coherencePenalty, 0.0f, 8.0f) * 16.0f));
 }
-int Params::signQ() const {
-  return int(std::lround(std::clamp(signWeight, 0.0f, 32.0f) * 4096.0f));
+int Params::signQ(int level) const {
+  const float s = level == 0 && signWeightFinest >= 0.0f ? signWeightFinest : signWeight;
+  return int(std::lround(std::clamp(s, 0.0f, 32.0f) * 4096.0f));
 }
 
 int Params::guidanceQ(int level, int levels) const {

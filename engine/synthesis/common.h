@@ -98,6 +98,7 @@ struct Params {
   // Structure term: a candidate whose exemplar structure (sign of the distance code) at u differs
   // from the target's at p costs χ·σ more, in the units of w·(Δcode)² (what adherence measures).
   float signWeight = 16.0f;  // σ, ≤ 32
+  float signWeightFinest = -1.0f;  // σ at the finest level (< 0: signWeight)
   float guidanceWeightFinest = -1.0f;  // w of the correction at the finest level (< 0: guidanceWeight);
                                        // levels between: geometric (or linear, with a 0) blend
   // Keep every coordinate in its level's valid region (validRange): no coordinate is pinned to the
@@ -114,7 +115,7 @@ struct Params {
   int penaltyQ() const;           // κ × 16, in [0, 32]
   int kPenaltyQ() const;          // k-coherence penalty × 16, in [0, 32]
   int coherenceQ() const;         // κc × 16, in [0, 128]
-  int signQ() const;              // σ × 4096, in [0, 2^17] (× χ(×256): the cost)
+  int signQ(int level = 1) const; // σ × 4096 at `level`, in [0, 2^17] (× χ(×256): the cost)
   int guidanceQ(int level, int levels) const;  // the correction's w × 16 at `level`
 };
 

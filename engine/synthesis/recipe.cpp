@@ -77,6 +77,7 @@ const std::vector<ParamField>& paramFields() {
       field("k_coherence", &Params::kCoherence, 0, 8, true, 0.0),
       field("k_coherence_penalty", &Params::kCoherencePenalty, 0, 2, true, 0.5),
       field("guidance_weight_finest", &Params::guidanceWeightFinest, -1, 16, true, -1.0),
+      field("sign_weight_finest", &Params::signWeightFinest, -1, 32, true, -1.0),
       // Coordinates kept in each level's valid region (no border smears); older runs clamped.
       field("valid_region", &Params::validRegion, 0, 1, true, 0.0),
   };

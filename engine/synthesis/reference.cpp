@@ -113,7 +113,7 @@ void correctionSubPass(const ExemplarAnalysis& ex, const Params& p, const LevelP
   const Rect& r = plan.rect;
   const ExemplarLevel& L = ex.level[plan.level];
   const int sp = plan.spacing;
-  const int gq = p.guidanceQ(plan.level, ex.levels), lq = p.lambdaQ(), cq = p.coherenceQ(), sq0 = p.signQ();
+  const int gq = p.guidanceQ(plan.level, ex.levels), lq = p.lambdaQ(), cq = p.coherenceQ(), sq0 = p.signQ(plan.level);
   const int kCount = std::clamp(p.kCoherence, 0, ex.kCoherence);
   const ValidRange valid = validRange(plan.level, ex.width, ex.height);
   auto allowed = [&](ivec2 u) { return !p.validRegion || valid.contains(u.x, u.y); };

@@ -369,7 +369,7 @@ void Synthesizer::record(vk::Sequence& seq, const Rect& window, GuidanceSource& 
       for (const glm::ivec2 par : {glm::ivec2(0, 0), glm::ivec2(1, 1), glm::ivec2(0, 1), glm::ivec2(1, 0)}) {
         CorrectPush cp{origin(r), size(r), exSize, par, vr.lo, vr.hi, k, pl.spacing, p.seed, pass, strict,
                        p.randomSamples, p.randomRadius, p.guidanceQ(k, ex.levels), p.lambdaQ(), p.penaltyQ(),
-                       ex.kCoherence, p.kPenaltyQ(), p.coherenceQ(), p.signQ()};
+                       ex.kCoherence, p.kPenaltyQ(), p.coherenceQ(), p.signQ(k)};
         const uint32_t cx = vk::groupsFor(uint32_t(r.w + 1) / 2, 8), cy = vk::groupsFor(uint32_t(r.h + 1) / 2, 8);
         correct_->dispatch(seq, L.correctSet, &cp, cx, cy);
         vk::computeBarrier(seq);
