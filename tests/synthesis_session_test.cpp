@@ -4,6 +4,8 @@
 // reads the values runs had before; bad recipe values are one line naming the field and range.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cstring>
 
 #include "engine/synthesis/recipe.h"

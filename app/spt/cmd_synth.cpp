@@ -22,6 +22,7 @@
 // Large outputs are computed tile by tile (synthesis::Session keeps two tiles in flight) and
 // streamed to the files in bands of rows, so memory stays bounded (the peak host memory is printed).
 // This file is the command line only: the job lives in engine/synthesis/session.h.
+#include <nlohmann/json.hpp>
 #include <sys/resource.h>
 
 #include <cmath>

@@ -1,5 +1,7 @@
 #include "engine/synthesis/recipe.h"
 
+#include <nlohmann/json.hpp>
+
 #include <cstdio>
 #include <fstream>
 #include <functional>

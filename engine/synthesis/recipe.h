@@ -5,7 +5,7 @@
 // parameter cannot be written without being read back); a field a recipe does not have takes the
 // value every run had before the field was recorded (never today's default), so an old recipe
 // reproduces its old run.
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>  // the full header costs ~5 s per translation unit
 
 #include <filesystem>
 #include <string>
