@@ -212,3 +212,48 @@ TEST(SynthCli, BadInputsGiveOneLineAndExitTwo) {
     EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
   }
 }
+
+// Issue 13 item 2: the brick photo's default structure (its minority class, the mortar: 18 %)
+// against a brick tiling whose foreground is the bricks (61 %) is named in one warning line that
+// gives both shares and the fixes; the run still succeeds, and even then no output pixel takes
+// its colour from within 1 pixel of the exemplar's edge.
+TEST(SynthCli, AGrossForegroundMismatchIsNamedAndNoCoordinateIsPinnedToTheBorder) {
+  const fs::path d = tempDir() / "mismatch";
+  fs::create_directories(d);
+  const std::string brick = kData + "cc0/brick.png", structure = (d / "brick_structure.png").string();
+  const auto made = runSpt({"-q", "structure", "make", "--exemplar", brick, "--clean", "1", "--out", structure});
+  ASSERT_EQ(made.exitCode, 0) << made.err;
+  const std::vector<std::string> synth{"-q", "synth", "--exemplar", brick, "--structure", structure, "--preset",
+                                       "tilings/TexturesCom_BrickRound0134_2_seamless_S_seg_scrop", "--size", "96x96"};
+  auto args = synth;
+  args.insert(args.end(), {"--out", (d / "out").string()});
+  const auto r = runSpt(args);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(spt::test::lineCount(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("18 % foreground"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("is 61 %"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--foreground"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--threshold"), std::string::npos) << r.err;
+
+  const io::Image ex = io::readImage(brick), c = io::readImage(d / "out" / "coords.exr");
+  int nearBorder = 0;
+  for (int y = 0; y < c.height; ++y)
+    for (int x = 0; x < c.width; ++x) {
+      const int u = int(c.at(x, y, 0)), v = int(c.at(x, y, 1));
+      ASSERT_TRUE(u >= 0 && v >= 0 && u < ex.width && v < ex.height) << u << "," << v;
+      nearBorder += u <= 1 || v <= 1 || u >= ex.width - 2 || v >= ex.height - 2;
+    }
+  EXPECT_EQ(nearBorder, 0);
+
+  // The matching structure (its other class as foreground) gives no warning.
+  const std::string dark = (d / "brick_dark.png").string();
+  ASSERT_EQ(runSpt({"-q", "structure", "make", "--exemplar", brick, "--foreground", "dark", "--clean", "1", "--out",
+                    dark}).exitCode, 0);
+  args = synth;
+  args[5] = dark;
+  args.insert(args.end(), {"--out", (d / "out_dark").string()});
+  const auto ok = runSpt(args);
+  ASSERT_EQ(ok.exitCode, 0) << ok.err;
+  EXPECT_EQ(ok.err.find("warning"), std::string::npos) << ok.err;
+}
