@@ -7,7 +7,6 @@
 namespace spt::io {
 namespace fs = std::filesystem;
 
-namespace {
 fs::path absolutePath(const fs::path& p) {
   std::error_code ec;
   fs::path a = fs::absolute(p, ec);
@@ -15,7 +14,6 @@ fs::path absolutePath(const fs::path& p) {
   if (!a.has_filename() && a.has_parent_path()) a = a.parent_path();  // "dir/" → "dir"
   return a;
 }
-}  // namespace
 
 StagedDirectory::StagedDirectory(const fs::path& target, const std::vector<std::string>& names,
                                  const std::vector<fs::path>& inputs, const std::string& option)

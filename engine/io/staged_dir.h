@@ -9,6 +9,9 @@
 
 namespace spt::io {
 
+// p made absolute and normal, without a trailing separator ("dir/" → "dir"); p itself if that fails.
+std::filesystem::path absolutePath(const std::filesystem::path& p);
+
 class StagedDirectory {
  public:
   // Checks the target first (IoError, one line naming it and `option`, e.g. "--out"): it is a

@@ -10,6 +10,7 @@
 
 #include "engine/io/atomic_file.h"
 #include "engine/io/presets.h"
+#include "engine/io/staged_dir.h"
 #include "engine/structure/exemplar_analysis.h"
 #include "engine/vk/sequence.h"
 
@@ -23,13 +24,7 @@ double nowSeconds() {
   return duration<double>(steady_clock::now().time_since_epoch()).count();
 }
 
-fs::path absolutePath(const fs::path& p) {
-  std::error_code ec;
-  fs::path a = fs::absolute(p, ec);
-  a = ec ? p : a.lexically_normal();
-  if (!a.has_filename() && a.has_parent_path()) a = a.parent_path();  // "dir/" → "dir"
-  return a;
-}
+using io::absolutePath;
 
 const std::set<std::string> kReservedNames{"albedo", "coords", "structure", "band", "recipe"};
 
