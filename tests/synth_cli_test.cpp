@@ -185,6 +185,8 @@ TEST(SynthCli, BadInputsGiveOneLineAndExitTwo) {
       {"bad epsilon", {"--epsilon", "-0.1"}},
       {"fractional origin", {"--origin", "0.5,3"}},
       {"bad seed", {"--seed", "1.5"}},
+      {"fractional coarse passes", {"--passes-coarse", "2.5"}},
+      {"too many coarse passes", {"--passes-coarse", "17"}},
   };
   for (const Case& c : cases) {
     const fs::path out = tmp / ("bad_" + std::to_string(&c - cases.data()));

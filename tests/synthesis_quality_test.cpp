@@ -74,7 +74,8 @@ void dump(const std::string& dir, const std::string& name, const SynthesisResult
 struct Case {
   std::string name;
   glm::ivec2 origin;
-  double peerEnergy = 0;         // 0: only the border and duplicate targets
+  double maxEnergy = 0;          // patch-energy ratio bound (the guided peer's); 0: only border and duplicates
+  double minAdherence = 0.95;
   structure::ForegroundClass madeForeground = structure::ForegroundClass::Bright;  // cc0: the structure
   std::string preset;            // cc0: the target
   double scale = 0, threshold = -1;
@@ -84,7 +85,6 @@ struct Case {
 void runCase(const Case& c) {
   const std::string& name = c.name;
   const glm::ivec2 origin = c.origin;
-  const double peerEnergy = c.peerEnergy;
   // SPT_SYNTH_NO_VALIDATION=1: a context without the validation layer, for honest timings.
   static std::unique_ptr<vk::Context> plain;
   if (std::getenv("SPT_SYNTH_NO_VALIDATION") && !plain) {
@@ -188,11 +188,11 @@ void runCase(const Case& c) {
   if (dumpEnv) dump(dumpEnv, name, r, ex->height);
   EXPECT_LE(q.borderShare, 0.002);
   EXPECT_LE(q.duplicateShare, 0.001);
-  if (peerEnergy > 0) {
-    EXPECT_GE(q.structureAdherence, 0.95);
+  if (c.maxEnergy > 0) {  // the cases with a measured peer: the quality targets too
+    EXPECT_GE(q.structureAdherence, c.minAdherence);
     EXPECT_LE(q.largestVerbatim, 0.01);
     EXPECT_LE(q.colourEmd, 0.03);
-    EXPECT_LE(q.patchEnergyRatio, peerEnergy);
+    EXPECT_LE(q.patchEnergyRatio, c.maxEnergy);
   }
   test::expectNoValidationErrors();
 }
@@ -200,15 +200,17 @@ void runCase(const Case& c) {
 }  // namespace
 
 // The bench's window (origin 0, 0) and a far, negative one.
-TEST(SynthesisQuality, Asphalt) { runCase({"asphalt", {0, 0}, 0.62}); }
-TEST(SynthesisQuality, AsphaltFarWindow) { runCase({"asphalt", {-12345, 67890}, 0.62}); }
-TEST(SynthesisQuality, Cells) { runCase({"cells", {0, 0}, 0.50}); }
-TEST(SynthesisQuality, CellsFarWindow) { runCase({"cells", {-12345, 67890}, 0.50}); }
+// Energy bounds: the guided peer's on the same inputs (texture-synthesis 0.8.3, scored by
+// `spt bench synth --score-coords`: asphalt 0.527, cells 0.472, rounded down).
+TEST(SynthesisQuality, Asphalt) { runCase({"asphalt", {0, 0}, 0.52}); }
+TEST(SynthesisQuality, AsphaltFarWindow) { runCase({"asphalt", {-12345, 67890}, 0.52}); }
+TEST(SynthesisQuality, Cells) { runCase({"cells", {0, 0}, 0.47}); }
+TEST(SynthesisQuality, CellsFarWindow) { runCase({"cells", {-12345, 67890}, 0.47}); }
 // The CC0 photos, as a user brings them (512², structure by `spt structure make`): gravel as the
 // demo makes it (bright stones into pebbles), brick with the bricks as foreground, grass blades.
-const Case kGravel{"gravel", {0, 0}, 0, structure::ForegroundClass::Bright, "piles/pebbles_seg_scrop", 3.0, 0.63, 512};
-const Case kBrick{"brick", {0, 0}, 0, structure::ForegroundClass::Dark, "tilings/TexturesCom_BrickRound0134_2_seamless_S_seg_scrop", 0, -1, 512};
-const Case kGrass{"grass", {0, 0}, 0, structure::ForegroundClass::Bright, "lines/TexturesCom_SoilMud0040_1_seamless_S_seg_scrop", 0, -1, 512};
+const Case kGravel{"gravel", {0, 0}, 0, 0, structure::ForegroundClass::Bright, "piles/pebbles_seg_scrop", 3.0, 0.63, 512};
+const Case kBrick{"brick", {0, 0}, 0, 0, structure::ForegroundClass::Dark, "tilings/TexturesCom_BrickRound0134_2_seamless_S_seg_scrop", 0, -1, 512};
+const Case kGrass{"grass", {0, 0}, 0, 0, structure::ForegroundClass::Bright, "lines/TexturesCom_SoilMud0040_1_seamless_S_seg_scrop", 0, -1, 512};
 Case far(Case c) {
   c.origin = {-12345, 67890};
   return c;

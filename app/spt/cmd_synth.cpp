@@ -61,7 +61,7 @@ namespace {
 struct SynthArgs {
   ParamsSource source;
   std::string exemplar, structure, size, origin = "0,0", scale, threshold, chi = "1", epsilon = "0.02",
-                                       seed = "1", tile = "1024", out, recipe;
+                                       seed = "1", tile = "1024", out, recipe, passesCoarse;
   std::vector<std::string> maps;
 };
 
@@ -102,6 +102,13 @@ synthesis::Session::Builder builderFromArgs(const SynthArgs& a) {
   if (seed != std::floor(seed)) throw InputError("--seed " + a.seed + ": must be an integer");
   b.seed(uint32_t(seed));
   b.tile(int(parseNumber(a.tile, "--tile", 64, 4096)));
+  if (!a.passesCoarse.empty()) {
+    const double n = parseNumber(a.passesCoarse, "--passes-coarse", 0, 16);
+    if (n != std::floor(n)) throw InputError("--passes-coarse " + a.passesCoarse + ": must be an integer in 0..16");
+    synthesis::Params p;
+    p.passesCoarse = int(n);
+    b.synthesis(p);
+  }
   return b;
 }
 
@@ -118,7 +125,7 @@ void runSynth(const SynthArgs& a, const Globals& g, CLI::App* cmd) {
   const bool fromRecipe = !a.recipe.empty();
   if (fromRecipe) {
     for (const char* opt : {"--exemplar", "--map", "--structure", "--params", "--preset", "--size", "--origin", "--scale",
-                            "--threshold", "--chi", "--epsilon", "--seed", "--tile"})
+                            "--threshold", "--chi", "--epsilon", "--seed", "--tile", "--passes-coarse"})
       if (cmd->count(opt) > 0) throw InputError(std::string("--recipe re-runs a saved run exactly; ") + opt + " cannot be combined with it");
     recipe = synthesis::Recipe::load(a.recipe);
   } else {
@@ -191,6 +198,9 @@ void addSynthCommand(CLI::App& app, Globals& g) {
       ->capture_default_str();
   cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
   cmd->add_option("--tile", a->tile, "Tile size for large outputs (64..4096; tiles never change the pixels)")->capture_default_str();
+  cmd->add_option("--passes-coarse", a->passesCoarse,
+                  "Correction passes at the coarse levels (0..16, default 2): 6 follows the structure more closely "
+                  "(cells adherence 0.957 -> 0.976) at about twice the CPU time");
   cmd->add_option("--out", a->out, "Output directory");
   cmd->add_option("--recipe", a->recipe, "Re-run a saved DIR/recipe.json exactly (only --out may be given with it)");
   cmd->callback([a, &g, cmd] { runSynth(*a, g, cmd); });
