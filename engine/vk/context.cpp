@@ -422,6 +422,11 @@ void Context::waitIdle() {
   collectRetired();
 }
 
+VkResult Context::present(const VkPresentInfoKHR& info) {
+  std::lock_guard<std::mutex> lock(queueMutex_);
+  return vkQueuePresentKHR(queue_, &info);
+}
+
 std::string Context::pipelineCachePath() const {
   std::string dir = options_.pipelineCacheDir;
   if (dir.empty()) dir = envOr("SPT_PIPELINE_CACHE_DIR", "");

@@ -86,6 +86,9 @@ class Context {
   size_t retiredCount() const;
   // Waits for the queue to be idle and frees everything retired.
   void waitIdle();
+  // vkQueuePresentKHR on the Context's queue, under the lock its submissions take (a window app
+  // presents while other threads may submit). Returns the VkResult (OUT_OF_DATE is not an error).
+  VkResult present(const VkPresentInfoKHR& info);
 
   // Validation messages of severity ERROR seen so far (only with validation on).
   uint32_t validationErrorCount() const { return validationErrors_.load(); }
