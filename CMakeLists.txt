@@ -12,7 +12,7 @@ endif()
 
 option(SPT_WERROR "Treat warnings as errors" OFF)
 option(SPT_SANITIZE "Build with -fsanitize=address,undefined" OFF)
-option(SPT_BUILD_VIEWER "Build the GLFW + Dear ImGui viewer" OFF)
+option(SPT_BUILD_VIEWER "Build the GLFW + Dear ImGui viewer (spt view)" ON)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers)
 if(SPT_WERROR)

@@ -7,6 +7,9 @@
 #include "engine/io/atomic_file.h"
 #include "engine/pptbf/params.h"
 #include "engine/vk/check.h"
+#ifdef SPT_WITH_VIEWER
+#include "app/viewer/view_command.h"
+#endif
 
 int main(int argc, char** argv) {
   using namespace spt::cli;
@@ -23,6 +26,9 @@ int main(int argc, char** argv) {
   addStructureCommand(app, globals);
   addSynthCommand(app, globals);
   addBenchCommand(app, globals);
+#ifdef SPT_WITH_VIEWER
+  addViewCommand(app, globals);
+#endif
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,35 @@
+#pragma once
+// StatsLog: `spt view --stats FILE`, one JSON object per line — per frame
+//   {"frame", "t_ms", "frame_ms", "tiles_pending", "tiles_done", "cache_hits", "unfilled_ms", "complete"}
+// and per `set` (or UI edit) {"event": NAME, "latency_ms"}: the time until a frame presented the
+// change completely ("NAME:preview": until every part of the view showed the new content at least
+// as a coarse preview).
+#include <cstdio>
+#include <string>
+
+namespace spt::viewer {
+
+struct FrameStats {
+  uint64_t frame = 0;
+  double tMs = 0, frameMs = 0;
+  int tilesPending = 0;
+  uint64_t tilesDone = 0;
+  int cacheHits = 0;
+  double unfilledMs = 0;
+  bool complete = false;
+};
+
+class StatsLog {
+ public:
+  explicit StatsLog(const std::string& path);  // throws std::invalid_argument if it cannot be written
+  ~StatsLog();
+  StatsLog(const StatsLog&) = delete;
+  StatsLog& operator=(const StatsLog&) = delete;
+  void frame(const FrameStats& f);
+  void event(const std::string& name, double latencyMs);
+
+ private:
+  std::FILE* file_ = nullptr;
+};
+
+}  // namespace spt::viewer

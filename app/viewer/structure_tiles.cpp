@@ -1,0 +1,228 @@
+#include "app/viewer/structure_tiles.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "engine/vk/barriers.h"
+#include "engine/vk/context.h"
+
+namespace spt::viewer {
+namespace {
+constexpr int kStatsSize = 400;  // structure::referenceStatisticsWindow()
+constexpr int kMinRows = 8;
+}  // namespace
+
+pptbf::Window tileWindow(const TileKey& key, int pad) {
+  const int t = tileSize(key.kind);
+  const double s = std::ldexp(1.0, key.level);
+  pptbf::Window w{double(key.tx) * t * s, double(key.ty) * t * s, s, t, t};
+  return key.kind == TileKind::Padded ? structure::paddedWindow(w, pad) : w;
+}
+
+StructureTiles::StructureTiles(vk::Context& ctx, TileCache& cache)
+    : ctx_(ctx), cache_(cache),
+      // The statistics window is the largest window (400²); a padded tile is 256 + 2·38 = 332.
+      pass_(std::make_unique<pptbf::PptbfPass>(ctx, std::max(kStatsSize, tileSize(TileKind::Padded) + 2 * cache.padding()),
+                                               std::max(kStatsSize, tileSize(TileKind::Padded) + 2 * cache.padding()))),
+      statsReadback_(ctx, size_t(kStatsSize) * kStatsSize * sizeof(float), vk::MemoryUse::Readback),
+      // First guesses until the timestamps say better: lavapipe ≈ 0.6 µs per PPTBF pixel on 2 cores.
+      pptbfMsPerPixel_(ctx.isSoftware() ? 6e-4 : 2e-6),
+      structureMsPerPixel_(ctx.isSoftware() ? 6e-5 : 2e-7) {}
+
+StructureTiles::~StructureTiles() { drain(); }
+
+void StructureTiles::drain() {
+  while (!inFlight_.empty()) {
+    inFlight_.front().seq.wait();
+    poll();
+  }
+}
+
+void StructureTiles::setParams(const pptbf::Params& params) {
+  params_ = params;
+  ++generation_;
+  pass_->setParams(params);
+  if (!fractionOverride_) fraction_ = params.threshold;
+  threshold_.reset();
+  statsRowsSubmitted_ = statsRowsDone_ = 0;
+}
+
+void StructureTiles::setForegroundFraction(double t) {
+  fraction_ = std::clamp(std::isfinite(t) ? t : 0.5, 0.0, 1.0);
+  fractionOverride_ = true;
+  if (threshold_) threshold_->setForegroundFraction(fraction_);
+  updateSettings();
+}
+void StructureTiles::setEpsilon(double e) {
+  epsilon_ = std::clamp(std::isfinite(e) ? e : 0.0, 0.0, 0.5);
+  updateSettings();
+}
+void StructureTiles::setChi(double c) {
+  chi_ = std::clamp(std::isfinite(c) ? c : 1.0, 0.0, 1.0);
+  updateSettings();
+}
+void StructureTiles::setLabels(int n) {
+  nLabels_ = std::clamp(n, 1, 65535);
+  updateSettings();
+}
+
+void StructureTiles::updateSettings() {
+  if (threshold_) settings_ = structure::makeSettings(*threshold_, epsilon_, float(chi_), nLabels_);
+}
+
+StructureTiles::InFlight StructureTiles::begin() {
+  InFlight f{vk::Sequence(ctx_), nullptr};
+  if (ctx_.hasTimestamps()) {
+    if (freeTimestamps_.empty()) freeTimestamps_.push_back(std::make_unique<vk::Timestamps>(ctx_, 3));
+    f.timestamps = std::move(freeTimestamps_.back());
+    freeTimestamps_.pop_back();
+    f.timestamps->reset(f.seq);
+    f.timestamps->write(f.seq, 0);
+  }
+  // Earlier work on the slots and the pass (previous frames' draws read the slots).
+  vk::beforeTransferWrite(f.seq);
+  return f;
+}
+
+void StructureTiles::submit(InFlight&& f) {
+  if (f.timestamps) f.timestamps->write(f.seq, 2);
+  f.seq.submit();
+  inFlight_.push_back(std::move(f));
+}
+
+void StructureTiles::poll() {
+  while (!inFlight_.empty() && inFlight_.front().seq.poll()) {
+    InFlight f = std::move(inFlight_.front());
+    inFlight_.pop_front();
+    if (f.timestamps) {
+      // [0, 1]: the PPTBF bands; [1, 2]: the copies and the structure passes.
+      const double a = f.timestamps->elapsedMs(0, 1), b = f.timestamps->elapsedMs(1, 2);
+      if (f.pptbfPixels > 0 && a > 0) pptbfMsPerPixel_ = 0.7 * pptbfMsPerPixel_ + 0.3 * (a / double(f.pptbfPixels));
+      if (f.structurePixels > 0 && b > 0)
+        structureMsPerPixel_ = 0.7 * structureMsPerPixel_ + 0.3 * (b / double(f.structurePixels));
+      freeTimestamps_.push_back(std::move(f.timestamps));
+    }
+    if (f.done) f.done();
+  }
+}
+
+double StructureTiles::advanceStats(double budgetMs) {
+  if (threshold_ || statsRowsSubmitted_ >= kStatsSize) return 0;
+  const pptbf::Window w = structure::referenceStatisticsWindow();
+  const int rows = std::clamp(int(budgetMs / (pptbfMsPerPixel_ * w.width)), kMinRows, kStatsSize - statsRowsSubmitted_);
+  const int r0 = statsRowsSubmitted_, r1 = r0 + rows;
+  InFlight f = begin();
+  pass_->record(f.seq, w, r0, r1);
+  if (f.timestamps) f.timestamps->write(f.seq, 1);
+  const size_t row = size_t(w.width) * sizeof(float);
+  vk::recordCopy(f.seq, pass_->field(), statsReadback_, (r1 - r0) * row, r0 * row, r0 * row);
+  vk::transferBarrier(f.seq);
+  f.pptbfPixels = int64_t(rows) * w.width;
+  const uint64_t gen = generation_;
+  f.done = [this, gen, r1] {
+    if (gen != generation_) return;
+    statsRowsDone_ = r1;
+    if (statsRowsDone_ < kStatsSize) return;
+    const auto* v = static_cast<const float*>(statsReadback_.mapped());
+    threshold_ = std::make_unique<structure::StructureThreshold>(std::vector<float>(v, v + kStatsSize * kStatsSize),
+                                                                 fraction_);
+    updateSettings();
+  };
+  statsRowsSubmitted_ = r1;
+  submit(std::move(f));
+  return rows * w.width * pptbfMsPerPixel_;
+}
+
+bool StructureTiles::complete(const Tile& t) const {
+  if (!threshold_ || t.key.generation != generation_ || !t.fieldDone() || !t.structured) return false;
+  if (t.key.kind == TileKind::Core) return t.settings.threshold == settings_.threshold;
+  return t.settings == settings_;
+}
+
+bool StructureTiles::needsWork(const Tile& t) const {
+  if (t.key.generation != generation_) return false;
+  if (t.rows == 0 || t.rowsSubmitted < t.rows) return true;
+  if (!t.fieldDone() || t.structurePending || !threshold_) return false;  // waiting
+  return !complete(t);
+}
+
+double StructureTiles::structureCost(const Tile& t) const {
+  const double px = double(t.slot->pitch) * t.slot->pitch;
+  return t.key.kind == TileKind::Core ? px * structureMsPerPixel_ * 0.1 : px * structureMsPerPixel_;
+}
+
+void StructureTiles::recordStructure(vk::Sequence& seq, Tile& tile) {
+  Slot& slot = *tile.slot;
+  const structure::StructureSettings s = settings_;
+  if (slot.threshold) {
+    slot.threshold->record(seq, s.threshold);
+  } else {
+    slot.structure->record(seq, s);
+  }
+  tile.structurePending = true;
+  const TileKey key = tile.key;
+  const uint64_t serial = tile.serial;
+  seq.onEnd([this, key, serial, s](bool submitted) {
+    if (submitted) return;
+    if (Tile* t = cache_.find(key); t && t->serial == serial) t->structurePending = false;
+  });
+}
+
+double StructureTiles::advanceTile(Tile& tile, double budgetMs, uint64_t frame) {
+  if (tile.key.generation != generation_ || !needsWork(tile)) return 0;
+  if (!tile.slot && !cache_.assignSlot(tile, frame)) return 0;
+  Slot& slot = *tile.slot;
+  const pptbf::Window w = tileWindow(tile.key, slot.pad);
+  if (tile.rows == 0) tile.rows = w.height;
+  const TileKey key = tile.key;
+  const uint64_t serial = tile.serial;
+  InFlight f = begin();
+  double cost = 0;
+  int r1 = tile.rowsDone;
+  if (tile.rowsSubmitted < tile.rows) {
+    const int r0 = tile.rowsSubmitted;
+    int rows = int(budgetMs / (pptbfMsPerPixel_ * w.width));
+    rows = std::clamp(rows / kMinRows * kMinRows, kMinRows, tile.rows - r0);
+    r1 = r0 + rows;
+    pass_->record(f.seq, w, r0, r1);
+    if (f.timestamps) f.timestamps->write(f.seq, 1);
+    const size_t row = size_t(w.width) * sizeof(float);
+    vk::recordCopy(f.seq, pass_->field(), slot.field, rows * row, r0 * row, r0 * row);
+    if (slot.label.valid()) vk::recordCopy(f.seq, pass_->label(), slot.label, rows * row, r0 * row, r0 * row);
+    vk::transferBarrier(f.seq);
+    f.pptbfPixels = int64_t(rows) * w.width;
+    cost += f.pptbfPixels * pptbfMsPerPixel_;
+    tile.rowsSubmitted = r1;
+    // The field is rewritten: the structure outputs no longer match it.
+    tile.structured = false;
+    if (slot.structure) slot.structure->invalidate();
+  } else if (f.timestamps) {
+    f.timestamps->write(f.seq, 1);
+  }
+  bool structured = false;
+  if (tile.rowsSubmitted == tile.rows && threshold_) {
+    recordStructure(f.seq, tile);
+    f.structurePixels = int64_t(slot.pitch) * slot.pitch;
+    cost += structureCost(tile);
+    structured = true;
+  }
+  const structure::StructureSettings s = settings_;
+  f.done = [this, key, serial, r1, structured, s] {
+    Tile* t = cache_.find(key);
+    if (!t || t->serial != serial) return;
+    --t->pendingSequences;
+    t->rowsDone = std::max(t->rowsDone, r1);
+    if (structured) {
+      t->structurePending = false;
+      t->structured = true;
+      t->settings = s;
+    }
+  };
+  ++tile.pendingSequences;
+  tile.lastUsedFrame = std::max(tile.lastUsedFrame, frame);
+  submit(std::move(f));
+  return cost;
+}
+
+}  // namespace spt::viewer

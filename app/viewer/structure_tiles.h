@@ -1,0 +1,108 @@
+#pragma once
+// StructureTiles: the device work of the structure modes, in short submissions.
+//   - the statistics window (REF's 400² reference window, as `spt render`) → StructureThreshold:
+//     the raw threshold value T every tile is thresholded with, and the χ band;
+//   - per tile: the PPTBF (one PptbfPass shared by every tile; parameters travel in the command
+//     buffers) in bands of rows, each band copied into the tile's slot; after the last band, in the
+//     same submission, ThresholdPass (Core tiles) or StructurePipeline (Padded tiles);
+//   - threshold, χ, ε, label count changes: only the passes after the field, on the tiles' own
+//     fields (StructurePipeline re-records only what changed).
+// Every submission is sized by a measured cost per pixel (timestamps) to fit the frame's compute
+// budget: lavapipe has one queue, and the frame's own draw waits behind whatever is queued.
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "app/viewer/tile_cache.h"
+#include "engine/pptbf/params.h"
+#include "engine/pptbf/plane.h"
+#include "engine/pptbf/pptbf_pass.h"
+#include "engine/structure/structure_pipeline.h"
+#include "engine/vk/sequence.h"
+#include "engine/vk/timestamps.h"
+
+namespace spt::viewer {
+
+// The PPTBF window of a structure tile (Padded: grown by the slot's padding).
+pptbf::Window tileWindow(const TileKey& key, int pad);
+
+class StructureTiles {
+ public:
+  StructureTiles(vk::Context& ctx, TileCache& cache);
+  ~StructureTiles();
+
+  // A new parameter set: a new generation (new tile keys), a new statistics window.
+  void setParams(const pptbf::Params& params);
+  const pptbf::Params& params() const { return params_; }
+  uint64_t generation() const { return generation_; }
+  // The settings after the field (host only; tiles re-run their cheap passes).
+  void setForegroundFraction(double t);  // the threshold t (a foreground fraction, spec §7.2)
+  // Back to the parameter file's own threshold (from the next setParams on).
+  void resetThreshold() { fractionOverride_ = false; }
+  void setEpsilon(double epsilon);
+  void setChi(double chi);
+  void setLabels(int nLabels);
+  double foregroundFraction() const { return fraction_; }
+  double epsilon() const { return epsilon_; }
+  double chi() const { return chi_; }
+  int labels() const { return nLabels_; }
+
+  bool statsReady() const { return threshold_ != nullptr; }
+  const structure::StructureThreshold* threshold() const { return threshold_.get(); }
+  structure::StructureSettings settings() const { return settings_; }
+
+  // Applies the finished submissions (in queue order).
+  void poll();
+  // Records and submits up to `budgetMs` of the statistics window; returns the estimated ms.
+  double advanceStats(double budgetMs);
+  // Records and submits up to `budgetMs` of `tile`'s work (its PPTBF bands, then its structure;
+  // or only its structure when the settings changed). The tile must be of the current generation.
+  double advanceTile(Tile& tile, double budgetMs, uint64_t frame);
+  // Whether `tile` shows the current settings (field complete and structured with them).
+  bool complete(const Tile& tile) const;
+  // Whether it has anything to show (structured once, possibly with older settings).
+  static bool showable(const Tile& tile) { return tile.structured; }
+  bool needsWork(const Tile& tile) const;
+
+  int inFlight() const { return int(inFlight_.size()); }
+  double pptbfMsPerPixel() const { return pptbfMsPerPixel_; }
+  pptbf::PptbfPass& pass() { return *pass_; }
+  // Waits for everything submitted (tests, shutdown).
+  void drain();
+
+ private:
+  struct InFlight {
+    vk::Sequence seq;
+    std::unique_ptr<vk::Timestamps> timestamps;
+    int64_t pptbfPixels = 0, structurePixels = 0;
+    std::function<void()> done;
+  };
+  InFlight begin();
+  void submit(InFlight&& f);
+  void recordStructure(vk::Sequence& seq, Tile& tile);
+  void updateSettings();
+  double structureCost(const Tile& tile) const;
+
+  vk::Context& ctx_;
+  TileCache& cache_;
+  std::unique_ptr<pptbf::PptbfPass> pass_;
+  pptbf::Params params_{};
+  uint64_t generation_ = 0;
+  double fraction_ = 0.5, epsilon_ = 0.02, chi_ = 1.0;
+  int nLabels_ = 1;
+  bool fractionOverride_ = false;
+  // Statistics window of the current generation.
+  vk::Buffer statsReadback_;
+  int statsRowsSubmitted_ = 0, statsRowsDone_ = 0;
+  std::unique_ptr<structure::StructureThreshold> threshold_;
+  structure::StructureSettings settings_{};
+  std::deque<InFlight> inFlight_;
+  std::vector<std::unique_ptr<vk::Timestamps>> freeTimestamps_;
+  double pptbfMsPerPixel_;      // measured (exponential average)
+  double structureMsPerPixel_;  // of a Padded tile's structure stage, per padded pixel
+};
+
+}  // namespace spt::viewer

@@ -1,0 +1,163 @@
+#include "app/viewer/tile_cache.h"
+
+#include <limits>
+#include <stdexcept>
+
+namespace spt::viewer {
+
+int tileSize(TileKind kind) {
+  switch (kind) {
+    case TileKind::Core: return 128;     // small: little waste at the view's edges (no padding to amortize)
+    case TileKind::Padded: return 256;   // large: the padding costs (256 + 2·38)² / 256² = 1.68× the core
+    case TileKind::Texture: return 128;  // one synthesis per tile: short submissions
+  }
+  return 128;
+}
+
+TileCache::TileCache(vk::Context& ctx, size_t budgetBytes, const structure::JfaConfig& jfa)
+    : ctx_(ctx), budget_(budgetBytes), jfa_(jfa), pad_(structure::jfaPadding(jfa)) {}
+
+TileCache::~TileCache() {
+  tiles_.clear();
+  for (auto& s : slots_) ctx_.retire(std::move(s));  // pending sequences may still use them
+}
+
+size_t TileCache::slotBytes(TileKind kind, int pad) {
+  const size_t t = size_t(tileSize(kind));
+  switch (kind) {
+    case TileKind::Core: return t * t * (4 + 4);  // field, binary
+    case TileKind::Padded: {
+      const size_t p = t + 2 * size_t(pad);
+      return p * p * (4 + 4 + 4 + 8 + 4 + 16);  // field, ℓ, binary, 2 seed words, distance, guidance
+    }
+    case TileKind::Texture: return t * t * 16;
+  }
+  return 0;
+}
+
+std::unique_ptr<Slot> TileCache::makeSlot(TileKind kind) {
+  auto s = std::make_unique<Slot>();
+  s->kind = kind;
+  s->size = tileSize(kind);
+  s->pad = kind == TileKind::Padded ? pad_ : 0;
+  s->pitch = s->size + 2 * s->pad;
+  const size_t px = size_t(s->pitch) * size_t(s->pitch);
+  switch (kind) {
+    case TileKind::Core:
+      s->field = vk::Buffer(ctx_, px * sizeof(float));
+      s->threshold = std::make_unique<structure::ThresholdPass>(ctx_, s->field, s->size, s->size);
+      break;
+    case TileKind::Padded:
+      s->field = vk::Buffer(ctx_, px * sizeof(float));
+      s->label = vk::Buffer(ctx_, px * sizeof(float));
+      s->structure =
+          std::make_unique<structure::StructurePipeline>(ctx_, s->field, s->label, s->size, s->size, jfa_);
+      break;
+    case TileKind::Texture:
+      s->colour = vk::Buffer(ctx_, px * 16);
+      break;
+  }
+  s->bytes = slotBytes(kind, pad_);
+  return s;
+}
+
+Tile* TileCache::find(const TileKey& key) {
+  auto it = tiles_.find(key);
+  return it == tiles_.end() ? nullptr : it->second.get();
+}
+
+Tile& TileCache::get(const TileKey& key) {
+  auto& t = tiles_[key];
+  if (!t) {
+    t = std::make_unique<Tile>();
+    t->key = key;
+    t->serial = nextSerial_++;
+  }
+  return *t;
+}
+
+void TileCache::drop(const TileKey& key) {
+  auto it = tiles_.find(key);
+  if (it == tiles_.end()) return;
+  if (it->second->slot) free_.push_back(it->second->slot);
+  tiles_.erase(it);
+}
+
+void TileCache::freeSlot(Slot* slot) {
+  for (auto it = slots_.begin(); it != slots_.end(); ++it)
+    if (it->get() == slot) {
+      bytesUsed_ -= slot->bytes;
+      ctx_.retire(std::move(*it));
+      slots_.erase(it);
+      return;
+    }
+}
+
+void TileCache::dropKind(TileKind kind) {
+  for (auto it = tiles_.begin(); it != tiles_.end();) {
+    if (it->first.kind == kind) {
+      if (it->second->slot) free_.push_back(it->second->slot);
+      it = tiles_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  for (auto it = free_.begin(); it != free_.end();) {
+    if ((*it)->kind == kind) {
+      freeSlot(*it);
+      it = free_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
+bool TileCache::assignSlot(Tile& tile, uint64_t frame) {
+  if (tile.slot) return true;
+  const TileKind kind = tile.key.kind;
+  // 1. A free slot of the kind.
+  for (auto it = free_.begin(); it != free_.end(); ++it)
+    if ((*it)->kind == kind) {
+      tile.slot = *it;
+      free_.erase(it);
+      return true;
+    }
+  // 2. A new slot within the budget (free slots of other kinds are released first).
+  const size_t need = slotBytes(kind, pad_);
+  while (bytesUsed_ + need > budget_ && !free_.empty()) {
+    freeSlot(free_.back());
+    free_.pop_back();
+  }
+  if (bytesUsed_ + need <= budget_) {
+    slots_.push_back(makeSlot(kind));
+    bytesUsed_ += need;
+    tile.slot = slots_.back().get();
+    return true;
+  }
+  // 3. The least recently used tile not used this frame: the same kind gives its slot; another
+  //    kind frees its slot and makes room (possibly several).
+  for (;;) {
+    Tile* lru = nullptr;
+    for (auto& [k, t] : tiles_)
+      if (t->slot && t->lastUsedFrame < frame && t.get() != &tile &&
+          (!lru || t->lastUsedFrame < lru->lastUsedFrame || (t->lastUsedFrame == lru->lastUsedFrame && t->pendingSequences < lru->pendingSequences)))
+        lru = t.get();
+    if (!lru) return false;
+    Slot* s = lru->slot;
+    const TileKey evicted = lru->key;
+    tiles_.erase(evicted);
+    if (s->kind == kind) {
+      tile.slot = s;
+      return true;
+    }
+    freeSlot(s);
+    if (bytesUsed_ + need <= budget_) {
+      slots_.push_back(makeSlot(kind));
+      bytesUsed_ += need;
+      tile.slot = slots_.back().get();
+      return true;
+    }
+  }
+}
+
+}  // namespace spt::viewer

@@ -1,0 +1,139 @@
+#pragma once
+// planView's body (a template over the tile predicates); included by view_planner.h.
+#include <algorithm>
+#include <cmath>
+
+namespace spt::viewer {
+
+struct TileGeometry {
+  double scale;  // world units per tile pixel
+  int size;      // core pixels
+  double wx(int64_t tx) const { return double(tx) * size * scale; }
+  double wy(int64_t ty) const { return double(ty) * size * scale; }
+};
+
+inline TileGeometry geometryOf(TileKind kind, int level, double textureScale) {
+  return {kind == TileKind::Texture ? textureScale : std::ldexp(1.0, level), tileSize(kind)};
+}
+
+// Tile index range [lo, hi] that world range [a, b] touches (half a tile pixel of slack: the
+// display rounds to the nearest tile pixel).
+inline void tileRange(double a, double b, const TileGeometry& g, int64_t& lo, int64_t& hi) {
+  const double span = g.size * g.scale;
+  lo = int64_t(std::floor((a - 0.5 * g.scale) / span));
+  hi = int64_t(std::floor((b + 0.5 * g.scale) / span));
+}
+
+template <class Complete, class Showable>
+ViewPlan planView(const PlanInputs& in, TileCache& cache, uint64_t frame, Complete complete, Showable showable) {
+  ViewPlan plan;
+  const ViewCamera& cam = in.camera;
+  const TileKind kind = modeTileKind(in.mode);
+  const bool texture = in.mode == ViewMode::Texture;
+  const int level = texture ? 0 : std::clamp(cam.level(), -3, 6);
+  const uint64_t gen = texture ? in.textureGeneration : in.structureGeneration;
+  const TileGeometry g = geometryOf(kind, level, in.textureScale);
+  const int previewLevel = std::clamp(cam.level(), -3, 6) + kPreviewLevels;
+  const TileGeometry pg = geometryOf(TileKind::Core, previewLevel, 1.0);
+  const int fineMode = shaderMode(in.mode);
+  const int previewMode = in.mode == ViewMode::Field ? gpu::kViewModeField
+                          : texture                  ? gpu::kViewModeTexturePreview
+                                                     : gpu::kViewModeBinary;
+
+  const double x0 = cam.ox, x1 = cam.ox + (cam.width - 1) * cam.scale;
+  const double y0 = cam.oy, y1 = cam.oy + (cam.height - 1) * cam.scale;
+  int64_t tx0, tx1, ty0, ty1;
+  tileRange(x0, x1, g, tx0, tx1);
+  tileRange(y0, y1, g, ty0, ty1);
+  const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
+
+  struct Pos {
+    int64_t tx, ty;
+    double d;
+  };
+  std::vector<Pos> positions;
+  for (int64_t ty = ty0; ty <= ty1; ++ty)
+    for (int64_t tx = tx0; tx <= tx1; ++tx) {
+      const double mx = g.wx(tx) + 0.5 * g.size * g.scale - cx, my = g.wy(ty) + 0.5 * g.size * g.scale - cy;
+      positions.push_back({tx, ty, mx * mx + my * my});
+    }
+  std::sort(positions.begin(), positions.end(), [](const Pos& a, const Pos& b) { return a.d < b.d; });
+
+  auto push = [&](const Tile& t, const TileGeometry& tg, int mode, glm::ivec4 clip) {
+    gpu::ViewPush p = tilePush(cam, tg.wx(t.key.tx), tg.wy(t.key.ty), tg.scale, tg.size, *t.slot, mode, clip);
+    p.nLabels = texture && mode == gpu::kViewModeTexture ? in.textureChannels : in.nLabels;
+    p.distanceScale = 1.0f;
+    return p;
+  };
+  auto addPreviewsFor = [&](const glm::ivec4& rect, double wx0, double wy0, double wx1, double wy1, bool allowOld,
+                            bool& covered) {
+    int64_t px0, px1, py0, py1;
+    tileRange(wx0, wx1, pg, px0, px1);
+    tileRange(wy0, wy1, pg, py0, py1);
+    for (int64_t py = py0; py <= py1; ++py)
+      for (int64_t px = px0; px <= px1; ++px) {
+        const TileKey pk{TileKind::Core, previewLevel, px, py, in.structureGeneration};
+        Tile* p = cache.find(pk);
+        if (!p || !showable(*p)) {
+          if (!allowOld) {
+            if (std::find(plan.previewWanted.begin(), plan.previewWanted.end(), pk) == plan.previewWanted.end())
+              plan.previewWanted.push_back(pk);
+            continue;
+          }
+          p = cache.newestUsable(pk, showable);  // an older generation meanwhile
+        }
+        if (p && p->slot) {
+          p->lastUsedFrame = frame;
+          plan.previews.push_back({p, push(*p, pg, previewMode, rect)});
+          covered = true;
+        }
+      }
+  };
+
+  for (const Pos& pos : positions) {
+    const TileKey key{kind, level, pos.tx, pos.ty, gen};
+    plan.visiblePositions.push_back(key);
+    ++plan.visibleFine;
+    const double wx0 = g.wx(pos.tx), wy0 = g.wy(pos.ty);
+    const double wx1 = wx0 + (g.size - 1) * g.scale, wy1 = wy0 + (g.size - 1) * g.scale;
+    const glm::ivec4 rect = tileScreenRect(cam, wx0, wy0, g.scale, g.size);
+    Tile& t = cache.get(key);
+    t.lastUsedFrame = frame;
+    if (!complete(t)) plan.fineWanted.push_back(key);
+    if (showable(t) && t.slot) {
+      plan.fine.push_back({&t, push(t, g, fineMode, rect)});
+      plan.positionCovered.push_back(true);
+      plan.positionCurrent.push_back(true);
+      continue;
+    }
+    // Best first: the current preview, an older generation of this tile, an older preview.
+    bool covered = false;
+    addPreviewsFor(rect, wx0, wy0, wx1, wy1, false, covered);
+    plan.positionCurrent.push_back(covered);
+    if (!covered) {
+      if (Tile* old = cache.newestUsable(key, showable); old && old->slot) {
+        old->lastUsedFrame = frame;
+        plan.previews.push_back({old, push(*old, g, fineMode, rect)});
+        covered = true;
+      }
+    }
+    if (!covered) addPreviewsFor(rect, wx0, wy0, wx1, wy1, true, covered);
+    plan.positionCovered.push_back(covered);
+  }
+
+  // Prefetch: the ring of fine tiles around the view, then previews one tile beyond the view.
+  for (int64_t ty = ty0 - 1; ty <= ty1 + 1; ++ty)
+    for (int64_t tx = tx0 - 1; tx <= tx1 + 1; ++tx)
+      if (tx < tx0 || tx > tx1 || ty < ty0 || ty > ty1) plan.prefetch.push_back({kind, level, tx, ty, gen});
+  {
+    int64_t px0, px1, py0, py1;
+    tileRange(x0, x1, pg, px0, px1);
+    tileRange(y0, y1, pg, py0, py1);
+    for (int64_t py = py0 - 1; py <= py1 + 1; ++py)
+      for (int64_t px = px0 - 1; px <= px1 + 1; ++px)
+        plan.prefetch.push_back({TileKind::Core, previewLevel, px, py, in.structureGeneration});
+  }
+  return plan;
+}
+
+}  // namespace spt::viewer

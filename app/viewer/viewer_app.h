@@ -1,0 +1,189 @@
+#pragma once
+// ViewerApp: `spt view`, the interactive window on the infinite semi-procedural texture.
+// One frame: events and input → the UI and the script → the tiles' device work within the frame's
+// compute budget → the view composited from the tile cache → ImGui on top → present. Everything it
+// shows comes from the engine's passes (PptbfPass, ThresholdPass / StructurePipeline, the
+// Synthesizer of a synthesis::Session); see tile_cache.h, structure_tiles.h, texture_tiles.h.
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "app/viewer/view_camera.h"
+#include "app/viewer/view_mode.h"
+#include "engine/pptbf/params.h"
+#include "engine/vk/context.h"
+
+namespace spt::viewer {
+
+class GlfwWindow;
+class Swapchain;
+class ImGuiLayer;
+class Compositor;
+class TileCache;
+class StructureTiles;
+class TextureTiles;
+class Script;
+class StatsLog;
+class Panels;
+class Exporter;
+struct ViewPlan;
+
+struct ViewerOptions {
+  std::string preset = "cells/stones_seg_scrop";
+  std::string paramsFile;  // wins over preset
+  ViewMode mode = ViewMode::Binary;
+  int width = 1280, height = 720;
+  std::string script, stats;
+  std::string exemplar, structure;
+  double originX = 0, originY = 0, scale = 1;
+  std::optional<double> threshold;
+  double chi = 1.0, epsilon = 0.02;
+  uint32_t seed = 1;
+  int labels = 1;
+  size_t cacheMiB = 512;
+  double budgetMs = 0;  // per-frame compute budget; 0 = automatic (by device)
+  bool vsync = false;
+  bool hidePanels = false;
+  vk::ContextOptions context;
+};
+
+// The user's document: what `spt render` / `spt synth` would be given.
+struct ViewerDocument {
+  std::string paramsSource = "preset";  // "preset" | "file"
+  std::string paramsName;               // preset name or file path
+  pptbf::Params params{};
+  bool paramsEdited = false;            // differs from the preset / file
+  std::optional<double> threshold;      // a foreground fraction overriding the file's
+  double chi = 1.0, epsilon = 0.02;
+  int labels = 1;
+  uint32_t seed = 1;
+  std::string exemplar, structure;
+};
+
+class ViewerApp {
+ public:
+  explicit ViewerApp(const ViewerOptions& options);
+  ~ViewerApp();
+  // Runs until the window closes or `quit`; returns the process exit code (3 if the validation
+  // layer reported errors).
+  int run();
+
+  // ---- actions (UI, keys, script) ----
+  // Each returns false and reports one line (UI + stderr) on bad input; nothing is changed then.
+  bool setMode(ViewMode m);
+  bool setPreset(const std::string& name);
+  bool setParamsFile(const std::string& path);
+  bool setParam(int index, double value);  // p[index], clamped to its range
+  bool setThreshold(double t);
+  bool setChi(double chi);
+  bool setEpsilon(double epsilon);
+  bool setLabels(int n);
+  bool setSeed(double seed);
+  bool setExemplar(const std::string& path);
+  bool setStructure(const std::string& path);
+  // NAME VALUE from the script or the command line ("threshold", "chi", "mode", a parameter name).
+  bool setByName(const std::string& name, const std::string& value);
+  void dropFiles(const std::vector<std::string>& paths);
+  void pan(double dx, double dy);
+  void zoom(double factor, double sx, double sy);
+  void requestScreenshot(const std::string& path);
+  void requestQuit() { quit_ = true; }
+  void resizeWindow(int w, int h);
+  void minimizeWindow();
+  void restoreWindow();
+  bool saveParams(const std::string& path);
+  bool saveRecipe(const std::string& path);
+  // The `spt render` / `spt synth` / `spt structure render` command that makes the current view.
+  std::string copyCommand(const std::string& outName = "");
+  bool startExport(const std::string& path, int width, int height, double scale);
+  void reportError(const std::string& message);
+  void reportInfo(const std::string& message);
+
+  // ---- state ----
+  const ViewCamera& camera() const { return camera_; }
+  ViewCamera& camera() { return camera_; }
+  ViewMode mode() const { return mode_; }
+  const ViewerDocument& document() const { return doc_; }
+  bool viewComplete() const { return viewComplete_; }
+  bool idle() const;  // the view is complete and nothing is in flight
+  bool panelsVisible() const { return panelsVisible_; }
+  void togglePanels() { panelsVisible_ = !panelsVisible_; }
+  double nowMs() const;
+  uint64_t frameIndex() const { return frame_; }
+  vk::Context& context() { return *ctx_; }
+  StructureTiles& structureTiles() { return *structure_; }
+  TextureTiles* textureTiles() { return texture_.get(); }
+  TileCache& cache() { return *cache_; }
+  Exporter& exporter() { return *exporter_; }
+  struct Message {
+    std::string text;
+    bool error;
+    double atMs;
+  };
+  const std::deque<Message>& messages() const { return messages_; }
+  const std::string& lastError() const { return lastError_; }
+  double lastFrameMs() const { return lastFrameMs_; }
+  int tilesPending() const { return tilesPending_; }
+  // The world position under the mouse (valid when the mouse is over the view).
+  bool cursorWorld(double& x, double& y) const;
+
+ private:
+  void frame();
+  void handleInput();
+  void handleResize();
+  void schedule(ViewPlan& plan);
+  void render(ViewPlan& plan);
+  void applyParams(const pptbf::Params& p, bool edited);
+  void markEvent(const std::string& name, bool withPreview);
+  void updateEvents(bool complete, bool covered);
+  void updateViewParams();
+  double budgetMs() const;
+
+  ViewerOptions options_;
+  ViewerDocument doc_;
+  std::unique_ptr<GlfwWindow> window_;
+  std::unique_ptr<vk::Context> ctx_;
+  std::unique_ptr<Swapchain> swapchain_;
+  std::unique_ptr<ImGuiLayer> imgui_;
+  std::unique_ptr<Compositor> compositor_;
+  std::unique_ptr<TileCache> cache_;
+  std::unique_ptr<StructureTiles> structure_;
+  std::unique_ptr<TextureTiles> texture_;
+  std::unique_ptr<Script> script_;
+  std::unique_ptr<StatsLog> stats_;
+  std::unique_ptr<Panels> panels_;
+  std::unique_ptr<Exporter> exporter_;
+  ViewCamera camera_;
+  ViewMode mode_ = ViewMode::Binary;
+  bool quit_ = false, panelsVisible_ = true, viewComplete_ = false, swapchainStale_ = false;
+  bool interacting_ = false;
+  double lastInteractionMs_ = -1e9;
+  uint64_t frame_ = 0;
+  std::chrono::steady_clock::time_point start_;
+  double lastFrameStartMs_ = 0, lastFrameMs_ = 0;
+  int tilesPending_ = 0;
+  uint64_t tilesDone_ = 0;
+  std::map<uint64_t, bool> completeSerials_;  // tiles counted as done (by serial)
+  std::vector<std::string> screenshotPaths_;
+  std::deque<Message> messages_;
+  std::string lastError_;
+  struct PendingEvent {
+    std::string name;
+    double startMs;
+    bool preview;  // also report when the view is first covered by the new content
+  };
+  std::vector<PendingEvent> events_;
+  std::map<std::pair<int64_t, int64_t>, double> uncoveredSince_;  // per visible tile position
+  double unfilledMs_ = 0;
+  bool dragging_ = false;
+  double dragX_ = 0, dragY_ = 0;
+};
+
+}  // namespace spt::viewer
