@@ -1,12 +1,11 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// The viewer's display: one tile of the cache (or a coarser tile, magnified, as a preview) drawn
-// into a rectangle of the view buffer, colour-mapped by mode. The values come from the engine's
-// passes; nothing here computes a PPTBF, a threshold, a distance or a synthesis (see
-// include/view_interface.h for the bindings, the mapping and the modes).
+// A tile's display: its values (from the engine's passes) colour-mapped by mode into packed 8-bit
+// pixels, top row first (include/view_interface.h). Run once per change of the tile or the mode;
+// the view is then copied or resampled from these pixels every frame.
 #include "view_interface.h"
 
-layout(local_size_x = 8, local_size_y = 8) in;
+layout(local_size_x = 32, local_size_y = 8) in;
 
 struct GuidancePixel { float code; float chi; uint label; uint reserved; };
 
@@ -15,14 +14,17 @@ layout(std430, set = 0, binding = 1) readonly buffer Binary { uint binary[]; };
 layout(std430, set = 0, binding = 2) readonly buffer Distance { float distance[]; };
 layout(std430, set = 0, binding = 3) readonly buffer Guidance { GuidancePixel guidance[]; };
 layout(std430, set = 0, binding = 4) readonly buffer Colour { vec4 colour[]; };
-layout(std430, set = 0, binding = 5) writeonly buffer View { uint view[]; };
+layout(std430, set = 0, binding = 5) writeonly buffer Display { uint display[]; };
 layout(std430, set = 0, binding = 6) readonly buffer Params {
   float fieldThreshold[256];
   vec4 previewForeground;
   vec4 previewBackground;
 } params;
 
-layout(push_constant) uniform Push { VIEW_PUSH_FIELDS(SPT_FIELD) } pc;
+layout(push_constant) uniform Push { VIEW_TILE_PUSH_FIELDS(SPT_FIELD) } pc;
+// The mode is a specialization constant: llvmpipe runs every side of a branch it cannot prove
+// uniform, so one pipeline per mode keeps a pixel to the loads its mode needs.
+layout(constant_id = 0) const int kMode = 1;
 
 uint fieldByte(float v) {
   // The largest k with v >= fieldThreshold[k] (thresholds increase with k); NaN compares false.
@@ -40,8 +42,7 @@ vec3 labelColour(uint label) {
 }
 
 vec3 distanceColour(float d) {
-  // Signed distance in finest pixels: orange inside, blue outside, darker with |d|, an isoline
-  // every 8 pixels and a white border line.
+  // Signed distance in pixels: orange inside, blue outside, darker with |d|, an isoline every 8.
   float a = clamp(abs(d) / 32.0, 0.0, 1.0);
   vec3 inside = mix(vec3(1.0, 0.85, 0.55), vec3(0.55, 0.2, 0.05), a);
   vec3 outside = mix(vec3(0.6, 0.8, 1.0), vec3(0.05, 0.15, 0.4), a);
@@ -57,34 +58,31 @@ uint pack(vec3 c) {
   return b.r | (b.g << 8) | (b.b << 16) | (255u << 24);
 }
 
-uint packBytes(uint g) { return g | (g << 8) | (g << 16) | (255u << 24); }
+uint grey(uint g) { return g | (g << 8) | (g << 16) | (255u << 24); }
 
 void main() {
-  ivec2 s = pc.rect.xy + ivec2(gl_GlobalInvocationID.xy);
-  if (s.x >= pc.rect.z || s.y >= pc.rect.w) return;
-  int i = int(floor(pc.ax + float(s.x) * pc.b + 0.5));
-  int j = int(floor(pc.ay + float(pc.viewHeight - 1 - s.y) * pc.b + 0.5));
-  if (i < 0 || j < 0 || i >= pc.tileSize || j >= pc.tileSize) return;
-  uint k = uint(i + pc.offset) + uint(j + pc.offset) * uint(pc.pitch);
+  ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+  if (p.x >= pc.size || p.y >= pc.size) return;
+  uint k = uint(p.x + pc.offset) + uint(p.y + pc.offset) * uint(pc.pitch);
   uint out_;
-  if (pc.mode == kViewModeField) {
-    out_ = packBytes(fieldByte(field[k]));
-  } else if (pc.mode == kViewModeBinary) {
-    out_ = packBytes(binary[k] != 0u ? 255u : 0u);
-  } else if (pc.mode == kViewModeDistance) {
-    out_ = pack(distanceColour(distance[k] * pc.distanceScale));
-  } else if (pc.mode == kViewModeLabels) {
+  if (kMode == kViewModeField) {
+    out_ = grey(fieldByte(field[k]));
+  } else if (kMode == kViewModeBinary) {
+    out_ = grey(binary[k] != 0u ? 255u : 0u);
+  } else if (kMode == kViewModeDistance) {
+    out_ = pack(distanceColour(distance[k]));
+  } else if (kMode == kViewModeLabels) {
     out_ = pack(labelColour(guidance[k].label));
-  } else if (pc.mode == kViewModeGuidance) {
+  } else if (kMode == kViewModeGuidance) {
     GuidancePixel g = guidance[k];
     out_ = pack(vec3(g.code, float(g.label) / float(max(pc.nLabels, 1)), g.chi));
-  } else if (pc.mode == kViewModeChi) {
+  } else if (kMode == kViewModeChi) {
     out_ = pack(vec3(guidance[k].chi));
-  } else if (pc.mode == kViewModeTexture) {
+  } else if (kMode == kViewModeTexture) {
     vec4 c = colour[k];
     out_ = pack(pc.nLabels < 3 ? c.rrr : c.rgb);
   } else {
     out_ = pack(binary[k] != 0u ? params.previewForeground.rgb : params.previewBackground.rgb);
   }
-  view[uint(s.x) + uint(s.y) * uint(pc.viewWidth)] = out_;
+  display[uint(p.x) + uint(pc.size - 1 - p.y) * uint(pc.size)] = out_;
 }

@@ -1,5 +1,7 @@
 #include "app/viewer/compositor.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "app/viewer/tile_cache.h"
@@ -15,17 +17,31 @@ struct ParamsBlock {
   float fieldThreshold[256];
   glm::vec4 fg, bg;
 };
+
+const std::vector<VkDescriptorType>& tileBindings() {
+  static const std::vector<VkDescriptorType> b =
+      vk::named({{kTileBindingField, kSB}, {kTileBindingBinary, kSB}, {kTileBindingDistance, kSB},
+                 {kTileBindingGuidance, kSB}, {kTileBindingColour, kSB}, {kTileBindingDisplay, kSB},
+                 {kTileBindingParams, kSB}});
+  return b;
+}
+
+std::unique_ptr<vk::ComputePipeline> makeTilePipeline(vk::Context& ctx, int mode) {
+  return std::make_unique<vk::ComputePipeline>(ctx, "view_tile", tileBindings(), uint32_t(sizeof(TilePush)),
+                                               std::vector<uint32_t>{uint32_t(mode)});
+}
 }  // namespace
 
 Compositor::Compositor(vk::Context& ctx)
     : ctx_(ctx),
-      pipeline_(ctx, "view_tile",
-                vk::named({{kViewBindingField, kSB}, {kViewBindingBinary, kSB}, {kViewBindingDistance, kSB},
-                           {kViewBindingGuidance, kSB}, {kViewBindingColour, kSB}, {kViewBindingOut, kSB},
-                           {kViewBindingParams, kSB}}),
-                uint32_t(sizeof(ViewPush))),
+      tilePipelines_(kViewModeCount),
+      resample_(ctx, "view_resample",
+                vk::named({{kResampleBindingDisplay, kSB}, {kResampleBindingView, kSB}}),
+                uint32_t(sizeof(ResamplePush))),
       params_(ctx, sizeof(ParamsBlock)),
-      dummy_(ctx, 256) {}
+      dummy_(ctx, 256) {
+  tilePipelines_[kViewModeBinary] = makeTilePipeline(ctx, kViewModeBinary);
+}
 
 Compositor::~Compositor() {
   ctx_.retire(std::move(view_));
@@ -34,11 +50,17 @@ Compositor::~Compositor() {
   ctx_.retire(std::move(dummy_));
 }
 
+vk::ComputePipeline& Compositor::tilePipeline(int mode) {
+  auto& p = tilePipelines_.at(size_t(mode));
+  if (!p) p = makeTilePipeline(ctx_, mode);
+  return *p;
+}
+
 void Compositor::begin(VkCommandBuffer cmd, int width, int height, bool bgra, const ViewParams& params) {
   const size_t bytes = size_t(width) * size_t(height) * 4;
   if (!view_.valid() || view_.size() < bytes) {
-    // Grown (to 1.25× the need, so that dragging the window's edge does not regrow every frame);
-    // every slot then gets a new set (sets in flight are never rewritten).
+    // Grown to 1.25× the need, so that dragging the window's edge does not regrow every frame;
+    // every slot then gets new sets (sets in flight are never rewritten).
     if (view_.valid()) ctx_.retire(std::move(view_));
     view_ = vk::Buffer(ctx_, bytes + bytes / 4);
     ++viewGeneration_;
@@ -46,8 +68,8 @@ void Compositor::begin(VkCommandBuffer cmd, int width, int height, bool bgra, co
   width_ = width;
   height_ = height;
   bgra_ = bgra;
-  draws_ = 0;
-  // Earlier frames' draws and the tiles' passes and copies first.
+  conversions_ = copies_ = resamples_ = 0;
+  // Earlier frames' reads and the tiles' passes and copies first.
   vk::transferBarrier(cmd);
   vk::computeBarrier(cmd);
   vk::beforeTransferWrite(cmd);
@@ -59,13 +81,13 @@ void Compositor::begin(VkCommandBuffer cmd, int width, int height, bool bgra, co
     vk::recordUpdate(cmd, params_, &block, sizeof block);
     lastParams_ = params;
     haveParams_ = true;
+    ++paramsGeneration_;  // every display depends on them (field bytes, preview colours)
   }
   vkCmdFillBuffer(cmd, view_.handle(), 0, bytes, kBackground);
-  vk::transferBarrier(cmd);
 }
 
-VkDescriptorSet Compositor::setFor(Slot& slot) {
-  if (slot.viewSet && slot.viewSetGeneration == viewGeneration_) return slot.viewSet;
+void Compositor::makeSets(Slot& slot) {
+  if (slot.tileSet && slot.setsGeneration == viewGeneration_) return;
   auto orDummy = [&](const vk::Buffer& b) -> const vk::Buffer* { return b.valid() ? &b : &dummy_; };
   const vk::Buffer* binary = &dummy_;
   const vk::Buffer* distance = &dummy_;
@@ -76,35 +98,97 @@ VkDescriptorSet Compositor::setFor(Slot& slot) {
     distance = &slot.structure->jumpFloodPass().distance();
     guidance = &slot.structure->guidancePass().guidance();
   }
-  slot.viewSet = pipeline_.makeSet(vk::named({{kViewBindingField, orDummy(slot.field)},
-                                              {kViewBindingBinary, binary},
-                                              {kViewBindingDistance, distance},
-                                              {kViewBindingGuidance, guidance},
-                                              {kViewBindingColour, orDummy(slot.colour)},
-                                              {kViewBindingOut, &view_},
-                                              {kViewBindingParams, &params_}}));
-  slot.viewSetGeneration = viewGeneration_;
-  return slot.viewSet;
+  if (!slot.tileSet)
+    slot.tileSet = tilePipeline(kViewModeBinary)
+                       .makeSet(vk::named({{kTileBindingField, orDummy(slot.field)},
+                                           {kTileBindingBinary, binary},
+                                           {kTileBindingDistance, distance},
+                                           {kTileBindingGuidance, guidance},
+                                           {kTileBindingColour, orDummy(slot.colour)},
+                                           {kTileBindingDisplay, &slot.display},
+                                           {kTileBindingParams, &params_}}));
+  slot.resampleSet =
+      resample_.makeSet(vk::named({{kResampleBindingDisplay, &slot.display}, {kResampleBindingView, &view_}}));
+  slot.setsGeneration = viewGeneration_;
 }
 
-void Compositor::draw(VkCommandBuffer cmd, VkDescriptorSet set, ViewPush push) {
-  push.rect.x = std::max(push.rect.x, 0);
-  push.rect.y = std::max(push.rect.y, 0);
-  push.rect.z = std::min(push.rect.z, width_);
-  push.rect.w = std::min(push.rect.w, height_);
-  if (push.rect.z <= push.rect.x || push.rect.w <= push.rect.y) return;
+bool Compositor::prepare(VkCommandBuffer cmd, const TileDraw& d) {
+  Slot& s = *d.slot;
+  makeSets(s);
+  if (s.displayMode == d.mode && s.displayContent == d.contentVersion && s.displayParams == paramsGeneration_ &&
+      s.displayBgra == bgra_ && s.displayLabels == d.nLabels)
+    return false;
+  TilePush push{s.size, s.pitch, s.pad, d.nLabels, bgra_ ? 1 : 0};
+  tilePipeline(d.mode).dispatch(cmd, s.tileSet, &push, vk::groupsFor(uint32_t(s.size), kViewGroupX),
+                                vk::groupsFor(uint32_t(s.size), kViewGroupY));
+  s.displayMode = d.mode;
+  s.displayContent = d.contentVersion;
+  s.displayParams = paramsGeneration_;
+  s.displayBgra = bgra_;
+  s.displayLabels = d.nLabels;
+  ++conversions_;
+  return true;
+}
+
+void Compositor::displaysReady(VkCommandBuffer cmd) {
+  // The conversions (compute writes) and the clear (transfer) → the copies and resamples.
+  vk::computeBarrier(cmd);
+  vk::transferBarrier(cmd);
+}
+
+void Compositor::layerBarrier(VkCommandBuffer cmd) {
+  vk::computeBarrier(cmd);
+  vk::transferBarrier(cmd);
+}
+
+void Compositor::draw(VkCommandBuffer cmd, const ViewCamera& cam, const TileDraw& d) {
+  glm::ivec4 r = d.clip;
+  r.x = std::max(r.x, 0);
+  r.y = std::max(r.y, 0);
+  r.z = std::min(r.z, width_);
+  r.w = std::min(r.w, height_);
+  if (r.z <= r.x || r.w <= r.y) return;
+  const double ax = (cam.ox - d.wx) / d.scale, ay = (cam.oy - d.wy) / d.scale;
+  const bool oneToOne = cam.scale == d.scale && ax == std::floor(ax) && ay == std::floor(ay) &&
+                        std::abs(ax) < 1e9 && std::abs(ay) < 1e9;
+  if (oneToOne) {
+    // Screen x shows tile column i = ax + x; screen row y shows tile row j = ay + H − 1 − y, which
+    // is display row size − 1 − j.
+    const int64_t iax = int64_t(ax), iay = int64_t(ay);
+    const int x0 = int(std::max<int64_t>(r.x, -iax)), x1 = int(std::min<int64_t>(r.z, d.size - iax));
+    if (x1 <= x0) return;
+    regions_.clear();
+    for (int y = r.y; y < r.w; ++y) {
+      const int64_t j = iay + (height_ - 1 - y);
+      if (j < 0 || j >= d.size) continue;
+      const int64_t row = d.size - 1 - j;
+      VkBufferCopy c{};
+      c.srcOffset = VkDeviceSize((row * d.size + (x0 + iax)) * 4);
+      c.dstOffset = VkDeviceSize((int64_t(y) * width_ + x0) * 4);
+      c.size = VkDeviceSize(x1 - x0) * 4;
+      regions_.push_back(c);
+    }
+    if (regions_.empty()) return;
+    vkCmdCopyBuffer(cmd, d.slot->display.handle(), view_.handle(), uint32_t(regions_.size()), regions_.data());
+    ++copies_;
+    return;
+  }
+  ResamplePush push{};
+  push.rect = r;
+  push.ax = float(ax);
+  push.ay = float(ay);
+  push.b = float(cam.scale / d.scale);
   push.viewWidth = width_;
   push.viewHeight = height_;
-  push.swapRB = bgra_ ? 1 : 0;
-  pipeline_.dispatch(cmd, set, &push, vk::groupsFor(uint32_t(push.rect.z - push.rect.x), kViewGroupSize),
-                     vk::groupsFor(uint32_t(push.rect.w - push.rect.y), kViewGroupSize));
-  ++draws_;
-  // Draws of one frame never overlap in what they write (each writes its tile's pixels only, and
-  // previews only where no finer tile is drawn), so they need no barrier between them.
+  push.size = d.size;
+  resample_.dispatch(cmd, d.slot->resampleSet, &push, vk::groupsFor(uint32_t(r.z - r.x), kViewGroupX),
+                     vk::groupsFor(uint32_t(r.w - r.y), kViewGroupY));
+  ++resamples_;
 }
 
 void Compositor::copyToImage(VkCommandBuffer cmd, VkImage image) {
-  vk::computeBarrier(cmd);  // the draws → the copy
+  vk::computeBarrier(cmd);  // the resamples → the copy
+  vk::transferBarrier(cmd);
   VkImageMemoryBarrier toDst{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
   toDst.srcAccessMask = 0;
   toDst.dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
@@ -130,6 +214,7 @@ void Compositor::copyToReadback(VkCommandBuffer cmd) {
     readback_ = vk::Buffer(ctx_, bytes, vk::MemoryUse::Readback);
   }
   vk::computeBarrier(cmd);
+  vk::transferBarrier(cmd);
   vk::recordCopy(cmd, view_, readback_, bytes);
   vk::transferBarrier(cmd);
   readWidth_ = width_;

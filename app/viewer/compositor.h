@@ -1,7 +1,10 @@
 #pragma once
-// Compositor: draws the view — tiles of the cache, coarser tiles magnified as previews — into a
-// buffer of packed 8-bit pixels with shaders/view_tile.comp (one dispatch per tile rectangle),
-// then copies it into the swapchain image (Dear ImGui draws on top) and, for screenshots, into a
+// Compositor: the view from the tile cache. Each slot keeps its tile's DISPLAY — the values
+// colour-mapped by mode into packed 8-bit pixels (shaders/view_tile.comp) — made once per change
+// of the tile or the mode. Every frame the view buffer is filled from the displays: tiles shown
+// 1:1 (the view's scale is the tile's, on its pixel lattice: every power-of-two zoom) by buffer
+// copies, the others (previews, in-between scales) by shaders/view_resample.comp. The view buffer
+// is then copied into the swapchain image (Dear ImGui draws on top) and, for screenshots, into a
 // host-visible buffer: a screenshot is the view alone, exactly as shown.
 #include <glm/vec4.hpp>
 
@@ -10,6 +13,7 @@
 #include <memory>
 #include <vector>
 
+#include "app/viewer/view_camera.h"
 #include "engine/vk/buffer.h"
 #include "engine/vk/pipeline.h"
 
@@ -20,13 +24,17 @@ struct Slot;
 namespace gpu {
 using ivec4 = glm::ivec4;
 #include "shaders/include/view_interface.h"
-struct ViewPush {
-  VIEW_PUSH_FIELDS(SPT_FIELD)
+struct TilePush {
+  VIEW_TILE_PUSH_FIELDS(SPT_FIELD)
 };
-static_assert(sizeof(ViewPush) == 16 + 12 * 4);
+struct ResamplePush {
+  VIEW_RESAMPLE_PUSH_FIELDS(SPT_FIELD)
+};
+static_assert(sizeof(TilePush) == 5 * 4);
+static_assert(sizeof(ResamplePush) == 16 + 6 * 4);
 }  // namespace gpu
 
-// The display constants every draw reads (binding kViewBindingParams).
+// The display constants every tile conversion reads.
 struct ViewParams {
   std::array<float, 256> fieldThreshold{};  // see view_interface.h
   glm::vec4 previewForeground{0.8f, 0.8f, 0.8f, 1.0f};
@@ -34,36 +42,60 @@ struct ViewParams {
   bool operator==(const ViewParams&) const = default;
 };
 
+// One tile to draw: its slot, geometry (pixel (0, 0) of the core at world (wx, wy), `scale` world
+// units per tile pixel) and the screen rectangle it may write (x0, y0, x1, y1).
+struct TileDraw {
+  Slot* slot = nullptr;
+  uint64_t contentVersion = 0;  // the tile's, to know when its display is stale
+  double wx = 0, wy = 0, scale = 1;
+  int size = 0;
+  int mode = 0;        // view_interface.h kViewMode*
+  int nLabels = 1;     // guidance: N; texture: the map's channels
+  glm::ivec4 clip{0};
+};
+
 class Compositor {
  public:
   explicit Compositor(vk::Context& ctx);
   ~Compositor();
 
-  // Starts a frame of width × height: makes sure the view buffer is large enough, records the
-  // params if they changed and clears the view to the background colour.
+  // Starts a frame of width × height: the view buffer large enough, the params if they changed
+  // (every display is then remade), the view cleared to the background.
   void begin(VkCommandBuffer cmd, int width, int height, bool bgra, const ViewParams& params);
-  // The slot's descriptor set (made when the slot or the view buffer is new).
-  VkDescriptorSet setFor(Slot& slot);
-  void draw(VkCommandBuffer cmd, VkDescriptorSet set, gpu::ViewPush push);
+  // Records the conversion of the draw's slot if its display is stale; returns whether it did.
+  // Call for every draw of the frame, then displaysReady(), then draw().
+  bool prepare(VkCommandBuffer cmd, const TileDraw& d);
+  void displaysReady(VkCommandBuffer cmd);
+  void draw(VkCommandBuffer cmd, const ViewCamera& cam, const TileDraw& d);
+  // Between the previews and the fine tiles: the fine tiles win where both write.
+  void layerBarrier(VkCommandBuffer cmd);
   // After the draws: the view into `image` (left in TRANSFER_DST_OPTIMAL for the render pass).
   void copyToImage(VkCommandBuffer cmd, VkImage image);
-  // After the draws: the view into the readback buffer (readback() once the sequence finished).
+  // After the draws: the view into the readback buffer (readbackRgb() once the sequence finished).
   void copyToReadback(VkCommandBuffer cmd);
   // RGB8, top row first, of the last copyToReadback.
   std::vector<uint8_t> readbackRgb() const;
   int width() const { return width_; }
   int height() const { return height_; }
-  int draws() const { return draws_; }
+  int conversions() const { return conversions_; }
+  int copies() const { return copies_; }
+  int resamples() const { return resamples_; }
 
  private:
+  vk::ComputePipeline& tilePipeline(int mode);
+  void makeSets(Slot& slot);
   vk::Context& ctx_;
-  vk::ComputePipeline pipeline_;
+  // One conversion pipeline per mode (specialization constant 0); the sets, made from the first,
+  // fit them all (identically defined set layouts).
+  std::vector<std::unique_ptr<vk::ComputePipeline>> tilePipelines_;
+  vk::ComputePipeline resample_;
   vk::Buffer view_, readback_, params_, dummy_;
-  uint64_t viewGeneration_ = 1;
+  uint64_t viewGeneration_ = 1, paramsGeneration_ = 0;
   int width_ = 0, height_ = 0, readWidth_ = 0, readHeight_ = 0;
   bool bgra_ = false, readBgra_ = false, haveParams_ = false;
   ViewParams lastParams_{};
-  int draws_ = 0;
+  int conversions_ = 0, copies_ = 0, resamples_ = 0;
+  std::vector<VkBufferCopy> regions_;
 };
 
 }  // namespace spt::viewer

@@ -24,7 +24,11 @@ void StatsLog::frame(const FrameStats& f) {
                             {"tiles_done", f.tilesDone},
                             {"cache_hits", f.cacheHits},
                             {"unfilled_ms", f.unfilledMs},
-                            {"complete", f.complete}};
+                            {"complete", f.complete},
+                            {"wait_ms", f.waitMs},
+                            {"present_ms", f.presentMs},
+                            {"scheduled_ms", f.scheduledMs},
+                            {"phase_ms", f.phaseMs}};
   std::fprintf(file_, "%s\n", j.dump().c_str());
   std::fflush(file_);
 }

@@ -4,6 +4,8 @@
 // and per `set` (or UI edit) {"event": NAME, "latency_ms"}: the time until a frame presented the
 // change completely ("NAME:preview": until every part of the view showed the new content at least
 // as a coarse preview).
+#include <array>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 
@@ -17,6 +19,9 @@ struct FrameStats {
   int cacheHits = 0;
   double unfilledMs = 0;
   bool complete = false;
+  double waitMs = 0, presentMs = 0;  // host waits for the frame's sequence and for present
+  double scheduledMs = 0;            // estimated device ms of the work submitted this frame
+  std::array<double, 4> phaseMs{};   // the frame's own device time: clear, draws, copy, ImGui
 };
 
 class StatsLog {

@@ -217,6 +217,7 @@ double StructureTiles::advanceTile(Tile& tile, double budgetMs, uint64_t frame) 
       t->structurePending = false;
       t->structured = true;
       t->settings = s;
+      ++t->contentVersion;
     }
   };
   ++tile.pendingSequences;

@@ -25,12 +25,12 @@ TileCache::~TileCache() {
 size_t TileCache::slotBytes(TileKind kind, int pad) {
   const size_t t = size_t(tileSize(kind));
   switch (kind) {
-    case TileKind::Core: return t * t * (4 + 4);  // field, binary
+    case TileKind::Core: return t * t * (4 + 4 + 4);  // field, binary, display
     case TileKind::Padded: {
       const size_t p = t + 2 * size_t(pad);
-      return p * p * (4 + 4 + 4 + 8 + 4 + 16);  // field, ℓ, binary, 2 seed words, distance, guidance
+      return p * p * (4 + 4 + 4 + 8 + 4 + 16) + t * t * 4;  // field, ℓ, binary, 2 seed words, distance, guidance; display
     }
-    case TileKind::Texture: return t * t * 16;
+    case TileKind::Texture: return t * t * (16 + 4);
   }
   return 0;
 }
@@ -57,6 +57,7 @@ std::unique_ptr<Slot> TileCache::makeSlot(TileKind kind) {
       s->colour = vk::Buffer(ctx_, px * 16);
       break;
   }
+  s->display = vk::Buffer(ctx_, size_t(s->size) * s->size * 4);
   s->bytes = slotBytes(kind, pad_);
   return s;
 }

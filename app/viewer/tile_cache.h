@@ -49,8 +49,13 @@ struct Slot {
   vk::Buffer colour;        // Texture: the first map's RGBA of the core
   std::unique_ptr<structure::ThresholdPass> threshold;      // Core
   std::unique_ptr<structure::StructurePipeline> structure;  // Padded
-  VkDescriptorSet viewSet = VK_NULL_HANDLE;  // the compositor's set over these buffers
-  uint64_t viewSetGeneration = 0;
+  vk::Buffer display;       // the compositor's colour-mapped core (compositor.h), top row first
+  // The compositor's descriptor sets over these buffers, and what the display holds.
+  VkDescriptorSet tileSet = VK_NULL_HANDLE, resampleSet = VK_NULL_HANDLE;
+  uint64_t setsGeneration = 0;
+  int displayMode = -1, displayLabels = 0;
+  uint64_t displayContent = 0, displayParams = 0;
+  bool displayBgra = false;
   size_t bytes = 0;
 };
 
@@ -66,6 +71,7 @@ struct Tile {
   bool structured = false;
   structure::StructureSettings settings{};
   bool structurePending = false;  // a structure record is in flight
+  uint64_t contentVersion = 0;    // bumped whenever what the slot holds changes (its display follows)
   bool textureDone = false;       // Texture: the synthesis finished
   bool textureSubmitted = false;
   int pendingSequences = 0;

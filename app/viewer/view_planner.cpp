@@ -1,23 +1,9 @@
 #include "app/viewer/view_planner.h"
 
-namespace spt::viewer {
+#include <algorithm>
+#include <cmath>
 
-gpu::ViewPush tilePush(const ViewCamera& cam, double wx, double wy, double tileScale, int tileSize, const Slot& slot,
-                       int shaderMode, glm::ivec4 clip) {
-  gpu::ViewPush p{};
-  // Relative to the tile in double, then f32: exact integers at power-of-two scales on the lattice.
-  p.ax = float((cam.ox - wx) / tileScale);
-  p.ay = float((cam.oy - wy) / tileScale);
-  p.b = float(cam.scale / tileScale);
-  p.tileSize = tileSize;
-  p.pitch = slot.pitch;
-  p.offset = slot.pad;
-  p.mode = shaderMode;
-  p.nLabels = 1;
-  p.distanceScale = 1.0f;
-  p.rect = clip;
-  return p;
-}
+namespace spt::viewer {
 
 glm::ivec4 tileScreenRect(const ViewCamera& cam, double wx, double wy, double tileScale, int tileSize) {
   const double ax = (cam.ox - wx) / tileScale, ay = (cam.oy - wy) / tileScale, b = cam.scale / tileScale;

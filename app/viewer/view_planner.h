@@ -18,11 +18,6 @@ namespace spt::viewer {
 
 inline constexpr int kPreviewLevels = 3;  // previews are 8× coarser: a 128² Core tile covers 1024² screen pixels
 
-struct TileDraw {
-  Tile* tile = nullptr;
-  gpu::ViewPush push{};
-};
-
 struct PlanInputs {
   ViewCamera camera;
   ViewMode mode = ViewMode::Binary;
@@ -34,7 +29,7 @@ struct PlanInputs {
 };
 
 struct ViewPlan {
-  std::vector<TileDraw> previews, fine;
+  std::vector<TileDraw> previews, fine;  // compositor draws: previews first, then fine tiles
   std::vector<TileKey> fineWanted;     // current-generation fine tiles in view, by priority
   std::vector<TileKey> previewWanted;  // current-generation previews under fine tiles not shown yet
   std::vector<TileKey> prefetch;       // a ring of fine tiles around the view, and previews around it
@@ -48,10 +43,6 @@ struct ViewPlan {
 template <class Complete, class Showable>
 ViewPlan planView(const PlanInputs& in, TileCache& cache, uint64_t frame, Complete complete, Showable showable);
 
-// The push constants that draw `key`'s core (a tile of scale `tileScale`, pixel (0, 0) at world
-// (wx, wy)) into the view, clipped to `clip` (x0, y0, x1, y1; screen pixels).
-gpu::ViewPush tilePush(const ViewCamera& cam, double wx, double wy, double tileScale, int tileSize, const Slot& slot,
-                       int shaderMode, glm::ivec4 clip);
 // The screen rectangle a tile covers (a pixel wider on each side; the shader clips exactly).
 glm::ivec4 tileScreenRect(const ViewCamera& cam, double wx, double wy, double tileScale, int tileSize);
 

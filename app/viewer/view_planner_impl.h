@@ -60,10 +60,17 @@ ViewPlan planView(const PlanInputs& in, TileCache& cache, uint64_t frame, Comple
   std::sort(positions.begin(), positions.end(), [](const Pos& a, const Pos& b) { return a.d < b.d; });
 
   auto push = [&](const Tile& t, const TileGeometry& tg, int mode, glm::ivec4 clip) {
-    gpu::ViewPush p = tilePush(cam, tg.wx(t.key.tx), tg.wy(t.key.ty), tg.scale, tg.size, *t.slot, mode, clip);
-    p.nLabels = texture && mode == gpu::kViewModeTexture ? in.textureChannels : in.nLabels;
-    p.distanceScale = 1.0f;
-    return p;
+    TileDraw d;
+    d.slot = t.slot;
+    d.contentVersion = t.contentVersion;
+    d.wx = tg.wx(t.key.tx);
+    d.wy = tg.wy(t.key.ty);
+    d.scale = tg.scale;
+    d.size = tg.size;
+    d.mode = mode;
+    d.nLabels = mode == gpu::kViewModeTexture ? in.textureChannels : mode == gpu::kViewModeGuidance ? in.nLabels : 1;
+    d.clip = clip;
+    return d;
   };
   auto addPreviewsFor = [&](const glm::ivec4& rect, double wx0, double wy0, double wx1, double wy1, bool allowOld,
                             bool& covered) {
@@ -84,7 +91,7 @@ ViewPlan planView(const PlanInputs& in, TileCache& cache, uint64_t frame, Comple
         }
         if (p && p->slot) {
           p->lastUsedFrame = frame;
-          plan.previews.push_back({p, push(*p, pg, previewMode, rect)});
+          plan.previews.push_back(push(*p, pg, previewMode, rect));
           covered = true;
         }
       }
@@ -101,7 +108,7 @@ ViewPlan planView(const PlanInputs& in, TileCache& cache, uint64_t frame, Comple
     t.lastUsedFrame = frame;
     if (!complete(t)) plan.fineWanted.push_back(key);
     if (showable(t) && t.slot) {
-      plan.fine.push_back({&t, push(t, g, fineMode, rect)});
+      plan.fine.push_back(push(t, g, fineMode, rect));
       plan.positionCovered.push_back(true);
       plan.positionCurrent.push_back(true);
       continue;
@@ -113,7 +120,7 @@ ViewPlan planView(const PlanInputs& in, TileCache& cache, uint64_t frame, Comple
     if (!covered) {
       if (Tile* old = cache.newestUsable(key, showable); old && old->slot) {
         old->lastUsedFrame = frame;
-        plan.previews.push_back({old, push(*old, g, fineMode, rect)});
+        plan.previews.push_back(push(*old, g, fineMode, rect));
         covered = true;
       }
     }

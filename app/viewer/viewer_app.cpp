@@ -31,6 +31,7 @@
 #include "engine/pptbf/normalize.h"
 #include "engine/vk/check.h"
 #include "engine/vk/sequence.h"
+#include "engine/vk/timestamps.h"
 
 namespace spt::viewer {
 namespace fs = std::filesystem;
@@ -130,6 +131,7 @@ ViewerApp::~ViewerApp() {
   structure_.reset();
   cache_.reset();
   compositor_.reset();
+  frameTimestamps_.reset();
   imgui_.reset();
   swapchain_.reset();
   ctx_.reset();
@@ -643,6 +645,10 @@ void ViewerApp::frame() {
     f.cacheHits = done;
     f.unfilledMs = unfilled;
     f.complete = viewComplete_;
+    f.waitMs = waitMs_;
+    f.presentMs = presentMs_;
+    f.scheduledMs = scheduledMs_;
+    f.phaseMs = framePhaseMs_;
     stats_->frame(f);
   }
   ++frame_;
@@ -651,7 +657,14 @@ void ViewerApp::frame() {
 }
 
 void ViewerApp::schedule(ViewPlan& plan) {
-  double left = budgetMs();
+  const double budget = budgetMs();
+  double left = budget;
+  struct Done {
+    double& left;
+    double budget;
+    double& out;
+    ~Done() { out = budget - left; }
+  } done{left, budget, scheduledMs_};
   if (!structure_->statsReady()) left -= structure_->advanceStats(left);
   auto work = [&](const TileKey& key) {
     if (key.kind == TileKind::Texture) return;
@@ -686,13 +699,22 @@ void ViewerApp::render(ViewPlan& plan) {
   ViewParams vp;
   if (const auto* th = structure_->threshold()) vp.fieldThreshold = fieldThresholds(th->stats());
   vk::Sequence seq(*ctx_);
+  if (!frameTimestamps_) frameTimestamps_ = std::make_unique<vk::Timestamps>(*ctx_, 5);
+  frameTimestamps_->reset(seq);
+  frameTimestamps_->write(seq, 0);
   compositor_->begin(seq, camera_.width, camera_.height, swapchain_->isBgra(), vp);
-  for (TileDraw& d : plan.previews) compositor_->draw(seq, compositor_->setFor(*d.tile->slot), d.push);
-  vk::computeBarrier(seq);  // the fine tiles win where a preview's rectangle reaches into them
-  for (TileDraw& d : plan.fine) compositor_->draw(seq, compositor_->setFor(*d.tile->slot), d.push);
+  for (const TileDraw& d : plan.previews) compositor_->prepare(seq, d);
+  for (const TileDraw& d : plan.fine) compositor_->prepare(seq, d);
+  compositor_->displaysReady(seq);
+  frameTimestamps_->write(seq, 1);
+  for (const TileDraw& d : plan.previews) compositor_->draw(seq, camera_, d);
+  compositor_->layerBarrier(seq);  // the fine tiles win where a preview's rectangle reaches into them
+  for (const TileDraw& d : plan.fine) compositor_->draw(seq, camera_, d);
+  frameTimestamps_->write(seq, 2);
   const bool shot = !screenshotPaths_.empty();
   if (shot) compositor_->copyToReadback(seq);
   compositor_->copyToImage(seq, swapchain_->image(image));
+  frameTimestamps_->write(seq, 3);
   VkRenderPassBeginInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
   rp.renderPass = swapchain_->renderPass();
   rp.framebuffer = swapchain_->framebuffer(image);
@@ -700,8 +722,13 @@ void ViewerApp::render(ViewPlan& plan) {
   vkCmdBeginRenderPass(seq, &rp, VK_SUBPASS_CONTENTS_INLINE);
   imgui_->render(seq);
   vkCmdEndRenderPass(seq);
+  frameTimestamps_->write(seq, 4);
+  const double tSubmit = nowMs();
   seq.submit();
   seq.wait();
+  waitMs_ = nowMs() - tSubmit;
+  if (frameTimestamps_->supported())
+    for (int i = 0; i < 4; ++i) framePhaseMs_[i] = frameTimestamps_->elapsedMs(i, i + 1);
   if (shot) {
     const std::vector<uint8_t> rgb = compositor_->readbackRgb();
     for (const std::string& path : screenshotPaths_) {
@@ -719,7 +746,9 @@ void ViewerApp::render(ViewPlan& plan) {
     }
     screenshotPaths_.clear();
   }
+  const double tPresent = nowMs();
   if (!swapchain_->present(image)) swapchainStale_ = true;
+  presentMs_ = nowMs() - tPresent;
 }
 
 std::string ViewerApp::copyCommand(const std::string&) { return ""; }

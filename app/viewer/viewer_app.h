@@ -4,6 +4,7 @@
 // compute budget → the view composited from the tile cache → ImGui on top → present. Everything it
 // shows comes from the engine's passes (PptbfPass, ThresholdPass / StructurePipeline, the
 // Synthesizer of a synthesis::Session); see tile_cache.h, structure_tiles.h, texture_tiles.h.
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <deque>
@@ -19,6 +20,7 @@
 #include "app/viewer/view_mode.h"
 #include "engine/pptbf/params.h"
 #include "engine/vk/context.h"
+#include "engine/vk/timestamps.h"
 
 namespace spt::viewer {
 
@@ -182,6 +184,9 @@ class ViewerApp {
   std::vector<PendingEvent> events_;
   std::map<std::pair<int64_t, int64_t>, double> uncoveredSince_;  // per visible tile position
   double unfilledMs_ = 0;
+  double waitMs_ = 0, presentMs_ = 0, scheduledMs_ = 0;  // of the last frame (stats)
+  std::array<double, 4> framePhaseMs_{};  // device: clear, draws, copy, ImGui
+  std::unique_ptr<vk::Timestamps> frameTimestamps_;
   bool dragging_ = false;
   double dragX_ = 0, dragY_ = 0;
 };

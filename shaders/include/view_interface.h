@@ -1,24 +1,28 @@
-// Interface of shaders/view_tile.comp, the viewer's display shader (C++: app/viewer/compositor.h).
-// See interface.h. The viewer draws the view into a buffer of packed 8-bit pixels, one dispatch
-// per (tile, screen rectangle); every value it shows comes from the engine's passes (PptbfPass,
-// ThresholdPass / StructurePipeline, Synthesizer): this shader only maps them to colours.
+// Interface of the viewer's display shaders (C++: app/viewer/compositor.h). See interface.h.
+//   view_tile.comp      a tile's values → its display buffer (packed 8-bit pixels, colour-mapped by
+//                       mode), once per change of the tile or of the mode;
+//   view_resample.comp  display buffers → the view, where a tile is not drawn 1:1 (previews,
+//                       scales between powers of two); 1:1 tiles are copied (vkCmdCopyBuffer).
+// Every value shown comes from the engine's passes (PptbfPass, ThresholdPass / StructurePipeline,
+// Synthesizer): these shaders only map values to colours and move pixels.
 #ifndef VIEW_INTERFACE_H
 #define VIEW_INTERFACE_H
 #include "interface.h"
 
-SPT_CONST(int, kViewGroupSize, 8)  // 8×8 work groups
+SPT_CONST(int, kViewGroupX, 32)  // 32×8 work groups (llvmpipe pays per group)
+SPT_CONST(int, kViewGroupY, 8)
 
-// ---- bindings (set 0) ----
-SPT_CONST(int, kViewBindingField, 0)     // storage: float field[pitch·rows] (PptbfPass value vv)
-SPT_CONST(int, kViewBindingBinary, 1)    // storage: uint binary[] (ThresholdPass, 0/1)
-SPT_CONST(int, kViewBindingDistance, 2)  // storage: float distance[] (JumpFloodPass, level pixels)
-SPT_CONST(int, kViewBindingGuidance, 3)  // storage: GuidancePixel[] {code, χ, label, reserved}
-SPT_CONST(int, kViewBindingColour, 4)    // storage: vec4 colour[] (Synthesizer maps, first map)
-SPT_CONST(int, kViewBindingOut, 5)       // storage: uint view[viewWidth·viewHeight], row 0 = top
-SPT_CONST(int, kViewBindingParams, 6)    // storage: VIEW_PARAMS (below)
-SPT_CONST(int, kViewBindingCount, 7)
+// ---- view_tile.comp bindings (set 0) ----
+SPT_CONST(int, kTileBindingField, 0)     // storage: float field[pitch·pitch] (PptbfPass value vv)
+SPT_CONST(int, kTileBindingBinary, 1)    // storage: uint binary[] (ThresholdPass, 0/1)
+SPT_CONST(int, kTileBindingDistance, 2)  // storage: float distance[] (JumpFloodPass)
+SPT_CONST(int, kTileBindingGuidance, 3)  // storage: GuidancePixel[] {code, χ, label, reserved}
+SPT_CONST(int, kTileBindingColour, 4)    // storage: vec4 colour[] (Synthesizer, the first map)
+SPT_CONST(int, kTileBindingDisplay, 5)   // storage: uint display[size·size], row 0 = the tile's TOP row
+SPT_CONST(int, kTileBindingParams, 6)    // storage: the display constants (below)
+SPT_CONST(int, kTileBindingCount, 7)
 
-// ---- modes ----
+// ---- modes: view_tile.comp's specialization constant 0 ----
 SPT_CONST(int, kViewModeField, 0)     // grey = spt render's field byte trunc(vv / fmax · 255)
 SPT_CONST(int, kViewModeBinary, 1)    // white = foreground
 SPT_CONST(int, kViewModeDistance, 2)  // signed distance: warm inside, cool outside, isolines
@@ -34,20 +38,22 @@ SPT_CONST(int, kViewModeCount, 8)
 // without relying on the device's division.
 SPT_CONST(int, kViewFieldThresholds, 256)
 
-// ---- push constants of one draw ----
-// Screen pixel (x, y) (y = 0 the top row) of the rectangle [x0, x1) × [y0, y1) shows tile pixel
+// Tile pixel (i, j) (j = 0 the bottom row of the core) is read at (i + offset) + (j + offset)·pitch.
+#define VIEW_TILE_PUSH_FIELDS(F) \
+    F(int, size) F(int, pitch) F(int, offset) \
+    F(int, nLabels)   /* guidance mode: N; texture mode: the map's channel count */ \
+    F(int, swapRB)    /* 1: the display is B, G, R, A in memory (the swapchain's order) */
+
+// ---- view_resample.comp: binding 0 = a tile's display (read), 1 = the view (write) ----
+SPT_CONST(int, kResampleBindingDisplay, 0)
+SPT_CONST(int, kResampleBindingView, 1)
+// Screen pixel (x, y) (y = 0 the top row) of [x0, x1) × [y0, y1) shows tile pixel
 //   i = floor(ax + x·b + 0.5),  j = floor(ay + (viewHeight − 1 − y)·b + 0.5)
-// (tile pixel (0, 0) = the bottom-left of the tile's core), read at index
-//   (i + offset) + (j + offset)·pitch
-// of the slot's buffers; outside [0, tileSize) the pixel is left alone.
-#define VIEW_PUSH_FIELDS(F) \
-    F(ivec4, rect)        /* x0, y0, x1, y1 */ \
+// (tile pixel (0, 0) = the bottom-left of the tile's core; display row size − 1 − j); outside
+// [0, size) the pixel is left alone.
+#define VIEW_RESAMPLE_PUSH_FIELDS(F) \
+    F(ivec4, rect) \
     F(float, ax) F(float, ay) F(float, b) \
-    F(int, viewWidth) F(int, viewHeight) \
-    F(int, tileSize) F(int, pitch) F(int, offset) \
-    F(int, mode) \
-    F(int, nLabels)          /* guidance mode: N; texture mode: the map's channel count */ \
-    F(float, distanceScale)  /* level pixels → finest display pixels */ \
-    F(int, swapRB)           /* 1: the view buffer is B, G, R, A in memory */
+    F(int, viewWidth) F(int, viewHeight) F(int, size)
 
 #endif
