@@ -1,0 +1,224 @@
+// spt view under a private Xvfb (tests/support/xvfb.h), driven by --script, validation layer on
+// (CTest sets SPT_VALIDATION=1; the viewer exits with 3 on any validation message).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "engine/io/atomic_file.h"
+#include "engine/io/image_io.h"
+#include "engine/pptbf/params.h"
+#include "support/run_cli.h"
+#include "support/temp_dir.h"
+#include "support/xvfb.h"
+
+namespace spt::test {
+namespace {
+namespace fs = std::filesystem;
+
+struct Rgb {
+  int width = 0, height = 0;
+  std::vector<uint8_t> px;  // RGB, top row first
+  uint8_t at(int x, int y, int c) const { return px[(size_t(y) * width + x) * 3 + c]; }
+};
+
+Rgb readRgb(const fs::path& p) {
+  const io::Image im = io::readImage(p);
+  Rgb r;
+  r.width = im.width;
+  r.height = im.height;
+  r.px.resize(size_t(im.width) * im.height * 3);
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x)
+      for (int c = 0; c < 3; ++c)
+        r.px[(size_t(y) * im.width + x) * 3 + c] =
+            uint8_t(std::lround(im.at(x, y, std::min(c, im.channels - 1)) * 255.0f));
+  return r;
+}
+
+class ViewerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const std::string why = ensureXvfb();
+    ASSERT_EQ(why, "") << why;
+  }
+  fs::path dir() const {
+    const fs::path d = freshTempDir("spt-viewer-test") /
+                       ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    fs::create_directories(d);
+    return d;
+  }
+  // Runs spt view with `script` (written to a file) and `args`; expects a clean exit.
+  CliResult view(const std::string& script, std::vector<std::string> args, bool expectClean = true) {
+    const fs::path s = dir() / "script.txt";
+    std::ofstream(s) << script;
+    std::vector<std::string> all = {"view", "--script", s.string()};
+    all.insert(all.end(), args.begin(), args.end());
+    CliResult r = runSpt(all);
+    if (expectClean) {
+      EXPECT_EQ(r.exitCode, 0) << r.err;
+      EXPECT_EQ(r.err.find("validation"), std::string::npos) << r.err;
+    }
+    return r;
+  }
+};
+
+// Fraction of white pixels of a binary screenshot (every channel 0 or 255, equal).
+double whiteFraction(const Rgb& im) {
+  size_t white = 0;
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x) {
+      EXPECT_TRUE(im.at(x, y, 0) == 0 || im.at(x, y, 0) == 255);
+      EXPECT_EQ(im.at(x, y, 0), im.at(x, y, 1));
+      white += im.at(x, y, 0) == 255;
+    }
+  return double(white) / (double(im.width) * im.height);
+}
+
+// Pixels where the screenshot differs from spt render's grey PNG (R = G = B = the PNG's byte).
+size_t diffToRender(const Rgb& shot, const Rgb& render) {
+  EXPECT_EQ(shot.width, render.width);
+  EXPECT_EQ(shot.height, render.height);
+  if (shot.width != render.width || shot.height != render.height) return SIZE_MAX;
+  size_t n = 0;
+  for (int y = 0; y < shot.height; ++y)
+    for (int x = 0; x < shot.width; ++x)
+      for (int c = 0; c < 3; ++c) n += shot.at(x, y, c) != render.at(x, y, 0);
+  return n;
+}
+
+// A drag by (dx, dy) moves the content with the mouse: b(x + dx, y + dy) == a(x, y) on the overlap.
+void expectShifted(const Rgb& a, const Rgb& b, int dx, int dy) {
+  ASSERT_EQ(a.width, b.width);
+  ASSERT_EQ(a.height, b.height);
+  size_t compared = 0, different = 0, changed = 0;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      const int bx = x + dx, by = y + dy;
+      if (bx < 0 || by < 0 || bx >= b.width || by >= b.height) continue;
+      for (int c = 0; c < 3; ++c) {
+        ++compared;
+        different += a.at(x, y, c) != b.at(bx, by, c);
+        changed += a.at(x, y, c) != b.at(x, y, c);
+      }
+    }
+  EXPECT_GT(compared, size_t(a.width) * a.height);  // a real overlap
+  EXPECT_EQ(different, 0u) << "of " << compared;
+  EXPECT_GT(changed, compared / 50) << "the view did not move";
+}
+
+TEST_F(ViewerTest, PanShiftsTheViewExactlyInBinaryMode) {
+  const fs::path d = dir();
+  view("wait-idle 90000\nscreenshot " + (d / "a.png").string() + "\ndrag 37 -21 3\nwait-idle 90000\nscreenshot " +
+           (d / "b.png").string() + "\nquit\n",
+       {"--size", "320x240", "--preset", "cells/stones_seg_scrop", "--origin", "100,-60"});
+  const Rgb a = readRgb(d / "a.png"), b = readRgb(d / "b.png");
+  const double w = whiteFraction(a);
+  EXPECT_GT(w, 0.2);
+  EXPECT_LT(w, 0.9);
+  expectShifted(a, b, 37, -21);
+}
+
+TEST_F(ViewerTest, ScreenshotEqualsSptRenderInBinaryAndFieldModes) {
+  const fs::path d = dir();
+  // A window away from the origin at a coarse and a fine power-of-two scale, in both modes (its
+  // origin on the scale's pixel lattice: the viewer's views always are).
+  view("wait-idle 90000\nscreenshot " + (d / "binary.png").string() + "\nset mode field\nwait-idle 90000\nscreenshot " +
+           (d / "field.png").string() + "\nzoom 4 0 239\nset mode binary\nwait-idle 90000\nscreenshot " +
+           (d / "binary_fine.png").string() + "\nquit\n",
+       {"--size", "300x240", "--preset", "cells/TexturesCom_FloorsRounded0112_S_seg_scrop", "--origin", "-1234,566",
+        "--scale", "2"});
+  const CliResult r = runSpt({"render", "--preset", "cells/TexturesCom_FloorsRounded0112_S_seg_scrop", "--size",
+                              "300x240", "--origin", "-1234,566", "--scale", "2", "--binary", (d / "rb.png").string(),
+                              "--field", (d / "rf.png").string()});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  // zoom 4 about the bottom-left pixel keeps the origin: scale 2 → 0.5.
+  const CliResult r2 = runSpt({"render", "--preset", "cells/TexturesCom_FloorsRounded0112_S_seg_scrop", "--size",
+                               "300x240", "--origin", "-1234,566", "--scale", "0.5", "--binary",
+                               (d / "rb_fine.png").string()});
+  ASSERT_EQ(r2.exitCode, 0) << r2.err;
+  const Rgb binary = readRgb(d / "binary.png");
+  EXPECT_EQ(diffToRender(binary, readRgb(d / "rb.png")), 0u);
+  EXPECT_EQ(diffToRender(readRgb(d / "field.png"), readRgb(d / "rf.png")), 0u);
+  EXPECT_EQ(diffToRender(readRgb(d / "binary_fine.png"), readRgb(d / "rb_fine.png")), 0u);
+  const double w = whiteFraction(binary);
+  EXPECT_GT(w, 0.1);
+  EXPECT_LT(w, 0.95);
+}
+
+TEST_F(ViewerTest, ThresholdMovesTheCoverageAsSptRenderDoes) {
+  const fs::path d = dir();
+  view("wait-idle 90000\nset threshold 0.3\nwait-idle 90000\nscreenshot " + (d / "t3.png").string() +
+           "\nset threshold 0.7\nwait-idle 90000\nscreenshot " + (d / "t7.png").string() + "\nquit\n",
+       {"--size", "256x200", "--preset", "cells/stones_seg_scrop"});
+  const double w3 = whiteFraction(readRgb(d / "t3.png")), w7 = whiteFraction(readRgb(d / "t7.png"));
+  // The threshold is the foreground fraction of the statistics window (origin 0, 400²), which
+  // this view overlaps: the coverage follows it.
+  EXPECT_NEAR(w3, 0.3, 0.1);
+  EXPECT_NEAR(w7, 0.7, 0.1);
+  for (const char* t : {"0.3", "0.7"}) {
+    const std::string out = (d / (std::string("r") + t + ".png")).string();
+    const CliResult r = runSpt({"render", "--preset", "cells/stones_seg_scrop", "--size", "256x200", "--threshold", t,
+                                "--binary", out});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(diffToRender(readRgb(d / (std::string("t") + (t[2] == '3' ? "3" : "7") + ".png")), readRgb(out)), 0u)
+        << t;
+  }
+}
+
+TEST_F(ViewerTest, ResizeMinimizeRestoreKeepTheView) {
+  const fs::path d = dir();
+  view("wait-idle 90000\nresize 200 150\nwait-frames 3\nwait-idle 90000\nscreenshot " + (d / "small.png").string() +
+           "\nminimize\nwait-frames 5\nrestore\nwait-frames 3\nwait-idle 90000\nscreenshot " +
+           (d / "restored.png").string() + "\nquit\n",
+       {"--size", "320x240", "--preset", "cells/stones_seg_scrop"});
+  const Rgb small = readRgb(d / "small.png"), restored = readRgb(d / "restored.png");
+  ASSERT_EQ(small.width, 200);
+  ASSERT_EQ(small.height, 150);
+  // The top-left world point stays: the 200×150 view's origin is (0, (240 − 150)·1).
+  const CliResult r = runSpt({"render", "--preset", "cells/stones_seg_scrop", "--size", "200x150", "--origin", "0,90",
+                              "--binary", (d / "r.png").string()});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(diffToRender(small, readRgb(d / "r.png")), 0u);
+  EXPECT_EQ(diffToRender(restored, readRgb(d / "r.png")), 0u);
+}
+
+TEST_F(ViewerTest, BadFilesGiveOneLineEachAndLoseNothing) {
+  const fs::path d = dir();
+  std::ofstream(d / "bad_params.txt") << "0.5\n1 2 3\n";
+  std::ofstream(d / "not_an_image.png") << "hello";
+  const CliResult r =
+      view("wait-idle 90000\nset exemplar " + (d / "missing.png").string() + "\ndrop " + (d / "bad_params.txt").string() +
+               "\nset structure " + (d / "not_an_image.png").string() + "\nset jittering nan\nset window_shape 9\n"
+               "wait-idle 90000\nscreenshot " + (d / "after.png").string() + "\nquit\n",
+           {"--size", "200x160", "--preset", "cells/stones_seg_scrop"}, false);
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  // One line per bad input, naming it; nothing else on stderr.
+  EXPECT_EQ(lineCount(r.err), 4) << r.err;
+  EXPECT_NE(r.err.find("missing.png"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("bad_params.txt"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("not_an_image.png"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("jittering"), std::string::npos) << r.err;
+  // window shape 9 is clamped to 3 (no message), so the view is that of the edited file.
+  pptbf::Params p = pptbf::parseParams(io::readTextFile(fs::path(SPT_SOURCE_DIR) / "presets/cells/stones_seg_scrop_pptbf_params.txt"), "stones");
+  p.p[8] = 3;
+  io::writeTextFile(d / "edited.txt", p.toText());
+  const CliResult rr = runSpt({"render", "--params", (d / "edited.txt").string(), "--size", "200x160", "--binary",
+                               (d / "r.png").string()});
+  ASSERT_EQ(rr.exitCode, 0) << rr.err;
+  EXPECT_EQ(diffToRender(readRgb(d / "after.png"), readRgb(d / "r.png")), 0u);
+}
+
+TEST_F(ViewerTest, BadScriptIsRefusedBeforeTheWindowOpens) {
+  const CliResult r = view("wait-idle\nfly 3\n", {"--size", "64x64"}, false);
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_EQ(lineCount(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find(":2: unknown action 'fly'"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace spt::test
