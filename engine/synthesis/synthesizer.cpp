@@ -290,8 +290,13 @@ void Synthesizer::Workspace::State::makeSets() {
   setsGeneration = syn.pipelineGeneration_;
 }
 
-void Synthesizer::record(vk::Sequence& seq, const Rect& window, GuidanceSource& guidance, Workspace& wsp,
-                         bool readBack, bool withMaps) {
+void Synthesizer::record(vk::Sequence& first, const Rect& window, GuidanceSource& guidance, Workspace& wsp,
+                         bool readBack, bool withMaps, const Split& split) {
+  vk::Sequence* part = &first;  // the sequence being recorded (a new one after each split)
+  auto seq = [&]() -> vk::Sequence& { return *part; };
+  auto cut = [&] {
+    if (split) part = &split(*part);
+  };
   Workspace::State& ws = *wsp.s_;
   const ExemplarAnalysis& ex = *ex_;
   const auto plan = planLevels(window, params_, ex.levels);
@@ -316,21 +321,25 @@ void Synthesizer::record(vk::Sequence& seq, const Rect& window, GuidanceSource& 
   ws.tsLevel.clear();
   auto stamp = [&](PassKind kind) {
     if (!ts) return;
-    timestamps.write(seq, uint32_t(ws.tsKind.size()));
+    timestamps.write(seq(), uint32_t(ws.tsKind.size()));
     ws.tsKind.push_back(int(kind));
   };
   // Earlier work on this workspace's buffers (a previous window's passes and copies) first.
-  vk::beforeTransferWrite(seq);
-  vk::computeBarrier(seq);
-  if (ts) timestamps.reset(seq);
+  vk::beforeTransferWrite(seq());
+  vk::computeBarrier(seq());
+  if (ts) timestamps.reset(seq());
   ws.tsLevel.push_back(0);
   stamp(kGuidancePass);
-  for (int k = ex.levels - 1; k >= 0; --k) guidance.record(seq, k, plan[k].rect, ws.level[k].guide);
-  vk::computeBarrier(seq);
+  for (int k = ex.levels - 1; k >= 0; --k) {
+    guidance.record(seq(), k, plan[k].rect, ws.level[k].guide);
+    if (k > 0) cut();
+  }
+  vk::computeBarrier(seq());
   stamp(kGuidancePass);
   ws.tsLevel.push_back(uint32_t(ws.tsKind.size()) - 1);
 
   for (int k = ex.levels - 1; k >= 0; --k) {
+    cut();
     Workspace::State::Level& L = ws.level[k];
     const LevelPlan& pl = plan[k];
     const Rect& r = pl.rect;
@@ -339,22 +348,22 @@ void Synthesizer::record(vk::Sequence& seq, const Rect& window, GuidanceSource& 
       InitPush ip{origin(r), size(r), exSize, k, pl.spacing, p.initBlock, p.initCandidates,
                   p.seed, p.guidanceQ(), p.lambdaQ()};
       const uint32_t blocks = uint32_t((r.w / p.initBlock) * (r.h / p.initBlock));
-      init_->dispatch(seq, L.initSet, &ip, vk::groupsFor(blocks, 64));
-      vk::computeBarrier(seq);
+      init_->dispatch(seq(), L.initSet, &ip, vk::groupsFor(blocks, 64));
+      vk::computeBarrier(seq());
       stamp(kInitPass);
       // Jitter of the initialization: state → scratch, copied back (src and dst stay distinct).
       UpsamplePush up{origin(r), size(r), origin(r), size(r), exSize, k, pl.spacing, 0, p.seed, p.jitterQ(k)};
-      upsample_->dispatch(seq, L.jitterSet, &up, gx, gy);
-      vk::computeBarrier(seq);
+      upsample_->dispatch(seq(), L.jitterSet, &up, gx, gy);
+      vk::computeBarrier(seq());
       stamp(kUpsamplePass);
-      vk::recordCopy(seq, L.scratch, L.state, size_t(r.area()) * sizeof(glm::ivec2));
-      vk::transferBarrier(seq);
+      vk::recordCopy(seq(), L.scratch, L.state, size_t(r.area()) * sizeof(glm::ivec2));
+      vk::transferBarrier(seq());
       stamp(kCopyPass);
     } else {
       const Rect& pr = plan[k + 1].rect;
       UpsamplePush up{origin(r), size(r), origin(pr), size(pr), exSize, k, pl.spacing, 1, p.seed, p.jitterQ(k)};
-      upsample_->dispatch(seq, L.upSet, &up, gx, gy);
-      vk::computeBarrier(seq);
+      upsample_->dispatch(seq(), L.upSet, &up, gx, gy);
+      vk::computeBarrier(seq());
       stamp(kUpsamplePass);
     }
     for (int pass = 0; pass < pl.passes; ++pass)
@@ -363,12 +372,12 @@ void Synthesizer::record(vk::Sequence& seq, const Rect& window, GuidanceSource& 
                        p.randomSamples, p.randomRadius, p.guidanceQ(k, ex.levels), p.lambdaQ(), p.penaltyQ(),
                        ex.kCoherence, p.kPenaltyQ(), p.coherenceQ(), p.signQ()};
         const uint32_t cx = vk::groupsFor(uint32_t(r.w + 1) / 2, 8), cy = vk::groupsFor(uint32_t(r.h + 1) / 2, 8);
-        correct_->dispatch(seq, L.correctSet, &cp, cx, cy);
-        vk::computeBarrier(seq);
+        correct_->dispatch(seq(), L.correctSet, &cp, cx, cy);
+        vk::computeBarrier(seq());
         stamp(kCorrectPass);
         CommitPush mp{origin(r), size(r), par};
-        commit_->dispatch(seq, L.commitSet, &mp, cx, cy);
-        vk::computeBarrier(seq);
+        commit_->dispatch(seq(), L.commitSet, &mp, cx, cy);
+        vk::computeBarrier(seq());
         stamp(kCommitPass);
       }
     ws.tsLevel.push_back(uint32_t(ws.tsKind.size()) - 1);
@@ -376,8 +385,8 @@ void Synthesizer::record(vk::Sequence& seq, const Rect& window, GuidanceSource& 
   // The lookup's set follows the workspace's buffers (made with the other sets).
   LookupPush lp{origin(plan[0].rect), size(plan[0].rect), origin(window), size(window), exSize,
                 int(ex.maps.size())};
-  lookup_->dispatch(seq, ws.lookupSet, &lp, vk::groupsFor(uint32_t(window.w), 8), vk::groupsFor(uint32_t(window.h), 8));
-  vk::computeBarrier(seq);
+  lookup_->dispatch(seq(), ws.lookupSet, &lp, vk::groupsFor(uint32_t(window.w), 8), vk::groupsFor(uint32_t(window.h), 8));
+  vk::computeBarrier(seq());
   stamp(kLookupPass);
   ws.tsLevel.push_back(uint32_t(ws.tsKind.size()) - 1);
   if (!ts) ws.tsLevel.clear();
@@ -391,14 +400,14 @@ void Synthesizer::record(vk::Sequence& seq, const Rect& window, GuidanceSource& 
     };
     ensure(ws.readCoords, wn * sizeof(glm::ivec2));
     ensure(ws.readGuide, gn * sizeof(glm::vec4));
-    vk::recordCopy(seq, ws.outCoords, ws.readCoords, wn * sizeof(glm::ivec2));
-    vk::recordCopy(seq, ws.level[0].guide, ws.readGuide, gn * sizeof(glm::vec4));
+    vk::recordCopy(seq(), ws.outCoords, ws.readCoords, wn * sizeof(glm::ivec2));
+    vk::recordCopy(seq(), ws.level[0].guide, ws.readGuide, gn * sizeof(glm::vec4));
     ws.readMapsValid = withMaps && !ex.maps.empty();
     if (ws.readMapsValid) {
       ensure(ws.readMaps, ex.maps.size() * wn * sizeof(glm::vec4));
-      vk::recordCopy(seq, ws.outMaps, ws.readMaps, ex.maps.size() * wn * sizeof(glm::vec4));
+      vk::recordCopy(seq(), ws.outMaps, ws.readMaps, ex.maps.size() * wn * sizeof(glm::vec4));
     }
-    vk::transferBarrier(seq);
+    vk::transferBarrier(seq());
   }
 }
 

@@ -18,6 +18,7 @@
 #include <glm/vec2.hpp>
 #include <glm/vec4.hpp>
 
+#include <functional>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -87,8 +88,14 @@ class Synthesizer {
   // Records the whole synthesis of `window` (finest-level absolute pixels) into seq; guidance is
   // asked for every level's rectangle (GuidanceSource::record, inside seq). readBack: also copies
   // the outputs (maps only withMaps) and the finest guidance to the workspace's host buffers.
+  // Splitting (interactive callers: a CPU device runs one submission at a time and a window's
+  // frame waits behind it): `split`, when given, is called between the guidance of two levels,
+  // after the guidance, and between two levels' passes, with the sequence recorded so far; it
+  // returns the sequence to record the rest into (the caller submits the parts in order). The
+  // commands, and so the results, are the same.
+  using Split = std::function<vk::Sequence&(vk::Sequence& recorded)>;
   void record(vk::Sequence& seq, const Rect& window, GuidanceSource& guidance, Workspace& ws, bool readBack = false,
-              bool withMaps = true);
+              bool withMaps = true, const Split& split = {});
 
   // Convenience on the Synthesizer's own workspace: record + submit + download.
   SynthesisResult synthesize(const Rect& window, GuidanceSource& guidance, bool withMaps = true);
