@@ -1,8 +1,114 @@
 #pragma once
-// TextureTiles: texture mode (filled in by the texture commit).
+// TextureTiles: texture mode — the colour of the infinite semi-procedural texture, tile by tile,
+// from a synthesis::Session (the engine's `spt synth` job: exemplar analysis, procedural guidance,
+// Synthesizer). The session is built on a background thread (the exemplar analysis takes about a
+// second) while the structure tiles show a preview; each tile is then one synthesized window
+// (Synthesizer::record into the tile's own submission, its first map copied into the slot).
+// Windows of the infinite texture are seamless, so tiles synthesized alone agree with each other
+// and with `spt synth` of any larger window.
+//
+// What `spt synth` would be given decides the generation: exemplar, structure, PPTBF parameters
+// (a rebuild), threshold, χ, ε (host-only changes of the session's guidance) and seed.
+#include <glm/vec4.hpp>
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <future>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "app/viewer/tile_cache.h"
+#include "engine/synthesis/session.h"
+#include "engine/vk/sequence.h"
+#include "engine/vk/timestamps.h"
+
 namespace spt::viewer {
+
+struct TextureInputs {
+  std::string exemplar, structure;       // absolute paths
+  std::string paramsSource, paramsName;  // "preset" + name | "file" + path (an edited set: a saved file)
+  std::optional<double> threshold;       // a foreground fraction overriding the file's
+  double chi = 1.0, epsilon = 0.02;
+  uint32_t seed = 1;
+  int exemplarWidth = 0;                 // gives the scale before the session is built
+  bool operator==(const TextureInputs&) const = default;
+};
+
 class TextureTiles {
  public:
-  bool ready() const { return false; }
+  TextureTiles(vk::Context& ctx, TileCache& cache);
+  ~TextureTiles();
+
+  // New inputs: a new generation; exemplar, structure or parameters → the session is rebuilt in
+  // the background (the previous one keeps serving nothing: its tiles stay on screen).
+  void setInputs(const TextureInputs& in);
+  const TextureInputs& inputs() const { return inputs_; }
+  bool configured() const { return !inputs_.exemplar.empty() && !inputs_.structure.empty(); }
+  uint64_t generation() const { return generation_; }
+  // The session of the current generation is built.
+  bool ready() const { return session_ != nullptr && sessionGeneration_ == buildGeneration_; }
+  bool building() const { return build_.valid(); }
+  // World units per texture output pixel (spt synth's scale; 400 / exemplar width by default).
+  double scale() const { return scale_; }
+  int channels() const { return channels_; }
+  glm::vec4 previewForeground() const { return fg_; }
+  glm::vec4 previewBackground() const { return bg_; }
+  const synthesis::Session* session() const { return session_.get(); }
+
+  // Adopts a finished build (its error, if any, is returned once) and applies finished tiles.
+  std::optional<std::string> poll();
+  // A tile's synthesis is recorded at once, in parts (Synthesizer::record's split: the guidance of
+  // each level, each level's passes), and the parts are submitted over the following frames.
+  bool busy() const { return !parts_.empty(); }
+  const TileKey* jobTile() const { return parts_.empty() ? nullptr : &jobKey_; }
+  // Records `tile`'s synthesis (when no job is running); false if it cannot start.
+  bool startTile(Tile& tile, uint64_t frame);
+  // Submits the running job's next parts within `budgetMs` (at least one); returns their estimate.
+  double continueJob(double budgetMs);
+  // Drops the running job's parts not submitted yet (its tile left the view or is outdated).
+  void dropJob();
+  bool needsWork(const Tile& t) const { return ready() && t.key.generation == generation_ && !t.textureSubmitted; }
+  double estimatedTileMs() const { return tileMs_; }
+  int inFlight() const { return int(inFlight_.size()); }
+  void drain();
+
+ private:
+  struct Built {
+    std::unique_ptr<synthesis::Session> session;
+    glm::vec4 fg{0.5f}, bg{0.5f};
+    int channels = 3;
+    uint64_t generation = 0;
+  };
+  struct InFlight {
+    vk::Sequence seq;
+    std::unique_ptr<vk::Timestamps> timestamps;
+    std::function<void()> done;
+  };
+  void applySettings();
+  void startBuild();
+
+  vk::Context& ctx_;
+  TileCache& cache_;
+  TextureInputs inputs_;
+  uint64_t generation_ = 1, buildGeneration_ = 0, sessionGeneration_ = 0;
+  std::future<Built> build_;
+  bool rebuildPending_ = false;  // inputs changed while a build ran: build again when it is done
+  std::unique_ptr<synthesis::Session> session_;
+  std::unique_ptr<synthesis::Synthesizer::Workspace> workspace_;
+  double scale_ = 1.0;
+  int channels_ = 3;
+  glm::vec4 fg_{0.5f}, bg_{0.5f};
+  std::deque<InFlight> inFlight_;
+  // The job being submitted: its recorded parts, front first.
+  std::deque<std::unique_ptr<vk::Sequence>> parts_;
+  std::unique_ptr<vk::Timestamps> jobTimestamps_;
+  TileKey jobKey_{};
+  uint64_t jobSerial_ = 0;
+  int jobParts_ = 1;
+  std::vector<std::unique_ptr<vk::Timestamps>> freeTimestamps_;
+  double tileMs_ = 150.0;
 };
+
 }  // namespace spt::viewer

@@ -29,6 +29,7 @@
 #include "engine/io/image_io.h"
 #include "engine/io/presets.h"
 #include "engine/pptbf/normalize.h"
+#include "engine/synthesis/recipe.h"
 #include "engine/vk/check.h"
 #include "engine/vk/sequence.h"
 #include "engine/vk/timestamps.h"
@@ -103,7 +104,7 @@ ViewerApp::ViewerApp(const ViewerOptions& o) : options_(o), start_(std::chrono::
   compositor_ = std::make_unique<Compositor>(*ctx_);
   cache_ = std::make_unique<TileCache>(*ctx_, o.cacheMiB << 20, structure::JfaConfig{});
   structure_ = std::make_unique<StructureTiles>(*ctx_, *cache_);
-  texture_ = std::make_unique<TextureTiles>();
+  texture_ = std::make_unique<TextureTiles>(*ctx_, *cache_);
   exporter_ = std::make_unique<Exporter>(o.context);
   panels_ = std::make_unique<Panels>(*this);
   panelsVisible_ = !o.hidePanels;
@@ -120,6 +121,12 @@ ViewerApp::ViewerApp(const ViewerOptions& o) : options_(o), start_(std::chrono::
   structure_->setLabels(doc_.labels);
   if (doc_.threshold) structure_->setForegroundFraction(*doc_.threshold);
   applyParams(doc_.params, false);
+  if (!o.exemplar.empty()) setExemplar(o.exemplar);
+  if (!o.structure.empty()) setStructure(o.structure);
+  if (mode_ == ViewMode::Texture && !texture_->configured()) {
+    reportError("texture mode needs --exemplar and --structure");
+    mode_ = ViewMode::Binary;
+  }
   lastFrameStartMs_ = nowMs();
 }
 
@@ -143,7 +150,8 @@ double ViewerApp::nowMs() const {
 }
 
 bool ViewerApp::idle() const {
-  return viewComplete_ && structure_->inFlight() == 0 && !exporter_->busy() && screenshotPaths_.empty();
+  return viewComplete_ && structure_->inFlight() == 0 && texture_->inFlight() == 0 && !texture_->building() &&
+         !exporter_->busy() && screenshotPaths_.empty();
 }
 
 double ViewerApp::budgetMs() const {
@@ -174,12 +182,58 @@ void ViewerApp::applyParams(const pptbf::Params& p, bool edited) {
   doc_.params = p;
   doc_.paramsEdited = edited;
   structure_->setParams(p);
+  updateTexture();
+}
+
+std::pair<std::string, std::string> ViewerApp::paramsForCommands() {
+  if (!doc_.paramsEdited) return {doc_.paramsSource, doc_.paramsName};
+  // The edited set, saved once per content (its threshold line is the file's own: an override
+  // travels as --threshold).
+  const std::string text = doc_.params.toText();
+  const char* xdg = std::getenv("XDG_CACHE_HOME");
+  const char* home = std::getenv("HOME");
+  fs::path dir = xdg && *xdg ? fs::path(xdg) / "spt" / "view" : home && *home ? fs::path(home) / ".cache" / "spt" / "view"
+                                                                            : fs::temp_directory_path() / "spt-view";
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const fs::path file = dir / ("params-" + synthesis::textHash(text) + ".txt");
+  if (!fs::exists(file)) {
+    try {
+      io::writeTextFile(file, text);
+    } catch (const std::exception& e) {
+      reportError(e.what());
+    }
+  }
+  return {"file", file.string()};
+}
+
+void ViewerApp::updateTexture() {
+  if (!texture_) return;
+  TextureInputs in;
+  in.exemplar = doc_.exemplar;
+  in.structure = doc_.structure;
+  in.exemplarWidth = doc_.exemplarWidth;
+  if (texture_->configured() || (!in.exemplar.empty() && !in.structure.empty())) {
+    auto [source, name] = paramsForCommands();
+    in.paramsSource = source;
+    in.paramsName = name;
+  }
+  in.threshold = doc_.threshold;
+  in.chi = doc_.chi;
+  in.epsilon = doc_.epsilon;
+  in.seed = doc_.seed;
+  texture_->setInputs(in);
 }
 
 bool ViewerApp::setMode(ViewMode m) {
   if (m == ViewMode::Texture && (doc_.exemplar.empty() || doc_.structure.empty())) {
     reportError("texture mode needs an exemplar and its structure (set exemplar FILE, set structure FILE)");
     return false;
+  }
+  if (m == ViewMode::Texture && mode_ != ViewMode::Texture) {
+    // One screen pixel = one texture output pixel (spt synth's), on its lattice.
+    camera_.scale = texture_->scale();
+    camera_.snap();
   }
   mode_ = m;
   markEvent("mode", false);
@@ -261,6 +315,7 @@ bool ViewerApp::setThreshold(double t) {
   t = std::clamp(t, 0.0, 1.0);
   doc_.threshold = t;
   structure_->setForegroundFraction(t);
+  updateTexture();
   markEvent("threshold", false);
   return true;
 }
@@ -272,6 +327,7 @@ bool ViewerApp::setChi(double c) {
   }
   doc_.chi = std::clamp(c, 0.0, 1.0);
   structure_->setChi(doc_.chi);
+  updateTexture();
   markEvent("chi", false);
   return true;
 }
@@ -283,6 +339,7 @@ bool ViewerApp::setEpsilon(double e) {
   }
   doc_.epsilon = std::clamp(e, 0.0, 0.5);
   structure_->setEpsilon(doc_.epsilon);
+  updateTexture();
   markEvent("epsilon", false);
   return true;
 }
@@ -300,20 +357,23 @@ bool ViewerApp::setSeed(double s) {
     return false;
   }
   doc_.seed = uint32_t(s);
+  updateTexture();
   markEvent("seed", false);
   return true;
 }
 
 bool ViewerApp::setExemplar(const std::string& path) {
   try {
-    io::Image im = io::readImage(path, size_t(1) << 26);
-    (void)im;
+    const io::Image im = io::readImage(path, size_t(1) << 26);
+    if (std::min(im.width, im.height) < 8) throw std::invalid_argument(path + ": smaller than 8x8");
+    doc_.exemplarWidth = im.width;
   } catch (const std::exception& ex) {
     reportError(ex.what());
     return false;
   }
   doc_.exemplar = fs::absolute(path).lexically_normal().string();
   reportInfo("exemplar: " + doc_.exemplar);
+  updateTexture();
   markEvent("exemplar", false);
   return true;
 }
@@ -328,6 +388,7 @@ bool ViewerApp::setStructure(const std::string& path) {
   }
   doc_.structure = fs::absolute(path).lexically_normal().string();
   reportInfo("structure: " + doc_.structure);
+  updateTexture();
   markEvent("structure", false);
   return true;
 }
@@ -414,7 +475,13 @@ void ViewerApp::pan(double dx, double dy) {
 }
 
 void ViewerApp::zoom(double factor, double sx, double sy) {
-  camera_.zoomAbout(factor, sx, sy);
+  if (mode_ == ViewMode::Texture) {
+    // Texture tiles exist at the synthesis scale only: from 8× magnified to 2× reduced.
+    const double s0 = texture_->scale();
+    camera_.zoomAbout(factor, sx, sy, s0 / 8, s0 * 2);
+  } else {
+    camera_.zoomAbout(factor, sx, sy);
+  }
   lastInteractionMs_ = nowMs();
 }
 
@@ -471,7 +538,6 @@ void ViewerApp::updateEvents(bool complete, bool covered) {
   }
 }
 
-void ViewerApp::updateViewParams() {}
 
 // ---- the frame ----
 
@@ -583,6 +649,7 @@ void ViewerApp::frame() {
   if (script_) script_->step(*this);
   if (panelsVisible_) panels_->draw();
   structure_->poll();
+  if (auto err = texture_->poll()) reportError(*err);
   {
     bool failed = false;
     if (auto r = exporter_->takeResult(failed)) failed ? reportError(*r) : reportInfo(*r);
@@ -592,9 +659,12 @@ void ViewerApp::frame() {
   in.camera = camera_;
   in.mode = mode_;
   in.structureGeneration = structure_->generation();
+  in.textureGeneration = texture_->generation();
+  in.textureScale = texture_->scale();
+  in.textureChannels = texture_->channels();
   in.nLabels = doc_.labels;
   auto complete = [&](const Tile& t) {
-    if (t.key.kind == TileKind::Texture) return t.textureDone;
+    if (t.key.kind == TileKind::Texture) return t.textureDone && t.key.generation == texture_->generation();
     return structure_->complete(t);
   };
   auto showable = [&](const Tile& t) {
@@ -620,7 +690,8 @@ void ViewerApp::frame() {
     covered = covered && plan.positionCovered[i];
     coveredCurrent = coveredCurrent && plan.positionCurrent[i];
   }
-  viewComplete_ = structure_->statsReady() && done == plan.visibleFine;
+  viewComplete_ = structure_->statsReady() && done == plan.visibleFine &&
+                  (mode_ != ViewMode::Texture || texture_->ready());
   tilesPending_ = plan.visibleFine - done + int(plan.previewWanted.size());
   // Per visible position, how long it has shown nothing.
   const double now = nowMs();
@@ -667,7 +738,16 @@ void ViewerApp::schedule(ViewPlan& plan) {
   } done{left, budget, scheduledMs_};
   if (!structure_->statsReady()) left -= structure_->advanceStats(left);
   auto work = [&](const TileKey& key) {
-    if (key.kind == TileKind::Texture) return;
+    if (key.kind == TileKind::Texture) {
+      Tile& t = cache_->get(key);
+      t.lastUsedFrame = frame_;
+      // A synthesis is recorded in parts and submitted over frames, at least one part per frame.
+      while (left > 0 && (texture_->busy() || texture_->startTile(t, frame_))) {
+        left -= std::max(texture_->continueJob(left), 0.5);
+        if (!texture_->busy()) break;
+      }
+      return;
+    }
     Tile& t = cache_->get(key);
     t.lastUsedFrame = frame_;
     while (left > 0.5 && structure_->needsWork(t)) {
@@ -676,6 +756,12 @@ void ViewerApp::schedule(ViewPlan& plan) {
       left -= c;
     }
   };
+  // A texture job whose tile is no longer wanted (left the view, or an older generation) stops.
+  if (const TileKey* job = texture_->jobTile()) {
+    const bool wanted = std::find(plan.fineWanted.begin(), plan.fineWanted.end(), *job) != plan.fineWanted.end() ||
+                        std::find(plan.prefetch.begin(), plan.prefetch.end(), *job) != plan.prefetch.end();
+    if (!wanted) texture_->dropJob();
+  }
   // Cheap first (fields already there, new settings), then the previews, then the fine tiles,
   // then the ring around the view.
   for (const TileKey& k : plan.fineWanted)
@@ -698,6 +784,8 @@ void ViewerApp::render(ViewPlan& plan) {
   }
   ViewParams vp;
   if (const auto* th = structure_->threshold()) vp.fieldThreshold = fieldThresholds(th->stats());
+  vp.previewForeground = texture_->previewForeground();
+  vp.previewBackground = texture_->previewBackground();
   vk::Sequence seq(*ctx_);
   if (!frameTimestamps_) frameTimestamps_ = std::make_unique<vk::Timestamps>(*ctx_, 5);
   frameTimestamps_->reset(seq);

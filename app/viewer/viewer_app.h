@@ -67,6 +67,7 @@ struct ViewerDocument {
   int labels = 1;
   uint32_t seed = 1;
   std::string exemplar, structure;
+  int exemplarWidth = 0;
 };
 
 class ViewerApp {
@@ -145,7 +146,10 @@ class ViewerApp {
   void applyParams(const pptbf::Params& p, bool edited);
   void markEvent(const std::string& name, bool withPreview);
   void updateEvents(bool complete, bool covered);
-  void updateViewParams();
+  void updateTexture();
+  // The parameter file commands and the texture session read: the preset / file, or (edited)
+  // the current set saved in the cache directory.
+  std::pair<std::string, std::string> paramsForCommands();
   double budgetMs() const;
 
   ViewerOptions options_;
