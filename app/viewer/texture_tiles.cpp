@@ -40,9 +40,9 @@ void TextureTiles::setInputs(const TextureInputs& in) {
   }
   if (in.exemplarWidth > 0) scale_ = synthesis::defaultScale(in.exemplarWidth);
   buildGeneration_ = generation_;
-  // One build at a time: a newer request waits for the running one (whose result is then dropped).
-  if (build_.valid()) rebuildPending_ = true;
-  else startBuild();
+  // Started by the next poll (after a frame is shown); one build at a time: a newer request waits
+  // for the running one, whose result is then dropped.
+  rebuildPending_ = true;
 }
 
 void TextureTiles::startBuild() {
@@ -97,16 +97,12 @@ std::optional<std::string> TextureTiles::poll() {
     InFlight f = std::move(inFlight_.front());
     inFlight_.pop_front();
     if (f.timestamps) {
-      const double ms = f.timestamps->elapsedMs(0, 1);
-      if (ms > 0) tileMs_ = 0.7 * tileMs_ + 0.3 * ms;
+      jobDeviceMs_ += f.timestamps->elapsedMs(0, 1);
       freeTimestamps_.push_back(std::move(f.timestamps));
     }
     if (f.done) f.done();
-    if (std::getenv("SPT_VIEW_DEBUG") && workspace_) {
-      for (auto& [name, ms] : workspace_->passTimings()) std::fprintf(stderr, "%s %.1f  ", name, ms);
-      std::fprintf(stderr, "| tile %.1f ms\n", tileMs_);
-    }
   }
+  if (!build_.valid() && rebuildPending_) startBuild();
   if (!build_.valid() || build_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return std::nullopt;
   try {
     Built b = build_.get();
@@ -129,30 +125,39 @@ std::optional<std::string> TextureTiles::poll() {
   }
 }
 
+TextureTiles::Part& TextureTiles::newPart() {
+  Part p{std::make_unique<vk::Sequence>(ctx_), nullptr};
+  if (ctx_.hasTimestamps()) {
+    if (freeTimestamps_.empty()) freeTimestamps_.push_back(std::make_unique<vk::Timestamps>(ctx_, 2));
+    p.timestamps = std::move(freeTimestamps_.back());
+    freeTimestamps_.pop_back();
+    p.timestamps->reset(*p.seq);
+    p.timestamps->write(*p.seq, 0);
+  }
+  parts_.push_back(std::move(p));
+  return parts_.back();
+}
+
+void TextureTiles::endPart(Part& p) {
+  if (p.timestamps) p.timestamps->write(*p.seq, 1);
+}
+
 bool TextureTiles::startTile(Tile& tile, uint64_t frame) {
   if (busy() || !needsWork(tile)) return false;
   if (!tile.slot && !cache_.assignSlot(tile, frame)) return false;
   const int t = tileSize(TileKind::Texture);
   const synthesis::Rect rect{int(tile.key.tx) * t, int(tile.key.ty) * t, t, t};
-  parts_.push_back(std::make_unique<vk::Sequence>(ctx_));
-  if (ctx_.hasTimestamps()) {
-    if (freeTimestamps_.empty()) freeTimestamps_.push_back(std::make_unique<vk::Timestamps>(ctx_, 2));
-    jobTimestamps_ = std::move(freeTimestamps_.back());
-    freeTimestamps_.pop_back();
-    jobTimestamps_->reset(*parts_.back());
-    jobTimestamps_->write(*parts_.back(), 0);
-  }
-  session_->synthesizer().record(*parts_.back(), rect, session_->guidance(), *workspace_, false, true,
+  session_->synthesizer().record(*newPart().seq, rect, session_->guidance(), *workspace_, false, true,
                                  [this](vk::Sequence&) -> vk::Sequence& {
-                                   parts_.push_back(std::make_unique<vk::Sequence>(ctx_));
-                                   return *parts_.back();
+                                   endPart(parts_.back());
+                                   return *newPart().seq;
                                  });
   // The first map (the exemplar's colour) of the window into the slot.
-  vk::Sequence& last = *parts_.back();
+  vk::Sequence& last = *parts_.back().seq;
   vk::beforeTransferWrite(last);
   vk::recordCopy(last, workspace_->maps(), tile.slot->colour, size_t(t) * t * 16);
   vk::transferBarrier(last);
-  if (jobTimestamps_) jobTimestamps_->write(last, 1);
+  endPart(parts_.back());
   jobKey_ = tile.key;
   jobSerial_ = tile.serial;
   jobParts_ = int(parts_.size());
@@ -166,20 +171,21 @@ double TextureTiles::continueJob(double budgetMs) {
   const double perPart = tileMs_ / std::max(jobParts_, 1);
   double used = 0;
   while (!parts_.empty() && (used == 0 || used + perPart <= budgetMs)) {
-    InFlight f{std::move(*parts_.front()), nullptr, {}};
+    InFlight f{std::move(*parts_.front().seq), std::move(parts_.front().timestamps), {}};
     parts_.pop_front();
-    if (parts_.empty()) {  // the last part: the tile is done when it finishes
-      f.timestamps = std::move(jobTimestamps_);
-      const TileKey key = jobKey_;
-      const uint64_t serial = jobSerial_;
-      f.done = [this, key, serial] {
-        Tile* tl = cache_.find(key);
-        if (!tl || tl->serial != serial) return;
-        --tl->pendingSequences;
-        tl->textureDone = true;
-        ++tl->contentVersion;
-      };
-    }
+    const bool last = parts_.empty();
+    const TileKey key = jobKey_;
+    const uint64_t serial = jobSerial_;
+    f.done = [this, key, serial, last] {
+      if (!last) return;
+      tileMs_ = 0.6 * tileMs_ + 0.4 * jobDeviceMs_;
+      jobDeviceMs_ = 0;
+      Tile* tl = cache_.find(key);
+      if (!tl || tl->serial != serial) return;
+      --tl->pendingSequences;
+      tl->textureDone = true;
+      ++tl->contentVersion;
+    };
     f.seq.submit();
     inFlight_.push_back(std::move(f));
     used += perPart;
@@ -189,8 +195,10 @@ double TextureTiles::continueJob(double budgetMs) {
 
 void TextureTiles::dropJob() {
   if (parts_.empty()) return;
+  for (Part& p : parts_)
+    if (p.timestamps) freeTimestamps_.push_back(std::move(p.timestamps));
   parts_.clear();  // unsubmitted: discarded (the engine's tracked state ignores them)
-  if (jobTimestamps_) freeTimestamps_.push_back(std::move(jobTimestamps_));
+  jobDeviceMs_ = 0;
   if (Tile* tl = cache_.find(jobKey_); tl && tl->serial == jobSerial_) {
     --tl->pendingSequences;
     tl->textureSubmitted = false;

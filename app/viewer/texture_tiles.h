@@ -49,7 +49,7 @@ class TextureTiles {
   uint64_t generation() const { return generation_; }
   // The session of the current generation is built.
   bool ready() const { return session_ != nullptr && sessionGeneration_ == buildGeneration_; }
-  bool building() const { return build_.valid(); }
+  bool building() const { return build_.valid() || rebuildPending_; }
   // World units per texture output pixel (spt synth's scale; 400 / exemplar width by default).
   double scale() const { return scale_; }
   int channels() const { return channels_; }
@@ -101,9 +101,16 @@ class TextureTiles {
   int channels_ = 3;
   glm::vec4 fg_{0.5f}, bg_{0.5f};
   std::deque<InFlight> inFlight_;
-  // The job being submitted: its recorded parts, front first.
-  std::deque<std::unique_ptr<vk::Sequence>> parts_;
-  std::unique_ptr<vk::Timestamps> jobTimestamps_;
+  // The job being submitted: its recorded parts, front first, each timed alone (parts wait for
+  // frames in between, so only per-part timestamps give the device time).
+  struct Part {
+    std::unique_ptr<vk::Sequence> seq;
+    std::unique_ptr<vk::Timestamps> timestamps;
+  };
+  Part& newPart();
+  void endPart(Part& p);
+  std::deque<Part> parts_;
+  double jobDeviceMs_ = 0;  // of the finished parts of the job in flight
   TileKey jobKey_{};
   uint64_t jobSerial_ = 0;
   int jobParts_ = 1;

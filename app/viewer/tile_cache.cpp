@@ -9,7 +9,7 @@ int tileSize(TileKind kind) {
   switch (kind) {
     case TileKind::Core: return 128;     // small: little waste at the view's edges (no padding to amortize)
     case TileKind::Padded: return 256;   // large: the padding costs (256 + 2·38)² / 256² = 1.68× the core
-    case TileKind::Texture: return 128;  // one synthesis per tile: short submissions
+    case TileKind::Texture: return 256;  // one synthesis per tile (in parts): small windows pay the levels' padding
   }
   return 128;
 }
