@@ -222,6 +222,40 @@ void Compositor::copyToReadback(VkCommandBuffer cmd) {
   readBgra_ = bgra_;
 }
 
+void Compositor::copyImageToReadback(VkCommandBuffer cmd, VkImage image) {
+  const size_t bytes = size_t(width_) * size_t(height_) * 4;
+  if (!readback_.valid() || readback_.size() < bytes) {
+    if (readback_.valid()) ctx_.retire(std::move(readback_));
+    readback_ = vk::Buffer(ctx_, bytes, vk::MemoryUse::Readback);
+  }
+  VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
+  b.srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  b.dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+  b.oldLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+  b.newLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+  b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  b.image = image;
+  b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr,
+                       0, nullptr, 1, &b);
+  VkBufferImageCopy region{};
+  region.bufferRowLength = uint32_t(width_);
+  region.bufferImageHeight = uint32_t(height_);
+  region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+  region.imageExtent = {uint32_t(width_), uint32_t(height_), 1};
+  vkCmdCopyImageToBuffer(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback_.handle(), 1, &region);
+  b.srcAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+  b.dstAccessMask = 0;
+  b.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+  b.newLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0, 0, nullptr, 0,
+                       nullptr, 1, &b);
+  vk::transferBarrier(cmd);  // → host reads
+  readWidth_ = width_;
+  readHeight_ = height_;
+  readBgra_ = bgra_;
+}
+
 std::vector<uint8_t> Compositor::readbackRgb() const {
   std::vector<uint8_t> rgb(size_t(readWidth_) * size_t(readHeight_) * 3);
   const auto* src = static_cast<const uint8_t*>(readback_.mapped());

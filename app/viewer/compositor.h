@@ -75,6 +75,9 @@ class Compositor {
   void copyToReadback(VkCommandBuffer cmd);
   // RGB8, top row first, of the last copyToReadback.
   std::vector<uint8_t> readbackRgb() const;
+  // After the render pass: the presented image (view + panels) into the readback buffer, back in
+  // PRESENT_SRC layout (window screenshots; readbackRgb() then gives it).
+  void copyImageToReadback(VkCommandBuffer cmd, VkImage image);
   int width() const { return width_; }
   int height() const { return height_; }
   int conversions() const { return conversions_; }

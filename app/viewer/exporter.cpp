@@ -5,7 +5,10 @@
 #include <cmath>
 #include <filesystem>
 
+#include "app/spt/synth_output.h"
 #include "engine/io/atomic_file.h"
+#include "engine/io/staged_dir.h"
+#include "engine/synthesis/session.h"
 #include "engine/io/image_io.h"
 #include "engine/pptbf/field_renderer.h"
 #include "engine/pptbf/normalize.h"
@@ -49,11 +52,19 @@ bool Exporter::start(ExportJob job, std::string& error) {
       return false;
     }
   }
-  try {
-    io::checkWritable(job.path);
-  } catch (const std::exception& e) {
-    error = e.what();
-    return false;
+  if (job.mode == ViewMode::Texture) {
+    if (job.width < 1 || job.height < 1 || uint64_t(job.width) * job.height > (uint64_t(1) << 30)) {
+      error = "export " + job.path + ": size " + std::to_string(job.width) + "x" + std::to_string(job.height) +
+              " must be 1 to 2^30 pixels";
+      return false;
+    }
+  } else {
+    try {
+      io::checkWritable(job.path);
+    } catch (const std::exception& e) {
+      error = e.what();
+      return false;
+    }
   }
   if (thread_.joinable()) thread_.join();
   busy_ = true;
@@ -68,9 +79,58 @@ std::optional<std::string> Exporter::takeResult(bool& failed) {
   return std::exchange(result_, std::nullopt);
 }
 
+// What `spt synth` does (app/spt/cmd_synth.cpp), on the same engine and the same writers.
+void Exporter::runTexture(const ExportJob& job) {
+  synthesis::Session::Builder b;
+  b.exemplar(job.exemplar).structure(job.structure);
+  if (job.paramsSource == "preset") b.preset(job.paramsName);
+  else b.params(job.paramsName);
+  b.size(job.width, job.height).origin(job.originX, job.originY);
+  if (job.threshold) b.threshold(*job.threshold);
+  b.chi(job.chi).epsilon(job.epsilon).seed(job.seed);
+  synthesis::Recipe recipe = b.recipe();
+  std::vector<std::string> names{"coords.exr", "structure.png", "band.png", "recipe.json", "albedo.png", "albedo.exr"};
+  std::vector<fs::path> inputs{recipe.exemplar, recipe.structure};
+  if (recipe.paramsSource == "file") inputs.push_back(recipe.paramsName);
+  io::StagedDirectory out(job.path, names, inputs);
+  synthesis::SessionInputs in = synthesis::loadInputs(recipe, false);
+  recipe.exemplarHash = in.exemplarHash;
+  recipe.structureHash = in.structureHash;
+  if (recipe.scaleIsDefault) recipe.scale = synthesis::defaultScale(in.exemplar.width);
+  recipe.synth.levels = 0;
+  vk::Context ctx(options_);
+  synthesis::Session session(ctx, recipe, std::move(in));
+  const int band = std::min(recipe.tile, recipe.height);
+  cli::SynthOutputs files(out, session, recipe.width, band);
+  const int tilesX = (recipe.width + recipe.tile - 1) / recipe.tile, tilesY = (recipe.height + recipe.tile - 1) / recipe.tile;
+  int done = 0;
+  session.runTiled(session.window(), recipe.tile, [&](const synthesis::SessionTile& t) {
+    files.add(t);
+    progress_ = 0.95 * double(++done) / double(tilesX * tilesY);
+  });
+  files.finish();
+  io::writeTextFile(out.file("recipe.json"), recipe.toJson().dump(2) + "\n");
+  out.commit();
+}
+
 void Exporter::run(ExportJob job) {
   std::string message;
   bool failed = false;
+  if (job.mode == ViewMode::Texture) {
+    try {
+      runTexture(job);
+      message = "exported " + std::to_string(job.width) + "x" + std::to_string(job.height) + " texture to " + job.path;
+    } catch (const std::exception& e) {
+      failed = true;
+      message = "export " + job.path + ": " + e.what();
+    }
+    progress_ = 1.0;
+    std::lock_guard<std::mutex> lock(mutex_);
+    result_ = message;
+    failed_ = failed;
+    busy_ = false;
+    return;
+  }
   try {
     // What `spt render` does for --binary / --field (app/spt/cmd_render.cpp), on the same engine.
     vk::Context ctx(options_);

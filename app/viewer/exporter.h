@@ -25,7 +25,8 @@ struct ExportJob {
   // Texture mode: spt synth's inputs.
   std::string exemplar, structure;
   int originX = 0, originY = 0, width = 0, height = 0;
-  double textureScale = 0, chi = 1, epsilon = 0.02;
+  std::optional<double> threshold;
+  double chi = 1, epsilon = 0.02;
   uint32_t seed = 1;
   int labels = 1;
   std::string paramsSource, paramsName;  // "preset" + name | "file" + path (texture recipes)
@@ -44,6 +45,7 @@ class Exporter {
 
  private:
   void run(ExportJob job);
+  void runTexture(const ExportJob& job);
   vk::ContextOptions options_;
   std::thread thread_;
   std::atomic<bool> busy_{false};

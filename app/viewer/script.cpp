@@ -19,7 +19,7 @@ struct Arity {
 const std::map<std::string, Arity>& verbs() {
   static const std::map<std::string, Arity> v = {
       {"wait-idle", {0, 1}}, {"wait-frames", {1, 1}}, {"sleep", {1, 1}},       {"drag", {2, 3}},
-      {"drag-for", {3, 3}},  {"zoom", {3, 3}},        {"set", {2, 64}},        {"screenshot", {1, 1}},
+      {"drag-for", {3, 3}},  {"zoom", {3, 3}},        {"set", {2, 64}},        {"screenshot", {1, 1}}, {"screenshot-window", {1, 1}},
       {"resize", {2, 2}},    {"minimize", {0, 0}},    {"restore", {0, 0}},     {"panels", {1, 1}},
       {"drop", {1, 64}},     {"export", {3, 4}},      {"wait-export", {0, 0}}, {"print-command", {0, 0}},
       {"quit", {0, 0}}};
@@ -163,6 +163,11 @@ void Script::step(ViewerApp& app) {
     }
     if (v == "screenshot") {
       app.requestScreenshot(a.args[0]);
+      finish();
+      return;
+    }
+    if (v == "screenshot-window") {
+      app.requestWindowScreenshot(a.args[0]);
       finish();
       return;
     }

@@ -11,6 +11,7 @@
 //                            structure, or a PPTBF parameter by name (e.g. "jitter", "window shape"
 //                            written with '_' for spaces: window_shape) or p0 … p27
 //   screenshot PATH          the view alone (no panels), PNG, at the next frame
+//   screenshot-window PATH   the whole window with its panels (when the surface can be read back)
 //   resize W H | minimize | restore
 //   panels on|off            the H key
 //   drop PATH...             as if files were dropped on the window

@@ -40,6 +40,8 @@ class Swapchain {
   VkFormat format() const { return format_; }
   // The byte order of the images: B, G, R, A in memory.
   bool isBgra() const;
+  // The images can be copied out (window screenshots).
+  bool canRead() const { return canRead_; }
 
  private:
   void create(int width, int height);
@@ -56,6 +58,7 @@ class Swapchain {
   std::vector<VkFramebuffer> framebuffers_;
   VkExtent2D extent_{0, 0};
   uint32_t minImages_ = 2;
+  bool canRead_ = false;
 };
 
 }  // namespace spt::viewer

@@ -151,7 +151,7 @@ double ViewerApp::nowMs() const {
 
 bool ViewerApp::idle() const {
   return viewComplete_ && structure_->inFlight() == 0 && texture_->inFlight() == 0 && !texture_->building() &&
-         !exporter_->busy() && screenshotPaths_.empty();
+         !texture_->busy() && !exporter_->busy() && screenshotPaths_.empty() && windowShotPaths_.empty();
 }
 
 double ViewerApp::budgetMs() const {
@@ -486,6 +486,13 @@ void ViewerApp::zoom(double factor, double sx, double sy) {
 }
 
 void ViewerApp::requestScreenshot(const std::string& path) { screenshotPaths_.push_back(path); }
+void ViewerApp::requestWindowScreenshot(const std::string& path) {
+  if (!swapchain_->canRead()) {
+    reportError("screenshot-window " + path + ": this window's images cannot be read back (no transfer-src usage)");
+    return;
+  }
+  windowShotPaths_.push_back(path);
+}
 void ViewerApp::resizeWindow(int w, int h) { window_->setSize(std::max(w, 1), std::max(h, 1)); }
 void ViewerApp::minimizeWindow() { window_->iconify(); }
 void ViewerApp::restoreWindow() { window_->restore(); }
@@ -799,7 +806,9 @@ void ViewerApp::render(ViewPlan& plan) {
   compositor_->layerBarrier(seq);  // the fine tiles win where a preview's rectangle reaches into them
   for (const TileDraw& d : plan.fine) compositor_->draw(seq, camera_, d);
   frameTimestamps_->write(seq, 2);
+  // A view screenshot takes precedence this frame; a window screenshot waits for the next.
   const bool shot = !screenshotPaths_.empty();
+  const bool windowShot = !shot && !windowShotPaths_.empty();
   if (shot) compositor_->copyToReadback(seq);
   compositor_->copyToImage(seq, swapchain_->image(image));
   frameTimestamps_->write(seq, 3);
@@ -810,6 +819,7 @@ void ViewerApp::render(ViewPlan& plan) {
   vkCmdBeginRenderPass(seq, &rp, VK_SUBPASS_CONTENTS_INLINE);
   imgui_->render(seq);
   vkCmdEndRenderPass(seq);
+  if (windowShot) compositor_->copyImageToReadback(seq, swapchain_->image(image));
   frameTimestamps_->write(seq, 4);
   const double tSubmit = nowMs();
   seq.submit();
@@ -817,9 +827,9 @@ void ViewerApp::render(ViewPlan& plan) {
   waitMs_ = nowMs() - tSubmit;
   if (frameTimestamps_->supported())
     for (int i = 0; i < 4; ++i) framePhaseMs_[i] = frameTimestamps_->elapsedMs(i, i + 1);
-  if (shot) {
+  if (shot || windowShot) {
     const std::vector<uint8_t> rgb = compositor_->readbackRgb();
-    for (const std::string& path : screenshotPaths_) {
+    for (const std::string& path : shot ? screenshotPaths_ : windowShotPaths_) {
       try {
         io::Image img;
         img.width = compositor_->width();
@@ -832,15 +842,12 @@ void ViewerApp::render(ViewPlan& plan) {
         reportError("screenshot " + path + ": " + ex.what());
       }
     }
-    screenshotPaths_.clear();
+    (shot ? screenshotPaths_ : windowShotPaths_).clear();
   }
   const double tPresent = nowMs();
   if (!swapchain_->present(image)) swapchainStale_ = true;
   presentMs_ = nowMs() - tPresent;
 }
 
-std::string ViewerApp::copyCommand(const std::string&) { return ""; }
-bool ViewerApp::saveRecipe(const std::string&) { return false; }
-bool ViewerApp::startExport(const std::string&, int, int, double) { return false; }
 
 }  // namespace spt::viewer

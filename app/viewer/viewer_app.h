@@ -97,6 +97,7 @@ class ViewerApp {
   void pan(double dx, double dy);
   void zoom(double factor, double sx, double sy);
   void requestScreenshot(const std::string& path);
+  void requestWindowScreenshot(const std::string& path);  // the view with its panels
   void requestQuit() { quit_ = true; }
   void resizeWindow(int w, int h);
   void minimizeWindow();
@@ -121,6 +122,8 @@ class ViewerApp {
   double nowMs() const;
   uint64_t frameIndex() const { return frame_; }
   vk::Context& context() { return *ctx_; }
+  // The user's device options (for the helper threads' own contexts: thumbnails, exports).
+  const vk::ContextOptions& computeContextOptions() const { return options_.context; }
   StructureTiles& structureTiles() { return *structure_; }
   TextureTiles* textureTiles() { return texture_.get(); }
   TileCache& cache() { return *cache_; }
@@ -177,7 +180,7 @@ class ViewerApp {
   int tilesPending_ = 0;
   uint64_t tilesDone_ = 0;
   std::map<uint64_t, bool> completeSerials_;  // tiles counted as done (by serial)
-  std::vector<std::string> screenshotPaths_;
+  std::vector<std::string> screenshotPaths_, windowShotPaths_;
   std::deque<Message> messages_;
   std::string lastError_;
   struct PendingEvent {
