@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -53,10 +54,14 @@ class ViewerTest : public ::testing::Test {
     return d;
   }
   // Runs spt view with `script` (written to a file) and `args`; expects a clean exit.
-  CliResult view(const std::string& script, std::vector<std::string> args, bool expectClean = true) {
+  // Panels are hidden (the screenshots are the view alone either way) except where a test asks:
+  // the preset browser's thumbnail worker would add a second Vulkan context to every run.
+  CliResult view(const std::string& script, std::vector<std::string> args, bool expectClean = true,
+                 bool panels = false) {
     const fs::path s = dir() / "script.txt";
     std::ofstream(s) << script;
     std::vector<std::string> all = {"view", "--script", s.string()};
+    if (!panels) all.push_back("--hide-panels");
     all.insert(all.end(), args.begin(), args.end());
     CliResult r = runSpt(all);
     if (expectClean) {
@@ -150,6 +155,59 @@ TEST_F(ViewerTest, ScreenshotEqualsSptRenderInBinaryAndFieldModes) {
   EXPECT_LT(w, 0.95);
 }
 
+// The copied command of a view, run, makes the screenshot of that view.
+TEST_F(ViewerTest, CopiedCommandMakesTheView) {
+  const fs::path d = dir();
+  const CliResult r = view("drag -50 31 2\nzoom 2 10 20\nwait-idle 90000\nscreenshot " + (d / "v.png").string() +
+                               "\nprint-command\nquit\n",
+                           {"--size", "240x180", "--preset", "cells/stones_seg_scrop", "--scale", "2"});
+  std::istringstream words(r.out);
+  std::vector<std::string> args;
+  for (std::string w; words >> w;) args.push_back(w == "view.png" ? (d / "c.png").string() : w);
+  ASSERT_GE(args.size(), 3u) << r.out;
+  ASSERT_EQ(args[0], "spt");
+  ASSERT_EQ(args[1], "render");
+  const CliResult c = runSpt(std::vector<std::string>(args.begin() + 1, args.end()));
+  ASSERT_EQ(c.exitCode, 0) << r.out << c.err;
+  EXPECT_EQ(diffToRender(readRgb(d / "v.png"), readRgb(d / "c.png")), 0u) << r.out;
+}
+
+// Export of a larger region at another scale, in the background: spt render's pixels.
+TEST_F(ViewerTest, ExportEqualsSptRender) {
+  const fs::path d = dir();
+  view("wait-idle 90000\nexport " + (d / "e.png").string() + " 300 200 2\nwait-export\nquit\n",
+       {"--size", "160x120", "--preset", "cells/stones_seg_scrop", "--origin", "64,32"});
+  // The export keeps the view's top-left world point (64, 32 + 120) at 2 world units per pixel.
+  const CliResult r = runSpt({"render", "--preset", "cells/stones_seg_scrop", "--size", "300x200", "--origin", "64,-248",
+                              "--scale", "2", "--binary", (d / "r.png").string()});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(diffToRender(readRgb(d / "e.png"), readRgb(d / "r.png")), 0u);
+}
+
+// Texture mode: tiles synthesized alone agree (a pan across a tile border shifts the view
+// exactly) and equal spt synth of the same window.
+TEST_F(ViewerTest, TexturePanIsExactAndEqualsSptSynth) {
+  const fs::path d = dir();
+  const std::string e = std::string(SPT_TEST_DATA_DIR) + "/exemplars/asphalt";
+  // Asphalt is 512 px wide: 400 / 512 = 0.78125 world units per output pixel; x = 156.25 is
+  // output pixel 200, so the view straddles the texture tiles [0, 256) and [256, 512).
+  view("wait-idle 120000\nscreenshot " + (d / "a.png").string() + "\ndrag 23 -17 2\nwait-idle 120000\nscreenshot " +
+           (d / "b.png").string() + "\nquit\n",
+       {"--size", "200x150", "--mode", "texture", "--exemplar", e + "/exemplar.png", "--structure", e + "/structure.png",
+        "--params", e + "/pptbf_params.txt", "--origin", "156.25,0"});
+  const Rgb a = readRgb(d / "a.png"), b = readRgb(d / "b.png");
+  expectShifted(a, b, 23, -17);
+  const CliResult r = runSpt({"synth", "--exemplar", e + "/exemplar.png", "--structure", e + "/structure.png", "--params",
+                              e + "/pptbf_params.txt", "--size", "200x150", "--origin", "200,0", "--out",
+                              (d / "synth").string()});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const Rgb s = readRgb(d / "synth" / "albedo.png");
+  ASSERT_EQ(s.width, a.width);
+  size_t diff = 0;
+  for (size_t k = 0; k < a.px.size(); ++k) diff += a.px[k] != s.px[k];
+  EXPECT_EQ(diff, 0u);
+}
+
 TEST_F(ViewerTest, ThresholdMovesTheCoverageAsSptRenderDoes) {
   const fs::path d = dir();
   view("wait-idle 90000\nset threshold 0.3\nwait-idle 90000\nscreenshot " + (d / "t3.png").string() +
@@ -195,7 +253,7 @@ TEST_F(ViewerTest, BadFilesGiveOneLineEachAndLoseNothing) {
       view("wait-idle 90000\nset exemplar " + (d / "missing.png").string() + "\ndrop " + (d / "bad_params.txt").string() +
                "\nset structure " + (d / "not_an_image.png").string() + "\nset jittering nan\nset window_shape 9\n"
                "wait-idle 90000\nscreenshot " + (d / "after.png").string() + "\nquit\n",
-           {"--size", "200x160", "--preset", "cells/stones_seg_scrop"}, false);
+           {"--size", "200x160", "--preset", "cells/stones_seg_scrop"}, false, true);
   EXPECT_EQ(r.exitCode, 0) << r.err;
   // One line per bad input, naming it; nothing else on stderr.
   EXPECT_EQ(lineCount(r.err), 4) << r.err;

@@ -115,7 +115,7 @@ ViewerApp::ViewerApp(const ViewerOptions& o) : options_(o), start_(std::chrono::
   camera_.ox = o.originX;
   camera_.oy = o.originY;
   camera_.snap();
-  mode_ = o.mode;
+  mode_ = o.mode == ViewMode::Texture ? ViewMode::Binary : o.mode;  // texture: setMode below, once the files are in
   structure_->setChi(doc_.chi);
   structure_->setEpsilon(doc_.epsilon);
   structure_->setLabels(doc_.labels);
@@ -123,10 +123,7 @@ ViewerApp::ViewerApp(const ViewerOptions& o) : options_(o), start_(std::chrono::
   applyParams(doc_.params, false);
   if (!o.exemplar.empty()) setExemplar(o.exemplar);
   if (!o.structure.empty()) setStructure(o.structure);
-  if (mode_ == ViewMode::Texture && !texture_->configured()) {
-    reportError("texture mode needs --exemplar and --structure");
-    mode_ = ViewMode::Binary;
-  }
+  if (o.mode == ViewMode::Texture) setMode(ViewMode::Texture);
   lastFrameStartMs_ = nowMs();
 }
 
