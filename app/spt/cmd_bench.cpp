@@ -2,6 +2,9 @@
 // subcommand: bench pptbf (here), bench structure, bench synth.
 #include "app/spt/bench_common.h"
 #include "app/spt/commands.h"
+#ifdef SPT_WITH_VIEWER
+#include "app/viewer/view_command.h"
+#endif
 
 namespace spt::cli {
 
@@ -11,6 +14,9 @@ void addBenchCommand(CLI::App& app, Globals& g) {
   addBenchPptbf(*bench, g);
   addBenchStructure(*bench, g);
   addBenchSynth(*bench, g);
+#ifdef SPT_WITH_VIEWER
+  addBenchView(*bench, g);
+#endif
 }
 
 }  // namespace spt::cli

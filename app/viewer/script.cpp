@@ -22,7 +22,7 @@ const std::map<std::string, Arity>& verbs() {
       {"drag-for", {3, 3}},  {"zoom", {3, 3}},        {"set", {2, 64}},        {"screenshot", {1, 1}}, {"screenshot-window", {1, 1}},
       {"resize", {2, 2}},    {"minimize", {0, 0}},    {"restore", {0, 0}},     {"panels", {1, 1}},
       {"drop", {1, 64}},     {"export", {3, 4}},      {"wait-export", {0, 0}}, {"print-command", {0, 0}},
-      {"quit", {0, 0}}};
+      {"quit", {0, 0}}, {"mark", {1, 1}}};
   return v;
 }
 
@@ -210,6 +210,11 @@ void Script::step(ViewerApp& app) {
     if (v == "print-command") {
       std::printf("%s\n", app.copyCommand().c_str());
       std::fflush(stdout);
+      finish();
+      continue;
+    }
+    if (v == "mark") {
+      app.markStats(a.args[0]);
       finish();
       continue;
     }

@@ -18,6 +18,7 @@
 //   export PATH W H [SCALE]  the current view's window at W×H (and world units per pixel SCALE)
 //   wait-export              until the export finished
 //   print-command            prints the `spt render` / `spt synth` command of the view
+//   mark NAME                a {"mark": NAME, "frame"} line in --stats (benchmark phases)
 //   quit
 // Blank lines and lines starting with '#' are ignored. A bad line is refused before the window
 // opens (FILE:LINE: reason).

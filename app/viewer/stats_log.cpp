@@ -39,4 +39,10 @@ void StatsLog::event(const std::string& name, double latencyMs) {
   std::fflush(file_);
 }
 
+void StatsLog::mark(const std::string& name, uint64_t frame) {
+  const nlohmann::json j = {{"mark", name}, {"frame", frame}};
+  std::fprintf(file_, "%s\n", j.dump().c_str());
+  std::fflush(file_);
+}
+
 }  // namespace spt::viewer

@@ -32,6 +32,8 @@ class StatsLog {
   StatsLog& operator=(const StatsLog&) = delete;
   void frame(const FrameStats& f);
   void event(const std::string& name, double latencyMs);
+  // {"mark": NAME, "frame"}: where a script phase starts (benchmarks cut the frames by it).
+  void mark(const std::string& name, uint64_t frame);
 
  private:
   std::FILE* file_ = nullptr;

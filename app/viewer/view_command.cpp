@@ -33,7 +33,7 @@ Mouse and keys:
 Script actions (--script FILE, one per line; '#' comments):
   wait-idle [TIMEOUT_MS] | wait-frames N | sleep MS | drag DX DY [FRAMES] | drag-for DX DY MS |
   zoom FACTOR X Y | set NAME VALUE | screenshot PATH | screenshot-window PATH | resize W H | minimize | restore |
-  panels on|off | drop PATH... | export PATH W H [SCALE] | wait-export | print-command | quit
+  panels on|off | drop PATH... | export PATH W H [SCALE] | wait-export | print-command | mark NAME | quit
   set NAME: threshold, chi, epsilon, labels, seed, mode, preset, params, exemplar, structure, p0..p27
   or a parameter by name with '_' for spaces (jittering, window_shape, ...).
 --stats FILE: one JSON object per line: per frame {"frame", "t_ms", "frame_ms", "tiles_pending",

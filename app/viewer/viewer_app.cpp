@@ -483,6 +483,9 @@ void ViewerApp::zoom(double factor, double sx, double sy) {
 }
 
 void ViewerApp::requestScreenshot(const std::string& path) { screenshotPaths_.push_back(path); }
+void ViewerApp::markStats(const std::string& name) {
+  if (stats_) stats_->mark(name, frame_);
+}
 void ViewerApp::requestWindowScreenshot(const std::string& path) {
   if (!swapchain_->canRead()) {
     reportError("screenshot-window " + path + ": this window's images cannot be read back (no transfer-src usage)");

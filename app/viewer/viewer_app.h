@@ -99,6 +99,7 @@ class ViewerApp {
   void requestScreenshot(const std::string& path);
   void requestWindowScreenshot(const std::string& path);  // the view with its panels
   void requestQuit() { quit_ = true; }
+  void markStats(const std::string& name);
   void resizeWindow(int w, int h);
   void minimizeWindow();
   void restoreWindow();
