@@ -56,7 +56,13 @@ vk::ComputePipeline& Compositor::tilePipeline(int mode) {
   return *p;
 }
 
-void Compositor::begin(VkCommandBuffer cmd, int width, int height, bool bgra, const ViewParams& params) {
+bool Compositor::canKeep(int width, int height, bool bgra, const ViewParams& params) const {
+  const size_t bytes = size_t(width) * size_t(height) * 4;
+  return view_.valid() && view_.size() >= bytes && width == width_ && height == height_ && bgra == bgra_ &&
+         haveParams_ && params == lastParams_;
+}
+
+void Compositor::begin(VkCommandBuffer cmd, int width, int height, bool bgra, const ViewParams& params, bool clear) {
   const size_t bytes = size_t(width) * size_t(height) * 4;
   if (!view_.valid() || view_.size() < bytes) {
     // Grown to 1.25× the need, so that dragging the window's edge does not regrow every frame;
@@ -83,7 +89,7 @@ void Compositor::begin(VkCommandBuffer cmd, int width, int height, bool bgra, co
     haveParams_ = true;
     ++paramsGeneration_;  // every display depends on them (field bytes, preview colours)
   }
-  vkCmdFillBuffer(cmd, view_.handle(), 0, bytes, kBackground);
+  if (clear) vkCmdFillBuffer(cmd, view_.handle(), 0, bytes, kBackground);
 }
 
 void Compositor::makeSets(Slot& slot) {

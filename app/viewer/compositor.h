@@ -52,6 +52,11 @@ struct TileDraw {
   int mode = 0;        // view_interface.h kViewMode*
   int nLabels = 1;     // guidance: N; texture: the map's channels
   glm::ivec4 clip{0};
+  int position = -1;   // the view position (fine tile place) it is drawn for (incremental frames)
+  bool sameAs(const TileDraw& o) const {
+    return slot == o.slot && contentVersion == o.contentVersion && wx == o.wx && wy == o.wy && scale == o.scale &&
+           size == o.size && mode == o.mode && nLabels == o.nLabels && clip == o.clip;
+  }
 };
 
 class Compositor {
@@ -61,7 +66,10 @@ class Compositor {
 
   // Starts a frame of width × height: the view buffer large enough, the params if they changed
   // (every display is then remade), the view cleared to the background.
-  void begin(VkCommandBuffer cmd, int width, int height, bool bgra, const ViewParams& params);
+  // `clear`: false keeps last frame's pixels (an incremental frame redraws only what changed).
+  void begin(VkCommandBuffer cmd, int width, int height, bool bgra, const ViewParams& params, bool clear = true);
+  // Whether the view buffer still holds the last frame as drawn (same size, buffer, params).
+  bool canKeep(int width, int height, bool bgra, const ViewParams& params) const;
   // Records the conversion of the draw's slot if its display is stale; returns whether it did.
   // Call for every draw of the frame, then displaysReady(), then draw().
   bool prepare(VkCommandBuffer cmd, const TileDraw& d);

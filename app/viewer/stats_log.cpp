@@ -28,7 +28,8 @@ void StatsLog::frame(const FrameStats& f) {
                             {"wait_ms", f.waitMs},
                             {"present_ms", f.presentMs},
                             {"scheduled_ms", f.scheduledMs},
-                            {"phase_ms", f.phaseMs}};
+                            {"phase_ms", f.phaseMs},
+                            {"draws", {f.conversions, f.copies, f.resamples}}};
   std::fprintf(file_, "%s\n", j.dump().c_str());
   std::fflush(file_);
 }

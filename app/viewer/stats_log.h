@@ -21,7 +21,8 @@ struct FrameStats {
   bool complete = false;
   double waitMs = 0, presentMs = 0;  // host waits for the frame's sequence and for present
   double scheduledMs = 0;            // estimated device ms of the work submitted this frame
-  std::array<double, 4> phaseMs{};   // the frame's own device time: clear, draws, copy, ImGui
+  std::array<double, 4> phaseMs{};   // the frame's own device time: clear + conversions, draws, copy, ImGui
+  int conversions = 0, copies = 0, resamples = 0;  // the compositor's work this frame
 };
 
 class StatsLog {

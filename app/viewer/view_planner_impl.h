@@ -59,8 +59,10 @@ ViewPlan planView(const PlanInputs& in, TileCache& cache, uint64_t frame, Comple
     }
   std::sort(positions.begin(), positions.end(), [](const Pos& a, const Pos& b) { return a.d < b.d; });
 
+  int position = -1;  // the fine position being planned
   auto push = [&](const Tile& t, const TileGeometry& tg, int mode, glm::ivec4 clip) {
     TileDraw d;
+    d.position = position;
     d.slot = t.slot;
     d.contentVersion = t.contentVersion;
     d.wx = tg.wx(t.key.tx);
@@ -99,6 +101,7 @@ ViewPlan planView(const PlanInputs& in, TileCache& cache, uint64_t frame, Comple
 
   for (const Pos& pos : positions) {
     const TileKey key{kind, level, pos.tx, pos.ty, gen};
+    position = int(plan.visiblePositions.size());
     plan.visiblePositions.push_back(key);
     ++plan.visibleFine;
     const double wx0 = g.wx(pos.tx), wy0 = g.wy(pos.ty);

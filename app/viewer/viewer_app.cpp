@@ -93,17 +93,25 @@ ViewerApp::ViewerApp(const ViewerOptions& o) : options_(o), start_(std::chrono::
 
   window_ = std::make_unique<GlfwWindow>(o.width, o.height, "spt view");
   start_ = std::chrono::steady_clock::now();  // t_ms counts from the window's opening
+  const bool debug = std::getenv("SPT_VIEW_DEBUG") != nullptr;
+  auto phase = [&](const char* what) {
+    if (debug) std::fprintf(stderr, "spt view: %s at %.0f ms\n", what, nowMs());
+  };
   vk::ContextOptions co = o.context;
   co.instanceExtensions = GlfwWindow::requiredInstanceExtensions();
   co.makeSurface = [this](VkInstance instance) { return window_->createSurface(instance); };
   ctx_ = std::make_unique<vk::Context>(co);
+  phase("context");
   int fw = 0, fh = 0;
   window_->framebufferSize(fw, fh);
   swapchain_ = std::make_unique<Swapchain>(*ctx_, std::max(fw, 1), std::max(fh, 1), o.vsync);
+  phase("swapchain");
   imgui_ = std::make_unique<ImGuiLayer>(*ctx_, *window_, *swapchain_, script_ ? "" : iniPath());
+  phase("imgui");
   compositor_ = std::make_unique<Compositor>(*ctx_);
   cache_ = std::make_unique<TileCache>(*ctx_, o.cacheMiB << 20, structure::JfaConfig{});
   structure_ = std::make_unique<StructureTiles>(*ctx_, *cache_);
+  phase("tiles");
   texture_ = std::make_unique<TextureTiles>(*ctx_, *cache_);
   exporter_ = std::make_unique<Exporter>(o.context);
   panels_ = std::make_unique<Panels>(*this);
@@ -727,6 +735,9 @@ void ViewerApp::frame() {
     f.presentMs = presentMs_;
     f.scheduledMs = scheduledMs_;
     f.phaseMs = framePhaseMs_;
+    f.conversions = compositor_->conversions();
+    f.copies = compositor_->copies();
+    f.resamples = compositor_->resamples();
     stats_->frame(f);
   }
   ++frame_;
@@ -797,14 +808,54 @@ void ViewerApp::render(ViewPlan& plan) {
   if (!frameTimestamps_) frameTimestamps_ = std::make_unique<vk::Timestamps>(*ctx_, 5);
   frameTimestamps_->reset(seq);
   frameTimestamps_->write(seq, 0);
-  compositor_->begin(seq, camera_.width, camera_.height, swapchain_->isBgra(), vp);
+  // Incremental frame: the same camera and display as the last frame → only the positions whose
+  // draws changed (a tile completed, a preview replaced) are drawn again, with the fine tiles
+  // around them (a preview's rectangle may reach a pixel into its neighbours).
+  const bool bgra = swapchain_->isBgra();
+  bool incremental = haveLastDraws_ && camera_ == lastDrawnCamera_ && mode_ == lastDrawnMode_ &&
+                     compositor_->canKeep(camera_.width, camera_.height, bgra, vp);
+  std::vector<std::vector<const TileDraw*>> perPosition(plan.visiblePositions.size());
+  for (const TileDraw& d : plan.previews) perPosition[size_t(d.position)].push_back(&d);
+  for (const TileDraw& d : plan.fine) perPosition[size_t(d.position)].push_back(&d);
+  std::vector<bool> redraw(plan.visiblePositions.size(), !incremental);
+  std::map<std::tuple<int, int, int64_t, int64_t>, std::vector<TileDraw>> draws;
+  std::map<std::pair<int64_t, int64_t>, size_t> index;
+  for (size_t i = 0; i < plan.visiblePositions.size(); ++i) {
+    const TileKey& k = plan.visiblePositions[i];
+    const auto key = std::make_tuple(int(k.kind), k.level, k.tx, k.ty);
+    std::vector<TileDraw>& now = draws[key];
+    for (const TileDraw* d : perPosition[i]) now.push_back(*d);
+    index[{k.tx, k.ty}] = i;
+    if (!incremental) continue;
+    auto it = lastDraws_.find(key);
+    bool same = it != lastDraws_.end() && it->second.size() == now.size();
+    for (size_t j = 0; same && j < now.size(); ++j) same = now[j].sameAs(it->second[j]);
+    redraw[i] = !same;
+    if (!same && now.empty()) incremental = false;  // a place lost its content: clear and redraw all
+  }
+  if (!incremental) redraw.assign(redraw.size(), true);
+  std::vector<bool> fineToo = redraw;
+  for (size_t i = 0; i < redraw.size(); ++i) {
+    if (!redraw[i]) continue;
+    const TileKey& k = plan.visiblePositions[i];
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx)
+        if (auto it = index.find({k.tx + dx, k.ty + dy}); it != index.end()) fineToo[it->second] = true;
+  }
+  compositor_->begin(seq, camera_.width, camera_.height, bgra, vp, !incremental);
   for (const TileDraw& d : plan.previews) compositor_->prepare(seq, d);
   for (const TileDraw& d : plan.fine) compositor_->prepare(seq, d);
   compositor_->displaysReady(seq);
   frameTimestamps_->write(seq, 1);
-  for (const TileDraw& d : plan.previews) compositor_->draw(seq, camera_, d);
+  for (const TileDraw& d : plan.previews)
+    if (redraw[size_t(d.position)]) compositor_->draw(seq, camera_, d);
   compositor_->layerBarrier(seq);  // the fine tiles win where a preview's rectangle reaches into them
-  for (const TileDraw& d : plan.fine) compositor_->draw(seq, camera_, d);
+  for (const TileDraw& d : plan.fine)
+    if (fineToo[size_t(d.position)]) compositor_->draw(seq, camera_, d);
+  lastDraws_ = std::move(draws);
+  lastDrawnCamera_ = camera_;
+  lastDrawnMode_ = mode_;
+  haveLastDraws_ = true;
   frameTimestamps_->write(seq, 2);
   // A view screenshot takes precedence this frame; a window screenshot waits for the next.
   const bool shot = !screenshotPaths_.empty();

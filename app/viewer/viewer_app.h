@@ -14,8 +14,10 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
+#include "app/viewer/compositor.h"
 #include "app/viewer/view_camera.h"
 #include "app/viewer/view_mode.h"
 #include "engine/pptbf/params.h"
@@ -194,6 +196,12 @@ class ViewerApp {
   double unfilledMs_ = 0;
   double waitMs_ = 0, presentMs_ = 0, scheduledMs_ = 0;  // of the last frame (stats)
   std::array<double, 4> framePhaseMs_{};  // device: clear, draws, copy, ImGui
+  // Last frame's draws per view position, for incremental frames (same camera: only positions
+  // whose draws changed are drawn again).
+  ViewCamera lastDrawnCamera_{};
+  ViewMode lastDrawnMode_ = ViewMode::Binary;
+  std::map<std::tuple<int, int, int64_t, int64_t>, std::vector<TileDraw>> lastDraws_;
+  bool haveLastDraws_ = false;
   std::unique_ptr<vk::Timestamps> frameTimestamps_;
   bool dragging_ = false;
   double dragX_ = 0, dragY_ = 0;
