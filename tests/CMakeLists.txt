@@ -7,6 +7,7 @@ target_link_libraries(spt_test_support PUBLIC GTest::gtest spt_synthesis spt_str
 target_compile_definitions(spt_test_support PUBLIC
   SPT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   SPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SPT_BUILD_DIR="${PROJECT_BINARY_DIR}"
   SPT_CLI_PATH="$<TARGET_FILE:spt>")
 
 file(GLOB SPT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)

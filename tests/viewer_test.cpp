@@ -271,6 +271,31 @@ TEST_F(ViewerTest, BadFilesGiveOneLineEachAndLoseNothing) {
   EXPECT_EQ(diffToRender(readRgb(d / "after.png"), readRgb(d / "r.png")), 0u);
 }
 
+// The whole window (the view with its panels), as the README shows it: the panels draw over the
+// view and leave the rest of it as the view screenshot has it. Also kept in the build directory
+// (viewer_window.png) for docs/viewer.png.
+TEST_F(ViewerTest, WindowScreenshotShowsThePanelsOverTheView) {
+  const fs::path d = dir();
+  view("wait-idle 90000\nwait-frames 20\nwait-idle 90000\nscreenshot " + (d / "view.png").string() +
+           "\nscreenshot-window " + (d / "window.png").string() + "\nquit\n",
+       {"--size", "1024x576", "--preset", "cells/stones_seg_scrop", "--mode", "distance"}, true, true);
+  const Rgb v = readRgb(d / "view.png"), w = readRgb(d / "window.png");
+  ASSERT_EQ(v.width, w.width);
+  ASSERT_EQ(v.height, w.height);
+  auto differs = [&](int x0, int y0, int x1, int y1) {
+    size_t n = 0;
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x)
+        for (int c = 0; c < 3; ++c) n += v.at(x, y, c) != w.at(x, y, c);
+    return n;
+  };
+  EXPECT_GT(differs(10, 10, 300, 300), 10000u);   // the structure panel (top left)
+  EXPECT_EQ(differs(700, 200, 900, 400), 0u);     // open view (right of the panels, above the status bar)
+  EXPECT_GT(differs(0, w.height - 10, w.width, w.height), 1000u);  // the status bar
+  std::error_code ec;
+  fs::copy_file(d / "window.png", fs::path(SPT_BUILD_DIR) / "viewer_window.png", fs::copy_options::overwrite_existing, ec);
+}
+
 TEST_F(ViewerTest, BadScriptIsRefusedBeforeTheWindowOpens) {
   const CliResult r = view("wait-idle\nfly 3\n", {"--size", "64x64"}, false);
   EXPECT_EQ(r.exitCode, 2);

@@ -32,7 +32,7 @@ struct BenchViewArgs {
   std::string preset = "cells/stones_seg_scrop";
   std::string exemplarDir = "tests/data/exemplars/asphalt";
   std::string size = "1280x720";
-  std::string json;
+  std::string json, keep;
   bool noWarmup = false, noTexture = false;
 };
 
@@ -201,6 +201,12 @@ void runBenchView(const BenchViewArgs& a, const Globals& g) {
     m["texture_first_view_ms"] = firstCompleteMs(t);
     m["texture_pan_p95_ms"] = percentile(frameTimes(t, "pan", "pan_end"), 0.95);
   }
+  if (!a.keep.empty()) {
+    std::error_code ec;
+    fs::create_directories(a.keep, ec);
+    for (const char* n : {"structure.jsonl", "texture.jsonl"})
+      if (fs::exists(dir / n)) fs::copy_file(dir / n, fs::path(a.keep) / n, fs::copy_options::overwrite_existing, ec);
+  }
   fs::remove_all(dir);
 
   struct Target {
@@ -240,6 +246,7 @@ void addBenchView(CLI::App& bench, Globals& g) {
   cmd->add_option("--size", a->size, "Window size")->capture_default_str();
   cmd->add_option("--json", a->json, "Write the metrics as JSON");
   cmd->add_flag("--no-warmup", a->noWarmup, "Skip the warm-up runs");
+  cmd->add_option("--keep-stats", a->keep, "Keep the runs' --stats files in this directory");
   cmd->add_flag("--no-texture", a->noTexture, "Skip the texture run");
   cmd->callback([a, &g] { runBenchView(*a, g); });
 }

@@ -4,6 +4,7 @@
 #include <GLFW/glfw3.h>
 #include <imgui.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -66,8 +67,9 @@ void Panels::statusBar() {
 }
 
 void Panels::structurePanel() {
+  const ImGuiIO& io = ImGui::GetIO();
   ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(340, 560), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(340, std::min(560.0f, io.DisplaySize.y - 80)), ImGuiCond_FirstUseEver);
   ImGui::Begin("Structure");
   int m = int(app_.mode());
   const char* names[] = {"field", "binary", "distance", "labels", "guidance", "chi", "texture"};
@@ -142,7 +144,7 @@ void Panels::parametersPanel() {
 }
 
 void Panels::texturePanel() {
-  ImGui::SetNextWindowPos(ImVec2(8, 576), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowPos(ImVec2(8, std::min(576.0f, ImGui::GetIO().DisplaySize.y - 76)), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(340, 150), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowCollapsed(true, ImGuiCond_FirstUseEver);
   ImGui::Begin("Texture");

@@ -169,6 +169,45 @@ void StructureTiles::recordStructure(vk::Sequence& seq, Tile& tile) {
   });
 }
 
+double StructureTiles::restructure(const std::vector<Tile*>& tiles, double budgetMs) {
+  if (!threshold_) return 0;
+  std::optional<InFlight> f;
+  double cost = 0;
+  struct Done {
+    TileKey key;
+    uint64_t serial;
+  };
+  std::vector<Done> done;
+  for (Tile* t : tiles) {
+    if (cost >= budgetMs) break;
+    if (!t->slot || t->key.generation != generation_ || !t->fieldDone() || t->structurePending || complete(*t)) continue;
+    if (!f) {
+      f.emplace(begin());
+      if (f->timestamps) f->timestamps->write(f->seq, 1);
+    }
+    recordStructure(f->seq, *t);
+    f->structurePixels += int64_t(t->slot->pitch) * t->slot->pitch;
+    cost += structureCost(*t);
+    ++t->pendingSequences;
+    done.push_back({t->key, t->serial});
+  }
+  if (!f) return 0;
+  const structure::StructureSettings s = settings_;
+  f->done = [this, done, s] {
+    for (const Done& d : done) {
+      Tile* t = cache_.find(d.key);
+      if (!t || t->serial != d.serial) continue;
+      --t->pendingSequences;
+      t->structurePending = false;
+      t->structured = true;
+      t->settings = s;
+      ++t->contentVersion;
+    }
+  };
+  submit(std::move(*f));
+  return cost;
+}
+
 double StructureTiles::advanceTile(Tile& tile, double budgetMs, uint64_t frame) {
   if (tile.key.generation != generation_ || !needsWork(tile)) return 0;
   if (!tile.slot && !cache_.assignSlot(tile, frame)) return 0;

@@ -61,6 +61,9 @@ class StructureTiles {
   // Records and submits up to `budgetMs` of `tile`'s work (its PPTBF bands, then its structure;
   // or only its structure when the settings changed). The tile must be of the current generation.
   double advanceTile(Tile& tile, double budgetMs, uint64_t frame);
+  // Re-runs the passes after the field (new threshold, χ, ε, labels) of tiles whose field is done,
+  // as many as fit `budgetMs`, in ONE submission; returns the estimated ms.
+  double restructure(const std::vector<Tile*>& tiles, double budgetMs);
   // Whether `tile` shows the current settings (field complete and structured with them).
   bool complete(const Tile& tile) const;
   // Whether it has anything to show (structured once, possibly with older settings).

@@ -109,7 +109,7 @@ void addViewCommand(CLI::App& app, Globals& g) {
   cmd->add_option("--script", a->script, "Run one action per line (see below), e.g. for tests and screenshots");
   cmd->add_option("--stats", a->stats, "Write per-frame and per-change statistics (JSON lines)");
   cmd->add_option("--cache-mib", a->cacheMiB, "Device memory budget of the tile cache in MiB")->capture_default_str();
-  cmd->add_option("--budget-ms", a->budgetMs, "Device work per frame in ms (0 = automatic: 18 while interacting, 60 idle on a CPU device)")
+  cmd->add_option("--budget-ms", a->budgetMs, "Device work per frame in ms (0 = automatic: 18 while interacting, 100 otherwise on a CPU device)")
       ->capture_default_str();
   cmd->add_flag("--vsync", a->vsync, "Present with vertical sync (FIFO)");
   cmd->add_flag("--hide-panels", a->hidePanels, "Start with every panel hidden (the H key)");

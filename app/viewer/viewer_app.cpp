@@ -165,7 +165,7 @@ double ViewerApp::budgetMs() const {
   // the device on frame overhead (each frame waits for its own draw behind the queued work).
   const bool software = ctx_->isSoftware();
   if (interacting_) return software ? 18.0 : 6.0;
-  return software ? 60.0 : 16.0;
+  return software ? 100.0 : 16.0;
 }
 
 void ViewerApp::reportError(const std::string& message) {
@@ -637,6 +637,7 @@ void ViewerApp::handleInput() {
     for (int k = 0; k < 7; ++k)
       if (ImGui::IsKeyPressed(GLFW_KEY_1 + k, false)) setMode(kAllModes[k]);
   }
+  if (ImGui::IsAnyItemActive()) lastInteractionMs_ = nowMs();  // a slider being dragged
   interacting_ = dragging_ || nowMs() - lastInteractionMs_ < 300.0;
 }
 
@@ -782,8 +783,14 @@ void ViewerApp::schedule(ViewPlan& plan) {
   }
   // Cheap first (fields already there, new settings), then the previews, then the fine tiles,
   // then the ring around the view.
-  for (const TileKey& k : plan.fineWanted)
-    if (Tile* t = cache_->find(k); t && t->fieldDone()) work(k);
+  {
+    std::vector<Tile*> stale;
+    for (const TileKey& k : plan.fineWanted)
+      if (Tile* t = cache_->find(k); t && t->fieldDone()) stale.push_back(t);
+    for (const TileKey& k : plan.previewWanted)
+      if (Tile* t = cache_->find(k); t && t->fieldDone()) stale.push_back(t);
+    left -= structure_->restructure(stale, left);
+  }
   for (const TileKey& k : plan.previewWanted) work(k);
   for (const TileKey& k : plan.fineWanted) work(k);
   bool allSubmitted = true;
