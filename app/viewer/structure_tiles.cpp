@@ -10,6 +10,7 @@
 namespace spt::viewer {
 namespace {
 constexpr int kStatsSize = 400;  // structure::referenceStatisticsWindow()
+constexpr int kPreviewStatsSize = 100;  // the same window at 4 world units per pixel
 constexpr int kMinRows = 8;
 }  // namespace
 
@@ -26,6 +27,7 @@ StructureTiles::StructureTiles(vk::Context& ctx, TileCache& cache)
       pass_(std::make_unique<pptbf::PptbfPass>(ctx, std::max(kStatsSize, tileSize(TileKind::Padded) + 2 * cache.padding()),
                                                std::max(kStatsSize, tileSize(TileKind::Padded) + 2 * cache.padding()))),
       statsReadback_(ctx, size_t(kStatsSize) * kStatsSize * sizeof(float), vk::MemoryUse::Readback),
+      previewReadback_(ctx, size_t(kPreviewStatsSize) * kPreviewStatsSize * sizeof(float), vk::MemoryUse::Readback),
       // First guesses until the timestamps say better: lavapipe ≈ 0.6 µs per PPTBF pixel on 2 cores.
       pptbfMsPerPixel_(ctx.isSoftware() ? 6e-4 : 2e-6),
       structureMsPerPixel_(ctx.isSoftware() ? 6e-5 : 2e-7) {}
@@ -46,6 +48,7 @@ void StructureTiles::setParams(const pptbf::Params& params) {
   if (!fractionOverride_) fraction_ = params.threshold;
   threshold_.reset();
   statsRowsSubmitted_ = statsRowsDone_ = 0;
+  previewSubmitted_ = exact_ = false;
 }
 
 void StructureTiles::setForegroundFraction(double t) {
@@ -107,10 +110,33 @@ void StructureTiles::poll() {
   }
 }
 
-double StructureTiles::advanceStats(double budgetMs) {
-  if (threshold_ || statsRowsSubmitted_ >= kStatsSize) return 0;
+double StructureTiles::advanceStats(double budgetMs, bool previewOnly) {
+  if (exact_) return 0;
+  double cost = 0;
+  const uint64_t gen = generation_;
+  if (!previewSubmitted_) {
+    // The preview threshold: the reference window at 1/4 resolution, in one small submission.
+    const pptbf::Window w{0.0, 0.0, double(kStatsSize) / kPreviewStatsSize, kPreviewStatsSize, kPreviewStatsSize};
+    InFlight f = begin();
+    pass_->record(f.seq, w);
+    if (f.timestamps) f.timestamps->write(f.seq, 1);
+    vk::recordCopy(f.seq, pass_->field(), previewReadback_, previewReadback_.size());
+    vk::transferBarrier(f.seq);
+    f.pptbfPixels = int64_t(kPreviewStatsSize) * kPreviewStatsSize;
+    f.done = [this, gen] {
+      if (gen != generation_ || exact_) return;
+      const auto* v = static_cast<const float*>(previewReadback_.mapped());
+      threshold_ = std::make_unique<structure::StructureThreshold>(
+          std::vector<float>(v, v + kPreviewStatsSize * kPreviewStatsSize), fraction_);
+      updateSettings();
+    };
+    previewSubmitted_ = true;
+    cost += f.pptbfPixels * pptbfMsPerPixel_;
+    submit(std::move(f));
+  }
+  if (previewOnly || statsRowsSubmitted_ >= kStatsSize || cost >= budgetMs) return cost;
   const pptbf::Window w = structure::referenceStatisticsWindow();
-  const int rows = std::clamp(int(budgetMs / (pptbfMsPerPixel_ * w.width)), kMinRows, kStatsSize - statsRowsSubmitted_);
+  const int rows = std::clamp(int((budgetMs - cost) / (pptbfMsPerPixel_ * w.width)), kMinRows, kStatsSize - statsRowsSubmitted_);
   const int r0 = statsRowsSubmitted_, r1 = r0 + rows;
   InFlight f = begin();
   pass_->record(f.seq, w, r0, r1);
@@ -119,7 +145,6 @@ double StructureTiles::advanceStats(double budgetMs) {
   vk::recordCopy(f.seq, pass_->field(), statsReadback_, (r1 - r0) * row, r0 * row, r0 * row);
   vk::transferBarrier(f.seq);
   f.pptbfPixels = int64_t(rows) * w.width;
-  const uint64_t gen = generation_;
   f.done = [this, gen, r1] {
     if (gen != generation_) return;
     statsRowsDone_ = r1;
@@ -127,24 +152,29 @@ double StructureTiles::advanceStats(double budgetMs) {
     const auto* v = static_cast<const float*>(statsReadback_.mapped());
     threshold_ = std::make_unique<structure::StructureThreshold>(std::vector<float>(v, v + kStatsSize * kStatsSize),
                                                                  fraction_);
+    exact_ = true;
     updateSettings();
   };
   statsRowsSubmitted_ = r1;
   submit(std::move(f));
-  return rows * w.width * pptbfMsPerPixel_;
+  return cost + rows * w.width * pptbfMsPerPixel_;
+}
+
+bool StructureTiles::upToDate(const Tile& t) const {
+  if (!threshold_ || !t.structured) return false;
+  if (t.key.kind == TileKind::Core) return t.settings.threshold == settings_.threshold;
+  return t.settings == settings_;
 }
 
 bool StructureTiles::complete(const Tile& t) const {
-  if (!threshold_ || t.key.generation != generation_ || !t.fieldDone() || !t.structured) return false;
-  if (t.key.kind == TileKind::Core) return t.settings.threshold == settings_.threshold;
-  return t.settings == settings_;
+  return exact_ && t.key.generation == generation_ && t.fieldDone() && upToDate(t);
 }
 
 bool StructureTiles::needsWork(const Tile& t) const {
   if (t.key.generation != generation_) return false;
   if (t.rows == 0 || t.rowsSubmitted < t.rows) return true;
   if (!t.fieldDone() || t.structurePending || !threshold_) return false;  // waiting
-  return !complete(t);
+  return !upToDate(t);
 }
 
 double StructureTiles::structureCost(const Tile& t) const {
@@ -161,6 +191,9 @@ void StructureTiles::recordStructure(vk::Sequence& seq, Tile& tile) {
     slot.structure->record(seq, s);
   }
   tile.structurePending = true;
+  // The frame recorded after this submission (same queue) already sees the new outputs: its
+  // display is remade now, not a frame later.
+  ++tile.contentVersion;
   const TileKey key = tile.key;
   const uint64_t serial = tile.serial;
   seq.onEnd([this, key, serial, s](bool submitted) {
@@ -180,7 +213,7 @@ double StructureTiles::restructure(const std::vector<Tile*>& tiles, double budge
   std::vector<Done> done;
   for (Tile* t : tiles) {
     if (cost >= budgetMs) break;
-    if (!t->slot || t->key.generation != generation_ || !t->fieldDone() || t->structurePending || complete(*t)) continue;
+    if (!t->slot || t->key.generation != generation_ || !t->fieldDone() || t->structurePending || upToDate(*t)) continue;
     if (!f) {
       f.emplace(begin());
       if (f->timestamps) f->timestamps->write(f->seq, 1);
@@ -201,7 +234,6 @@ double StructureTiles::restructure(const std::vector<Tile*>& tiles, double budge
       t->structurePending = false;
       t->structured = true;
       t->settings = s;
-      ++t->contentVersion;
     }
   };
   submit(std::move(*f));
@@ -256,7 +288,6 @@ double StructureTiles::advanceTile(Tile& tile, double budgetMs, uint64_t frame) 
       t->structurePending = false;
       t->structured = true;
       t->settings = s;
-      ++t->contentVersion;
     }
   };
   ++tile.pendingSequences;

@@ -50,14 +50,18 @@ class StructureTiles {
   double chi() const { return chi_; }
   int labels() const { return nLabels_; }
 
+  // A threshold exists: first a preview one, from the statistics window subsampled 4× (16× fewer
+  // PPTBF pixels), then the exact one (REF's 400² window, as spt render).
   bool statsReady() const { return threshold_ != nullptr; }
+  bool statsExact() const { return exact_; }
   const structure::StructureThreshold* threshold() const { return threshold_.get(); }
   structure::StructureSettings settings() const { return settings_; }
 
   // Applies the finished submissions (in queue order).
   void poll();
-  // Records and submits up to `budgetMs` of the statistics window; returns the estimated ms.
-  double advanceStats(double budgetMs);
+  // Records and submits up to `budgetMs` of the statistics windows (the preview one first, in one
+  // small submission; then the exact one unless `previewOnly`); returns the estimated ms.
+  double advanceStats(double budgetMs, bool previewOnly = false);
   // Records and submits up to `budgetMs` of `tile`'s work (its PPTBF bands, then its structure;
   // or only its structure when the settings changed). The tile must be of the current generation.
   double advanceTile(Tile& tile, double budgetMs, uint64_t frame);
@@ -66,6 +70,8 @@ class StructureTiles {
   double restructure(const std::vector<Tile*>& tiles, double budgetMs);
   // Whether `tile` shows the current settings (field complete and structured with them).
   bool complete(const Tile& tile) const;
+  // Structured with the settings in use now (possibly the preview threshold's).
+  bool upToDate(const Tile& tile) const;
   // Whether it has anything to show (structured once, possibly with older settings).
   static bool showable(const Tile& tile) { return tile.structured; }
   bool needsWork(const Tile& tile) const;
@@ -75,6 +81,7 @@ class StructureTiles {
   pptbf::PptbfPass& pass() { return *pass_; }
   // Waits for everything submitted (tests, shutdown).
   void drain();
+
 
  private:
   struct InFlight {
@@ -98,8 +105,9 @@ class StructureTiles {
   int nLabels_ = 1;
   bool fractionOverride_ = false;
   // Statistics window of the current generation.
-  vk::Buffer statsReadback_;
+  vk::Buffer statsReadback_, previewReadback_;
   int statsRowsSubmitted_ = 0, statsRowsDone_ = 0;
+  bool previewSubmitted_ = false, exact_ = false;
   std::unique_ptr<structure::StructureThreshold> threshold_;
   structure::StructureSettings settings_{};
   std::deque<InFlight> inFlight_;

@@ -24,11 +24,13 @@
 #include "app/viewer/swapchain.h"
 #include "app/viewer/texture_tiles.h"
 #include "app/viewer/tile_cache.h"
+#include "app/viewer/variant_warmer.h"
 #include "app/viewer/view_planner.h"
 #include "engine/io/atomic_file.h"
 #include "engine/io/image_io.h"
 #include "engine/io/presets.h"
 #include "engine/pptbf/normalize.h"
+#include "engine/pptbf/pptbf_pass.h"
 #include "engine/synthesis/recipe.h"
 #include "engine/vk/check.h"
 #include "engine/vk/sequence.h"
@@ -114,6 +116,7 @@ ViewerApp::ViewerApp(const ViewerOptions& o) : options_(o), start_(std::chrono::
   phase("tiles");
   texture_ = std::make_unique<TextureTiles>(*ctx_, *cache_);
   exporter_ = std::make_unique<Exporter>(o.context);
+  warmer_ = std::make_unique<VariantWarmer>(*ctx_, o.context);
   panels_ = std::make_unique<Panels>(*this);
   panelsVisible_ = !o.hidePanels;
 
@@ -136,6 +139,7 @@ ViewerApp::ViewerApp(const ViewerOptions& o) : options_(o), start_(std::chrono::
 }
 
 ViewerApp::~ViewerApp() {
+  warmer_.reset();
   if (ctx_) ctx_->waitIdle();
   panels_.reset();
   exporter_.reset();
@@ -187,6 +191,13 @@ void ViewerApp::applyParams(const pptbf::Params& p, bool edited) {
   doc_.params = p;
   doc_.paramsEdited = edited;
   structure_->setParams(p);
+  if (warmer_) {
+    warmer_->request(p);
+    // Pipelines not made yet: the general shader (same pixels) until the warmer has made them.
+    generalUntilWarm_ = !warmer_->ready(p);
+    structure_->pass().setVariants(generalUntilWarm_ ? pptbf::PptbfPass::Variants::General
+                                                     : pptbf::PptbfPass::Variants::Specialized);
+  }
   updateTexture();
 }
 
@@ -535,6 +546,7 @@ bool ViewerApp::saveParams(const std::string& path) {
 
 void ViewerApp::markEvent(const std::string& name, bool withPreview) {
   events_.push_back({name, nowMs(), withPreview});
+  lastInteractionMs_ = nowMs();  // short frames while the change comes in (its preview first)
 }
 
 void ViewerApp::updateEvents(bool complete, bool covered) {
@@ -690,6 +702,7 @@ void ViewerApp::frame() {
   ViewPlan plan = planView(in, *cache_, frame_, complete, showable);
   schedule(plan);
   render(plan);
+  structure_->poll();  // what finished before this frame's draw counts for this frame
 
   // Completeness, coverage, latencies, stats.
   int done = 0;
@@ -706,7 +719,7 @@ void ViewerApp::frame() {
     covered = covered && plan.positionCovered[i];
     coveredCurrent = coveredCurrent && plan.positionCurrent[i];
   }
-  viewComplete_ = structure_->statsReady() && done == plan.visibleFine &&
+  viewComplete_ = structure_->statsExact() && done == plan.visibleFine &&
                   (mode_ != ViewMode::Texture || texture_->ready());
   tilesPending_ = plan.visibleFine - done + int(plan.previewWanted.size());
   // Per visible position, how long it has shown nothing.
@@ -755,7 +768,8 @@ void ViewerApp::schedule(ViewPlan& plan) {
     double& out;
     ~Done() { out = budget - left; }
   } done{left, budget, scheduledMs_};
-  if (!structure_->statsReady()) left -= structure_->advanceStats(left);
+  // Order: the preview threshold, the previews, the exact threshold, the fine tiles.
+  if (!structure_->statsReady()) left -= structure_->advanceStats(left, true);
   auto work = [&](const TileKey& key) {
     if (key.kind == TileKind::Texture) {
       Tile& t = cache_->get(key);
@@ -792,12 +806,22 @@ void ViewerApp::schedule(ViewPlan& plan) {
     left -= structure_->restructure(stale, left);
   }
   for (const TileKey& k : plan.previewWanted) work(k);
+  if (!structure_->statsExact() && left > 0) left -= structure_->advanceStats(left);
   for (const TileKey& k : plan.fineWanted) work(k);
   bool allSubmitted = true;
   for (const TileKey& k : plan.fineWanted)
     if (Tile* t = cache_->find(k); !t || t->rowsSubmitted < t->rows || t->rows == 0) allSubmitted = false;
-  if (allSubmitted)
+  if (generalUntilWarm_ && !interacting_ && warmer_->ready(doc_.params)) {
+    generalUntilWarm_ = false;
+    structure_->pass().setVariants(pptbf::PptbfPass::Variants::Specialized);
+  }
+  // Once the first view is complete and nobody waits: the general shader's code, built once.
+  if (viewComplete_ && !interacting_) warmer_->warmGeneral(doc_.params);
+  // Speculative work last and small: a change the user makes next must not queue behind it.
+  if (allSubmitted) {
+    left = std::min(left, 25.0);
     for (const TileKey& k : plan.prefetch) work(k);
+  }
 }
 
 void ViewerApp::render(ViewPlan& plan) {

@@ -37,6 +37,7 @@ class Script;
 class StatsLog;
 class Panels;
 class Exporter;
+class VariantWarmer;
 struct ViewPlan;
 
 struct ViewerOptions {
@@ -172,10 +173,12 @@ class ViewerApp {
   std::unique_ptr<StatsLog> stats_;
   std::unique_ptr<Panels> panels_;
   std::unique_ptr<Exporter> exporter_;
+  std::unique_ptr<VariantWarmer> warmer_;
   ViewCamera camera_;
   ViewMode mode_ = ViewMode::Binary;
   bool quit_ = false, panelsVisible_ = true, viewComplete_ = false, swapchainStale_ = false;
   bool interacting_ = false;
+  bool generalUntilWarm_ = false;  // the PPTBF pass runs the general shader until the warmer is done
   double lastInteractionMs_ = -1e9;
   uint64_t frame_ = 0;
   std::chrono::steady_clock::time_point start_;
