@@ -1,0 +1,236 @@
+// ViewerApp's frame work: the device work within the frame's budget, and the frame itself.
+#include "app/viewer/viewer_app.h"
+
+#define GLFW_INCLUDE_VULKAN
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+
+#include <algorithm>
+#include <array>
+#include <cstring>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <thread>
+
+#include "app/viewer/compositor.h"
+#include "app/viewer/exporter.h"
+#include "app/viewer/glfw_window.h"
+#include "app/viewer/imgui_layer.h"
+#include "app/viewer/panels.h"
+#include "app/viewer/script.h"
+#include "app/viewer/stats_log.h"
+#include "app/viewer/structure_tiles.h"
+#include "app/viewer/swapchain.h"
+#include "app/viewer/texture_tiles.h"
+#include "app/viewer/tile_cache.h"
+#include "app/viewer/variant_warmer.h"
+#include "app/viewer/view_planner.h"
+#include "engine/io/atomic_file.h"
+#include "engine/io/image_io.h"
+#include "engine/io/presets.h"
+#include "engine/pptbf/normalize.h"
+#include "engine/pptbf/pptbf_pass.h"
+#include "engine/synthesis/recipe.h"
+#include "engine/vk/check.h"
+#include "engine/vk/sequence.h"
+#include "engine/vk/timestamps.h"
+
+namespace spt::viewer {
+namespace {
+
+// byte(v) = #{k ≥ 1 : v ≥ t[k]}: t[k] = the smallest float whose fieldByte is ≥ k (fieldByte is
+// non-decreasing in v, so a binary search over the positive floats' bit patterns finds it).
+std::array<float, 256> fieldThresholds(const pptbf::ThresholdStats& st) {
+  std::array<float, 256> t{};
+  t[0] = 0.0f;
+  for (int k = 1; k < 256; ++k) {
+    uint32_t lo = 0, hi = 0x7F800000u;  // +0 .. +inf
+    while (lo < hi) {
+      const uint32_t mid = lo + (hi - lo) / 2;
+      float f;
+      std::memcpy(&f, &mid, 4);
+      if (pptbf::fieldByte(f, st) >= k) hi = mid;
+      else lo = mid + 1;
+    }
+    std::memcpy(&t[k], &lo, 4);
+  }
+  return t;
+}
+
+}  // namespace
+void ViewerApp::schedule(ViewPlan& plan) {
+  const double budget = budgetMs();
+  double left = budget;
+  struct Done {
+    double& left;
+    double budget;
+    double& out;
+    ~Done() { out = budget - left; }
+  } done{left, budget, scheduledMs_};
+  // Order: the preview threshold, the previews, the exact threshold, the fine tiles.
+  if (!structure_->statsReady()) left -= structure_->advanceStats(left, true);
+  auto work = [&](const TileKey& key) {
+    if (key.kind == TileKind::Texture) {
+      Tile& t = cache_->get(key);
+      t.lastUsedFrame = frame_;
+      // A synthesis is recorded in parts and submitted over frames, at least one part per frame.
+      while (left > 0 && (texture_->busy() || texture_->startTile(t, frame_))) {
+        left -= std::max(texture_->continueJob(left), 0.5);
+        if (!texture_->busy()) break;
+      }
+      return;
+    }
+    Tile& t = cache_->get(key);
+    t.lastUsedFrame = frame_;
+    while (left > 0.5 && structure_->needsWork(t)) {
+      const double c = structure_->advanceTile(t, left, frame_);
+      if (c <= 0) break;
+      left -= c;
+    }
+  };
+  // A texture job whose tile is no longer wanted (left the view, or an older generation) stops.
+  if (const TileKey* job = texture_->jobTile()) {
+    const bool wanted = std::find(plan.fineWanted.begin(), plan.fineWanted.end(), *job) != plan.fineWanted.end() ||
+                        std::find(plan.prefetch.begin(), plan.prefetch.end(), *job) != plan.prefetch.end();
+    if (!wanted) texture_->dropJob();
+  }
+  // Cheap first (fields already there, new settings), then the previews, then the fine tiles,
+  // then the ring around the view.
+  {
+    std::vector<Tile*> stale;
+    for (const TileKey& k : plan.fineWanted)
+      if (Tile* t = cache_->find(k); t && t->fieldDone()) stale.push_back(t);
+    for (const TileKey& k : plan.previewWanted)
+      if (Tile* t = cache_->find(k); t && t->fieldDone()) stale.push_back(t);
+    left -= structure_->restructure(stale, left);
+  }
+  for (const TileKey& k : plan.previewWanted) work(k);
+  if (!structure_->statsExact() && left > 0) left -= structure_->advanceStats(left);
+  for (const TileKey& k : plan.fineWanted) work(k);
+  bool allSubmitted = true;
+  for (const TileKey& k : plan.fineWanted)
+    if (Tile* t = cache_->find(k); !t || t->rowsSubmitted < t->rows || t->rows == 0) allSubmitted = false;
+  if (generalUntilWarm_ && !interacting_ && warmer_->ready(doc_.params)) {
+    generalUntilWarm_ = false;
+    structure_->pass().setVariants(pptbf::PptbfPass::Variants::Specialized);
+  }
+  // Once the first view is complete and nobody waits: the general shader's code, built once.
+  if (viewComplete_ && !interacting_) warmer_->warmGeneral(doc_.params);
+  // Speculative work last and small: a change the user makes next must not queue behind it.
+  if (allSubmitted) {
+    left = std::min(left, 25.0);
+    for (const TileKey& k : plan.prefetch) work(k);
+  }
+}
+
+void ViewerApp::render(ViewPlan& plan) {
+  uint32_t image = 0;
+  if (!swapchain_->acquire(image)) {
+    ImGui::Render();
+    swapchainStale_ = true;
+    return;
+  }
+  ViewParams vp;
+  if (const auto* th = structure_->threshold()) vp.fieldThreshold = fieldThresholds(th->stats());
+  vp.previewForeground = texture_->previewForeground();
+  vp.previewBackground = texture_->previewBackground();
+  vk::Sequence seq(*ctx_);
+  if (!frameTimestamps_) frameTimestamps_ = std::make_unique<vk::Timestamps>(*ctx_, 5);
+  frameTimestamps_->reset(seq);
+  frameTimestamps_->write(seq, 0);
+  // Incremental frame: the same camera and display as the last frame → only the positions whose
+  // draws changed (a tile completed, a preview replaced) are drawn again, with the fine tiles
+  // around them (a preview's rectangle may reach a pixel into its neighbours).
+  const bool bgra = swapchain_->isBgra();
+  bool incremental = haveLastDraws_ && camera_ == lastDrawnCamera_ && mode_ == lastDrawnMode_ &&
+                     compositor_->canKeep(camera_.width, camera_.height, bgra, vp);
+  std::vector<std::vector<const TileDraw*>> perPosition(plan.visiblePositions.size());
+  for (const TileDraw& d : plan.previews) perPosition[size_t(d.position)].push_back(&d);
+  for (const TileDraw& d : plan.fine) perPosition[size_t(d.position)].push_back(&d);
+  std::vector<bool> redraw(plan.visiblePositions.size(), !incremental);
+  std::map<std::tuple<int, int, int64_t, int64_t>, std::vector<TileDraw>> draws;
+  std::map<std::pair<int64_t, int64_t>, size_t> index;
+  for (size_t i = 0; i < plan.visiblePositions.size(); ++i) {
+    const TileKey& k = plan.visiblePositions[i];
+    const auto key = std::make_tuple(int(k.kind), k.level, k.tx, k.ty);
+    std::vector<TileDraw>& now = draws[key];
+    for (const TileDraw* d : perPosition[i]) now.push_back(*d);
+    index[{k.tx, k.ty}] = i;
+    if (!incremental) continue;
+    auto it = lastDraws_.find(key);
+    bool same = it != lastDraws_.end() && it->second.size() == now.size();
+    for (size_t j = 0; same && j < now.size(); ++j) same = now[j].sameAs(it->second[j]);
+    redraw[i] = !same;
+    if (!same && now.empty()) incremental = false;  // a place lost its content: clear and redraw all
+  }
+  if (!incremental) redraw.assign(redraw.size(), true);
+  std::vector<bool> fineToo = redraw;
+  for (size_t i = 0; i < redraw.size(); ++i) {
+    if (!redraw[i]) continue;
+    const TileKey& k = plan.visiblePositions[i];
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx)
+        if (auto it = index.find({k.tx + dx, k.ty + dy}); it != index.end()) fineToo[it->second] = true;
+  }
+  compositor_->begin(seq, camera_.width, camera_.height, bgra, vp, !incremental);
+  for (const TileDraw& d : plan.previews) compositor_->prepare(seq, d);
+  for (const TileDraw& d : plan.fine) compositor_->prepare(seq, d);
+  compositor_->displaysReady(seq);
+  frameTimestamps_->write(seq, 1);
+  for (const TileDraw& d : plan.previews)
+    if (redraw[size_t(d.position)]) compositor_->draw(seq, camera_, d);
+  compositor_->layerBarrier(seq);  // the fine tiles win where a preview's rectangle reaches into them
+  for (const TileDraw& d : plan.fine)
+    if (fineToo[size_t(d.position)]) compositor_->draw(seq, camera_, d);
+  lastDraws_ = std::move(draws);
+  lastDrawnCamera_ = camera_;
+  lastDrawnMode_ = mode_;
+  haveLastDraws_ = true;
+  frameTimestamps_->write(seq, 2);
+  // A view screenshot takes precedence this frame; a window screenshot waits for the next.
+  const bool shot = !screenshotPaths_.empty();
+  const bool windowShot = !shot && !windowShotPaths_.empty();
+  if (shot) compositor_->copyToReadback(seq);
+  compositor_->copyToImage(seq, swapchain_->image(image));
+  frameTimestamps_->write(seq, 3);
+  VkRenderPassBeginInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+  rp.renderPass = swapchain_->renderPass();
+  rp.framebuffer = swapchain_->framebuffer(image);
+  rp.renderArea.extent = swapchain_->extent();
+  vkCmdBeginRenderPass(seq, &rp, VK_SUBPASS_CONTENTS_INLINE);
+  imgui_->render(seq);
+  vkCmdEndRenderPass(seq);
+  if (windowShot) compositor_->copyImageToReadback(seq, swapchain_->image(image));
+  frameTimestamps_->write(seq, 4);
+  const double tSubmit = nowMs();
+  seq.submit();
+  seq.wait();
+  waitMs_ = nowMs() - tSubmit;
+  if (frameTimestamps_->supported())
+    for (int i = 0; i < 4; ++i) framePhaseMs_[i] = frameTimestamps_->elapsedMs(i, i + 1);
+  if (shot || windowShot) {
+    const std::vector<uint8_t> rgb = compositor_->readbackRgb();
+    for (const std::string& path : shot ? screenshotPaths_ : windowShotPaths_) {
+      try {
+        io::Image img;
+        img.width = compositor_->width();
+        img.height = compositor_->height();
+        img.channels = 3;
+        img.pixels.resize(rgb.size());
+        for (size_t k = 0; k < rgb.size(); ++k) img.pixels[k] = float(rgb[k]) / 255.0f;
+        io::writeImage(path, img, io::PixelType::U8);
+      } catch (const std::exception& ex) {
+        reportError("screenshot " + path + ": " + ex.what());
+      }
+    }
+    (shot ? screenshotPaths_ : windowShotPaths_).clear();
+  }
+  const double tPresent = nowMs();
+  if (!swapchain_->present(image)) swapchainStale_ = true;
+  presentMs_ = nowMs() - tPresent;
+}
+
+
+}  // namespace spt::viewer
