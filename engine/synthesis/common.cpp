@@ -36,8 +36,9 @@ int Params::kPenaltyQ() const {
 int Params::coherenceQ() const {
   return int(std::lround(std::clamp(coherencePenalty, 0.0f, 8.0f) * 16.0f));
 }
-int Params::signQ() const {
-  return int(std::lround(std::clamp(signWeight, 0.0f, 32.0f) * 4096.0f));
+int Params::signQ(int level) const {
+  const float s = level == 0 && signWeightFinest >= 0.0f ? signWeightFinest : signWeight;
+  return int(std::lround(std::clamp(s, 0.0f, 32.0f) * 4096.0f));
 }
 
 int Params::guidanceQ(int level, int levels) const {
@@ -50,6 +51,12 @@ int Params::guidanceQ(int level, int levels) const {
 
 int Params::penaltyQ() const {
   return int(std::lround(std::clamp(randomPenalty, 0.0f, 2.0f) * 16.0f));
+}
+
+ValidRange validRange(int level, int w, int h) {
+  const int m = 2 << level;
+  const int mx = std::min(m, (w - 1) / 2), my = std::min(m, (h - 1) / 2);
+  return {mx, my, w - 1 - mx, h - 1 - my};
 }
 
 std::vector<LevelPlan> planLevels(const Rect& window, const Params& params, int levels) {
