@@ -8,7 +8,7 @@ PACKAGES=(
   libvulkan-dev glslang-tools mesa-vulkan-drivers vulkan-validationlayers vulkan-tools
   libglfw3-dev libglm-dev libopenimageio-dev openimageio-tools libopenexr-dev libpng-dev libflann-dev
   libimgui-dev libgtest-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
-  libbenchmark-dev xvfb xauth
+  libbenchmark-dev xvfb xauth libx11-dev
 )
 
 missing=()

@@ -1,6 +1,14 @@
 # One executable per tests/*_test.cpp (one process = one Vulkan context shared by its tests),
 # run by CTest with the validation layer on. Helpers shared by tests live in tests/support/.
 file(GLOB SPT_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+file(GLOB SPT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+if(SPT_BUILD_VIEWER)
+  # The viewer's tests run a small window manager on their Xvfb (support/window_manager.h).
+  find_package(X11 REQUIRED)
+else()
+  list(FILTER SPT_TEST_SUPPORT EXCLUDE REGEX "window_manager\\.cpp$")
+  list(FILTER SPT_TEST_SOURCES EXCLUDE REGEX "viewer_test\\.cpp$")
+endif()
 add_library(spt_test_support STATIC ${SPT_TEST_SUPPORT})
 target_include_directories(spt_test_support PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 # The tests read the reference images with OpenImageIO itself (and compare spt's own PNG/EXR
@@ -12,8 +20,10 @@ target_compile_definitions(spt_test_support PUBLIC
   SPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SPT_BUILD_DIR="${PROJECT_BINARY_DIR}"
   SPT_CLI_PATH="$<TARGET_FILE:spt>")
+if(SPT_BUILD_VIEWER)
+  target_link_libraries(spt_test_support PUBLIC X11::X11)
+endif()
 
-file(GLOB SPT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src IN LISTS SPT_TEST_SOURCES)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})

@@ -2,6 +2,7 @@
 // (CTest sets SPT_VALIDATION=1; the viewer exits with 3 on any validation message).
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include "engine/pptbf/params.h"
 #include "support/run_cli.h"
 #include "support/temp_dir.h"
+#include "support/window_manager.h"
 #include "support/xvfb.h"
 
 namespace spt::test {
@@ -228,21 +230,44 @@ TEST_F(ViewerTest, ThresholdMovesTheCoverageAsSptRenderDoes) {
   }
 }
 
+// Resize, then minimize and restore under a window manager (support/window_manager.h: without
+// one, X11 has no minimized state and glfwIconifyWindow does nothing).
 TEST_F(ViewerTest, ResizeMinimizeRestoreKeepTheView) {
   const fs::path d = dir();
+  TestWindowManager wm;
+  ASSERT_EQ(wm.start(), "");
   view("wait-idle 90000\nresize 200 150\nwait-frames 3\nwait-idle 90000\nscreenshot " + (d / "small.png").string() +
-           "\nminimize\nwait-frames 5\nrestore\nwait-frames 3\nwait-idle 90000\nscreenshot " +
-           (d / "restored.png").string() + "\nquit\n",
-       {"--size", "320x240", "--preset", "cells/stones_seg_scrop"});
+           "\nminimize\nwait-frames 5\nmark minimized\nset threshold 0.4\nwait-frames 5\nrestore\nwait-frames 3\n"
+           "wait-idle 90000\nscreenshot " + (d / "restored.png").string() + "\nquit\n",
+       {"--size", "320x240", "--preset", "cells/stones_seg_scrop", "--stats", (d / "stats.jsonl").string()});
+  EXPECT_GE(wm.mapped(), 1);
+  EXPECT_EQ(wm.iconified(), 1);
+  wm.stop();
+  // The viewer saw the window minimized: frames that drew nothing, after which it went on.
+  int minimized = 0, afterwards = 0;
+  std::ifstream in(d / "stats.jsonl");
+  for (std::string line; std::getline(in, line);) {
+    if (line.find("\"minimized\":true") != std::string::npos) ++minimized;
+    else if (minimized > 0 && line.find("\"frame_ms\"") != std::string::npos) ++afterwards;
+  }
+  EXPECT_GE(minimized, 5);
+  EXPECT_GE(afterwards, 3);
   const Rgb small = readRgb(d / "small.png"), restored = readRgb(d / "restored.png");
   ASSERT_EQ(small.width, 200);
   ASSERT_EQ(small.height, 150);
-  // The top-left world point stays: the 200×150 view's origin is (0, (240 − 150)·1).
-  const CliResult r = runSpt({"render", "--preset", "cells/stones_seg_scrop", "--size", "200x150", "--origin", "0,90",
-                              "--binary", (d / "r.png").string()});
-  ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_EQ(diffToRender(small, readRgb(d / "r.png")), 0u);
-  EXPECT_EQ(diffToRender(restored, readRgb(d / "r.png")), 0u);
+  ASSERT_EQ(restored.width, 200);
+  ASSERT_EQ(restored.height, 150);
+  // The top-left world point stays: the 200×150 view's origin is (0, (240 − 150)·1); a threshold
+  // changed while minimized shows after the restore.
+  for (const auto& [shot, threshold] : {std::pair{small, std::string()}, std::pair{restored, std::string("0.4")}}) {
+    const fs::path out = d / ("r" + threshold + ".png");
+    std::vector<std::string> args = {"render", "--preset", "cells/stones_seg_scrop", "--size", "200x150", "--origin", "0,90",
+                                     "--binary", out.string()};
+    if (!threshold.empty()) args.insert(args.end(), {"--threshold", threshold});
+    const CliResult r = runSpt(args);
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(diffToRender(shot, readRgb(out)), 0u) << threshold;
+  }
 }
 
 TEST_F(ViewerTest, BadFilesGiveOneLineEachAndLoseNothing) {
@@ -253,10 +278,19 @@ TEST_F(ViewerTest, BadFilesGiveOneLineEachAndLoseNothing) {
       view("wait-idle 90000\nset exemplar " + (d / "missing.png").string() + "\ndrop " + (d / "bad_params.txt").string() +
                "\nset structure " + (d / "not_an_image.png").string() + "\nset jittering nan\nset window_shape 9\n"
                "wait-idle 90000\nscreenshot " + (d / "after.png").string() + "\nquit\n",
-           {"--size", "200x160", "--preset", "cells/stones_seg_scrop"}, false, true);
+           {"--size", "200x160", "--preset", "cells/stones_seg_scrop", "--stats", (d / "stats.jsonl").string()}, false,
+           true);
   EXPECT_EQ(r.exitCode, 0) << r.err;
   // One line per bad input, naming it; nothing else on stderr.
   EXPECT_EQ(lineCount(r.err), 4) << r.err;
+  // The same messages in the window (its message list, which --stats mirrors as "error" lines).
+  std::string shown;
+  std::ifstream in(d / "stats.jsonl");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("{\"error\":", 0) == 0) shown += line + "\n";
+  EXPECT_EQ(lineCount(shown), 4) << shown;
+  for (const char* name : {"missing.png", "bad_params.txt", "not_an_image.png", "jittering"})
+    EXPECT_NE(shown.find(name), std::string::npos) << name << "\n" << shown;
   EXPECT_NE(r.err.find("missing.png"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("bad_params.txt"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("not_an_image.png"), std::string::npos) << r.err;
@@ -294,6 +328,33 @@ TEST_F(ViewerTest, WindowScreenshotShowsThePanelsOverTheView) {
   EXPECT_GT(differs(0, w.height - 10, w.width, w.height), 1000u);  // the status bar
   std::error_code ec;
   fs::copy_file(d / "window.png", fs::path(SPT_BUILD_DIR) / "viewer_window.png", fs::copy_options::overwrite_existing, ec);
+}
+
+// Quitting while everything is busy — tiles in flight, the texture session being built, a large
+// export running — ends at once and cleanly: exit 0, nothing on stderr (no validation message, no
+// warning about unfinished submissions), and the cancelled export leaves no file.
+TEST_F(ViewerTest, QuitWithWorkInFlightIsClean) {
+  const fs::path d = dir();
+  const std::string e = std::string(SPT_TEST_DATA_DIR) + "/exemplars/asphalt";
+  const auto t0 = std::chrono::steady_clock::now();
+  const CliResult r =
+      view("wait-frames 2\nexport " + (d / "big.png").string() + " 4096 4096 1\nset mode texture\nwait-frames 2\nquit\n",
+           {"--size", "320x240", "--exemplar", e + "/exemplar.png", "--structure", e + "/structure.png", "--params",
+            e + "/pptbf_params.txt", "--stats", (d / "stats.jsonl").string()},
+           false);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_FALSE(fs::exists(d / "big.png"));
+  // The work really was in flight when it quit.
+  std::string last;
+  std::ifstream in(d / "stats.jsonl");
+  for (std::string line; std::getline(in, line);)
+    if (line.find("\"complete\"") != std::string::npos) last = line;
+  EXPECT_NE(last.find("\"complete\":false"), std::string::npos) << last;
+  // A 16 Mpx export alone takes tens of seconds here; the exit waits for no more than the
+  // running band and the texture session's build.
+  EXPECT_LT(seconds, 60.0);
 }
 
 TEST_F(ViewerTest, BadScriptIsRefusedBeforeTheWindowOpens) {

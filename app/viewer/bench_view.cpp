@@ -67,7 +67,7 @@ Run runScript(viewer::ViewerOptions o, const std::string& script, const fs::path
     const nlohmann::json j = nlohmann::json::parse(line);
     if (j.contains("mark")) r.marks[j["mark"]] = j["frame"];
     else if (j.contains("event")) r.events.emplace_back(j["event"], j["latency_ms"]);
-    else r.frames.push_back(j);
+    else if (!j.contains("error") && !j.value("minimized", false)) r.frames.push_back(j);
   }
   return r;
 }

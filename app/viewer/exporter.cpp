@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <stdexcept>
 
 #include "app/spt/synth_output.h"
 #include "engine/io/atomic_file.h"
@@ -18,6 +19,10 @@ namespace spt::viewer {
 namespace fs = std::filesystem;
 
 namespace {
+struct Cancelled : std::runtime_error {
+  Cancelled() : std::runtime_error("cancelled") {}
+};
+
 bool isExr(const std::string& path) {
   std::string ext = fs::path(path).extension().string();
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
@@ -32,6 +37,7 @@ Exporter::Exporter(vk::ContextOptions options) : options_(std::move(options)) {
 }
 
 Exporter::~Exporter() {
+  cancel_ = true;
   if (thread_.joinable()) thread_.join();
 }
 
@@ -68,6 +74,7 @@ bool Exporter::start(ExportJob job, std::string& error) {
   }
   if (thread_.joinable()) thread_.join();
   busy_ = true;
+  cancel_ = false;
   progress_ = 0;
   thread_ = std::thread([this, job = std::move(job)] { run(job); });
   return true;
@@ -101,10 +108,12 @@ void Exporter::runTexture(const ExportJob& job) {
   vk::Context ctx(options_);
   synthesis::Session session(ctx, recipe, std::move(in));
   const int band = std::min(recipe.tile, recipe.height);
+  if (cancel_) throw Cancelled();
   cli::SynthOutputs files(out, session, recipe.width, band);
   const int tilesX = (recipe.width + recipe.tile - 1) / recipe.tile, tilesY = (recipe.height + recipe.tile - 1) / recipe.tile;
   int done = 0;
   session.runTiled(session.window(), recipe.tile, [&](const synthesis::SessionTile& t) {
+    if (cancel_) throw Cancelled();
     files.add(t);
     progress_ = 0.95 * double(++done) / double(tilesX * tilesY);
   });
@@ -138,6 +147,7 @@ void Exporter::run(ExportJob job) {
     const pptbf::Window& window = job.window;
     const uint64_t pixels = uint64_t(window.width) * uint64_t(window.height);
     pptbf::FieldImage img = renderer.render(job.params, window, false, [&](uint64_t done, uint64_t total) {
+      if (cancel_) throw Cancelled();
       progress_ = 0.9 * double(done) / double(std::max<uint64_t>(total, 1));
     });
     const pptbf::FieldImage stats = renderer.render(job.params, structure::referenceStatisticsWindow(), false);

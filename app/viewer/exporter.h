@@ -35,20 +35,22 @@ struct ExportJob {
 class Exporter {
  public:
   explicit Exporter(vk::ContextOptions options);
-  ~Exporter();
+  ~Exporter();  // cancels a running export (nothing is written) and waits for its thread
   // Refuses (false, `error` set) while another export runs or when the job is invalid.
   bool start(ExportJob job, std::string& error);
   bool busy() const { return busy_.load(); }
   double progress() const { return progress_.load(); }
   // The outcome of the last finished export, once: "" while running or already taken.
   std::optional<std::string> takeResult(bool& failed);
+  // Stops a running export at its next band / tile: nothing is written (the viewer quits).
+  void cancel() { cancel_ = true; }
 
  private:
   void run(ExportJob job);
   void runTexture(const ExportJob& job);
   vk::ContextOptions options_;
   std::thread thread_;
-  std::atomic<bool> busy_{false};
+  std::atomic<bool> busy_{false}, cancel_{false};
   std::atomic<double> progress_{0};
   std::mutex mutex_;
   std::optional<std::string> result_;

@@ -17,6 +17,12 @@ StatsLog::~StatsLog() {
 }
 
 void StatsLog::frame(const FrameStats& f) {
+  if (f.minimized) {
+    const nlohmann::json j = {{"frame", f.frame}, {"t_ms", f.tMs}, {"frame_ms", f.frameMs}, {"minimized", true}};
+    std::fprintf(file_, "%s\n", j.dump().c_str());
+    std::fflush(file_);
+    return;
+  }
   const nlohmann::json j = {{"frame", f.frame},
                             {"t_ms", f.tMs},
                             {"frame_ms", f.frameMs},
@@ -42,6 +48,16 @@ void StatsLog::event(const std::string& name, double latencyMs) {
 
 void StatsLog::mark(const std::string& name, uint64_t frame) {
   const nlohmann::json j = {{"mark", name}, {"frame", frame}};
+  std::fprintf(file_, "%s\n", j.dump().c_str());
+  std::fflush(file_);
+}
+
+}  // namespace spt::viewer
+
+namespace spt::viewer {
+
+void StatsLog::error(const std::string& message, uint64_t frame) {
+  const nlohmann::json j = {{"error", message}, {"frame", frame}};
   std::fprintf(file_, "%s\n", j.dump().c_str());
   std::fflush(file_);
 }

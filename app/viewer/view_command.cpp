@@ -38,7 +38,9 @@ Script actions (--script FILE, one per line; '#' comments):
   or a parameter by name with '_' for spaces (jittering, window_shape, ...).
 --stats FILE: one JSON object per line: per frame {"frame", "t_ms", "frame_ms", "tiles_pending",
   "tiles_done", "cache_hits", "unfilled_ms", "complete"}; per set {"event": NAME, "latency_ms"}
-  (until the view shows the change completely; NAME:preview until all of it shows the new content).)";
+  (until the view shows the change completely; NAME:preview until all of it shows the new content);
+  {"error": MESSAGE, "frame"} per error shown; frames of a minimized window are {"frame", "t_ms",
+  "frame_ms", "minimized": true}.)";
 
 void runView(const ViewArgs& a, const Globals& g) {
   viewer::ViewerOptions o;

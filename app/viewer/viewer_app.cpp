@@ -158,6 +158,7 @@ void ViewerApp::reportError(const std::string& message) {
   lastError_ = message;
   messages_.push_back({message, true, nowMs()});
   if (messages_.size() > 50) messages_.pop_front();
+  if (stats_) stats_->error(message, frame_);
   std::fprintf(stderr, "spt view: error: %s\n", message.c_str());
   std::fflush(stderr);
 }
@@ -263,12 +264,20 @@ void ViewerApp::frame() {
   int fw = 0, fh = 0;
   window_->framebufferSize(fw, fh);
   if (fw <= 0 || fh <= 0 || window_->iconified()) {
-    // Minimized: nothing to draw; the script and the device work go on.
+    // Minimized: nothing to draw or present; the script and the device work go on.
     if (script_) script_->step(*this);
     structure_->poll();
-    glfwWaitEventsTimeout(0.02);
+    if (auto err = texture_->poll()) reportError(*err);
+    if (stats_) {
+      FrameStats f;
+      f.frame = frame_;
+      f.tMs = nowMs();
+      f.frameMs = lastFrameMs_;
+      f.minimized = true;
+      stats_->frame(f);
+    }
     ++frame_;
-    if (script_ && script_->finished() && !quit_ && options_.script.size()) {}
+    if (!quit_) glfwWaitEventsTimeout(0.02);
     return;
   }
   handleResize();
