@@ -69,7 +69,9 @@ void Panels::statusBar() {
 void Panels::structurePanel() {
   const ImGuiIO& io = ImGui::GetIO();
   ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(340, std::min(560.0f, io.DisplaySize.y - 80)), ImGuiCond_FirstUseEver);
+  // Room below for the (collapsed) texture panel's title and the status bar.
+  const float below = 2 * ImGui::GetFrameHeight() + 6 + 16;
+  ImGui::SetNextWindowSize(ImVec2(340, std::min(560.0f, io.DisplaySize.y - 8 - below)), ImGuiCond_FirstUseEver);
   ImGui::Begin("Structure");
   int m = int(app_.mode());
   const char* names[] = {"field", "binary", "distance", "labels", "guidance", "chi", "texture"};
@@ -144,7 +146,9 @@ void Panels::parametersPanel() {
 }
 
 void Panels::texturePanel() {
-  ImGui::SetNextWindowPos(ImVec2(8, std::min(576.0f, ImGui::GetIO().DisplaySize.y - 76)), ImGuiCond_FirstUseEver);
+  // Under the structure panel, its title above the status bar.
+  const float y = ImGui::GetIO().DisplaySize.y - (2 * ImGui::GetFrameHeight() + 6 + 8);
+  ImGui::SetNextWindowPos(ImVec2(8, std::min(576.0f, y)), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(340, 150), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowCollapsed(true, ImGuiCond_FirstUseEver);
   ImGui::Begin("Texture");
