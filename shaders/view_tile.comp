@@ -4,6 +4,7 @@
 // pixels, top row first (include/view_interface.h). Run once per change of the tile or the mode;
 // the view is then copied or resampled from these pixels every frame.
 #include "view_interface.h"
+#include "synth_common.glsl"  // synthMix: the label colours of spt structure render's labels.png
 
 layout(local_size_x = 32, local_size_y = 8) in;
 
@@ -34,13 +35,6 @@ uint fieldByte(float v) {
   return lo;
 }
 
-vec3 labelColour(uint label) {
-  if (label == 0u) return vec3(0.12);
-  uint h = label * 0x9E3779B1u;
-  h ^= h >> 15; h *= 0x85EBCA77u; h ^= h >> 13;
-  return vec3(float(h & 255u), float((h >> 8) & 255u), float((h >> 16) & 255u)) / 255.0 * 0.7 + 0.3;
-}
-
 vec3 distanceColour(float d) {
   // Signed distance in pixels: orange inside, blue outside, darker with |d|, an isoline every 8.
   float a = clamp(abs(d) / 32.0, 0.0, 1.0);
@@ -58,6 +52,29 @@ uint pack(vec3 c) {
   return b.r | (b.g << 8) | (b.b << 16) | (255u << 24);
 }
 
+uint packBytes(uvec3 b) {
+  if (pc.swapRB != 0) b = b.bgr;
+  return b.r | (b.g << 8) | (b.b << 16) | (255u << 24);
+}
+
+// The encodings of spt structure render's labels.png, guidance.png (the paper's Fig. 2) and
+// chi.png (app/spt/cmd_structure.cpp, writeStructureMaps), so the view shows those files' pixels.
+uvec3 labelBytes(uint label) {
+  if (label == 0u) return uvec3(0u);
+  uint h = synthMix(label * 0x9e3779b9u + 0x632be5abu);
+  return uvec3(64u) + (uvec3(h, h >> 8, h >> 16) & uvec3(255u)) * 191u / 255u;
+}
+
+uvec3 guidanceBytes(GuidancePixel g, int nLabels) {
+  float s = min(abs(2.0 * g.code - 1.0), 1.0);
+  uint strength = uint(100 + int(150.0 * s));
+  uint n = uint(max(nLabels, 1));
+  return uvec3(g.code > 0.5 ? strength : 100u, g.code < 0.5 ? strength : 100u,
+               g.label != 0u ? 55u + (200u * min(g.label, uint(nLabels))) / n : 0u);
+}
+
+uint chiByte(float chi) { return uint(clamp(floor(255.0 * chi + 0.5), 0.0, 255.0)); }
+
 uint grey(uint g) { return g | (g << 8) | (g << 16) | (255u << 24); }
 
 void main() {
@@ -72,12 +89,11 @@ void main() {
   } else if (kMode == kViewModeDistance) {
     out_ = pack(distanceColour(distance[k]));
   } else if (kMode == kViewModeLabels) {
-    out_ = pack(labelColour(guidance[k].label));
+    out_ = packBytes(labelBytes(guidance[k].label));
   } else if (kMode == kViewModeGuidance) {
-    GuidancePixel g = guidance[k];
-    out_ = pack(vec3(g.code, float(g.label) / float(max(pc.nLabels, 1)), g.chi));
+    out_ = packBytes(guidanceBytes(guidance[k], pc.nLabels));
   } else if (kMode == kViewModeChi) {
-    out_ = pack(vec3(guidance[k].chi));
+    out_ = grey(chiByte(guidance[k].chi));
   } else if (kMode == kViewModeTexture) {
     vec4 c = colour[k];
     out_ = pack(pc.nLabels < 3 ? c.rrr : c.rgb);

@@ -174,6 +174,39 @@ TEST_F(ViewerTest, CopiedCommandMakesTheView) {
   EXPECT_EQ(diffToRender(readRgb(d / "v.png"), readRgb(d / "c.png")), 0u) << r.out;
 }
 
+// The guidance, labels and χ modes show the pixels of spt structure render's guidance.png (the
+// paper's Fig. 2 encoding), labels.png and chi.png, and the copied command is that render (the
+// window straddles the 256² structure tiles' borders).
+TEST_F(ViewerTest, StructureModesEqualSptStructureRender) {
+  const fs::path d = dir();
+  const CliResult r = view("wait-idle 90000\nscreenshot " + (d / "guidance.png").string() +
+                               "\nset mode labels\nwait-idle 90000\nscreenshot " + (d / "labels.png").string() +
+                               "\nset mode chi\nwait-idle 90000\nscreenshot " + (d / "chi.png").string() +
+                               "\nprint-command\nquit\n",
+                           {"--size", "320x240", "--preset", "cells/stones_seg_scrop", "--mode", "guidance", "--labels",
+                            "8", "--chi", "0.6", "--epsilon", "0.05", "--origin", "50,-30"});
+  std::istringstream words(r.out);
+  std::vector<std::string> args;
+  for (std::string w; words >> w;) args.push_back(w == "view_structure" ? (d / "s").string() : w);
+  ASSERT_GE(args.size(), 3u) << r.out;
+  ASSERT_EQ(args[0], "spt");
+  ASSERT_EQ(args[1], "structure");
+  const CliResult c = runSpt(std::vector<std::string>(args.begin() + 1, args.end()));
+  ASSERT_EQ(c.exitCode, 0) << r.out << c.err;
+  for (const char* name : {"guidance.png", "labels.png", "chi.png"}) {
+    const Rgb v = readRgb(d / name), f = readRgb(d / "s" / name);
+    ASSERT_EQ(v.width, f.width);
+    ASSERT_EQ(v.height, f.height);
+    size_t diff = 0, lit = 0;
+    for (size_t k = 0; k < v.px.size(); ++k) {
+      diff += v.px[k] != f.px[k];
+      lit += f.px[k] != 0;
+    }
+    EXPECT_EQ(diff, 0u) << name;
+    EXPECT_GT(lit, v.px.size() / 4) << name;  // not an empty image
+  }
+}
+
 // Export of a larger region at another scale, in the background: spt render's pixels.
 TEST_F(ViewerTest, ExportEqualsSptRender) {
   const fs::path d = dir();

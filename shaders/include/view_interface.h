@@ -26,9 +26,11 @@ SPT_CONST(int, kTileBindingCount, 7)
 SPT_CONST(int, kViewModeField, 0)     // grey = spt render's field byte trunc(vv / fmax · 255)
 SPT_CONST(int, kViewModeBinary, 1)    // white = foreground
 SPT_CONST(int, kViewModeDistance, 2)  // signed distance: warm inside, cool outside, isolines
-SPT_CONST(int, kViewModeLabels, 3)    // a colour per label, background dark
-SPT_CONST(int, kViewModeGuidance, 4)  // R = distance code, G = label / N, B = χ (the guidance vector)
-SPT_CONST(int, kViewModeChi, 5)       // grey = χ
+// labels, guidance, χ: the pixels of spt structure render's labels.png, guidance.png (Fig. 2's
+// encoding: R / G = inside / outside strength, B = label / N) and chi.png
+SPT_CONST(int, kViewModeLabels, 3)    // a colour per label, background black
+SPT_CONST(int, kViewModeGuidance, 4)  // Fig. 2: R = 100 + 150·inside strength, G = outside, B = 55 + 200·label/N
+SPT_CONST(int, kViewModeChi, 5)       // grey = χ (255 = 1)
 SPT_CONST(int, kViewModeTexture, 6)   // the synthesized colour
 SPT_CONST(int, kViewModeTexturePreview, 7)  // binary → the exemplar's mean foreground / background colour
 SPT_CONST(int, kViewModeCount, 8)
