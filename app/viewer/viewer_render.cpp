@@ -118,9 +118,11 @@ void ViewerApp::schedule(ViewPlan& plan) {
   }
   // Once the first view is complete and nobody waits: the general shader's code, built once.
   if (viewComplete_ && !interacting_) warmer_->warmGeneral(doc_.params);
-  // Speculative work last and small: a change the user makes next must not queue behind it.
+  // Speculative work last and small: a change the user makes next must not queue behind it, and
+  // while the user drags over a view that is already there, the frame waits behind all of it (one
+  // queue on a CPU device): then only a little per frame.
   if (allSubmitted) {
-    left = std::min(left, 25.0);
+    left = std::min(left, interacting_ ? 4.0 : 25.0);
     for (const TileKey& k : plan.prefetch) work(k);
   }
 }
