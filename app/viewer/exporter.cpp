@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include <nlohmann/json.hpp>
+
 #include "app/spt/synth_output.h"
 #include "engine/io/atomic_file.h"
 #include "engine/io/staged_dir.h"

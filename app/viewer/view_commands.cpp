@@ -4,6 +4,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include <nlohmann/json.hpp>
+
 #include "app/viewer/exporter.h"
 #include "app/viewer/structure_tiles.h"
 #include "app/viewer/texture_tiles.h"
