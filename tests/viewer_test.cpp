@@ -220,14 +220,15 @@ TEST_F(ViewerTest, ExportEqualsSptRender) {
 }
 
 // Texture mode: tiles synthesized alone agree (a pan across a tile border shifts the view
-// exactly) and equal spt synth of the same window.
+// exactly) and equal spt synth of the same window, and so does the view's export.
 TEST_F(ViewerTest, TexturePanIsExactAndEqualsSptSynth) {
   const fs::path d = dir();
   const std::string e = std::string(SPT_TEST_DATA_DIR) + "/exemplars/asphalt";
   // Asphalt is 512 px wide: 400 / 512 = 0.78125 world units per output pixel; x = 156.25 is
   // output pixel 200, so the view straddles the texture tiles [0, 256) and [256, 512).
-  view("wait-idle 120000\nscreenshot " + (d / "a.png").string() + "\ndrag 23 -17 2\nwait-idle 120000\nscreenshot " +
-           (d / "b.png").string() + "\nquit\n",
+  // The export of the view (a spt synth directory, in the background) runs while the view pans.
+  view("wait-idle 120000\nscreenshot " + (d / "a.png").string() + "\nexport " + (d / "export").string() +
+           " 200 150\ndrag 23 -17 2\nwait-idle 120000\nscreenshot " + (d / "b.png").string() + "\nwait-export\nquit\n",
        {"--size", "200x150", "--mode", "texture", "--exemplar", e + "/exemplar.png", "--structure", e + "/structure.png",
         "--params", e + "/pptbf_params.txt", "--origin", "156.25,0"});
   const Rgb a = readRgb(d / "a.png"), b = readRgb(d / "b.png");
@@ -236,11 +237,16 @@ TEST_F(ViewerTest, TexturePanIsExactAndEqualsSptSynth) {
                               e + "/pptbf_params.txt", "--size", "200x150", "--origin", "200,0", "--out",
                               (d / "synth").string()});
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  const Rgb s = readRgb(d / "synth" / "albedo.png");
+  const Rgb s = readRgb(d / "synth" / "albedo.png"), x = readRgb(d / "export" / "albedo.png");
   ASSERT_EQ(s.width, a.width);
-  size_t diff = 0;
-  for (size_t k = 0; k < a.px.size(); ++k) diff += a.px[k] != s.px[k];
+  ASSERT_EQ(x.width, a.width);
+  size_t diff = 0, exportDiff = 0;
+  for (size_t k = 0; k < a.px.size(); ++k) {
+    diff += a.px[k] != s.px[k];
+    exportDiff += x.px[k] != s.px[k];
+  }
   EXPECT_EQ(diff, 0u);
+  EXPECT_EQ(exportDiff, 0u);
 }
 
 TEST_F(ViewerTest, ThresholdMovesTheCoverageAsSptRenderDoes) {
