@@ -1,0 +1,277 @@
+#include "app/viewer/compositor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "app/viewer/tile_cache.h"
+#include "engine/vk/context.h"
+
+namespace spt::viewer {
+using namespace gpu;
+
+namespace {
+constexpr VkDescriptorType kSB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+constexpr uint32_t kBackground = 0xFF262626u;  // dark grey, the same in RGBA and BGRA
+struct ParamsBlock {
+  float fieldThreshold[256];
+  glm::vec4 fg, bg;
+};
+
+const std::vector<VkDescriptorType>& tileBindings() {
+  static const std::vector<VkDescriptorType> b =
+      vk::named({{kTileBindingField, kSB}, {kTileBindingBinary, kSB}, {kTileBindingDistance, kSB},
+                 {kTileBindingGuidance, kSB}, {kTileBindingColour, kSB}, {kTileBindingDisplay, kSB},
+                 {kTileBindingParams, kSB}});
+  return b;
+}
+
+std::unique_ptr<vk::ComputePipeline> makeTilePipeline(vk::Context& ctx, int mode) {
+  return std::make_unique<vk::ComputePipeline>(ctx, "view_tile", tileBindings(), uint32_t(sizeof(TilePush)),
+                                               std::vector<uint32_t>{uint32_t(mode)});
+}
+}  // namespace
+
+Compositor::Compositor(vk::Context& ctx)
+    : ctx_(ctx),
+      tilePipelines_(kViewModeCount),
+      resample_(ctx, "view_resample",
+                vk::named({{kResampleBindingDisplay, kSB}, {kResampleBindingView, kSB}}),
+                uint32_t(sizeof(ResamplePush))),
+      params_(ctx, sizeof(ParamsBlock)),
+      dummy_(ctx, 256) {
+  tilePipelines_[kViewModeBinary] = makeTilePipeline(ctx, kViewModeBinary);
+}
+
+Compositor::~Compositor() {
+  ctx_.retire(std::move(view_));
+  ctx_.retire(std::move(readback_));
+  ctx_.retire(std::move(params_));
+  ctx_.retire(std::move(dummy_));
+}
+
+vk::ComputePipeline& Compositor::tilePipeline(int mode) {
+  auto& p = tilePipelines_.at(size_t(mode));
+  if (!p) p = makeTilePipeline(ctx_, mode);
+  return *p;
+}
+
+bool Compositor::canKeep(int width, int height, bool bgra, const ViewParams& params) const {
+  const size_t bytes = size_t(width) * size_t(height) * 4;
+  return view_.valid() && view_.size() >= bytes && width == width_ && height == height_ && bgra == bgra_ &&
+         haveParams_ && params == lastParams_;
+}
+
+void Compositor::begin(VkCommandBuffer cmd, int width, int height, bool bgra, const ViewParams& params, bool clear) {
+  const size_t bytes = size_t(width) * size_t(height) * 4;
+  if (!view_.valid() || view_.size() < bytes) {
+    // Grown to 1.25× the need, so that dragging the window's edge does not regrow every frame;
+    // every slot then gets new sets (sets in flight are never rewritten).
+    if (view_.valid()) ctx_.retire(std::move(view_));
+    view_ = vk::Buffer(ctx_, bytes + bytes / 4);
+    ++viewGeneration_;
+  }
+  width_ = width;
+  height_ = height;
+  bgra_ = bgra;
+  conversions_ = copies_ = resamples_ = 0;
+  // Earlier frames' reads and the tiles' passes and copies first.
+  vk::transferBarrier(cmd);
+  vk::computeBarrier(cmd);
+  vk::beforeTransferWrite(cmd);
+  if (!haveParams_ || !(params == lastParams_)) {
+    ParamsBlock block{};
+    std::memcpy(block.fieldThreshold, params.fieldThreshold.data(), sizeof block.fieldThreshold);
+    block.fg = params.previewForeground;
+    block.bg = params.previewBackground;
+    vk::recordUpdate(cmd, params_, &block, sizeof block);
+    lastParams_ = params;
+    haveParams_ = true;
+    ++paramsGeneration_;  // every display depends on them (field bytes, preview colours)
+  }
+  if (clear) vkCmdFillBuffer(cmd, view_.handle(), 0, bytes, kBackground);
+}
+
+void Compositor::makeSets(Slot& slot) {
+  if (slot.tileSet && slot.setsGeneration == viewGeneration_) return;
+  auto orDummy = [&](const vk::Buffer& b) -> const vk::Buffer* { return b.valid() ? &b : &dummy_; };
+  const vk::Buffer* binary = &dummy_;
+  const vk::Buffer* distance = &dummy_;
+  const vk::Buffer* guidance = &dummy_;
+  if (slot.threshold) binary = &slot.threshold->binary();
+  if (slot.structure) {
+    binary = &slot.structure->thresholdPass().binary();
+    distance = &slot.structure->jumpFloodPass().distance();
+    guidance = &slot.structure->guidancePass().guidance();
+  }
+  if (!slot.tileSet)
+    slot.tileSet = tilePipeline(kViewModeBinary)
+                       .makeSet(vk::named({{kTileBindingField, orDummy(slot.field)},
+                                           {kTileBindingBinary, binary},
+                                           {kTileBindingDistance, distance},
+                                           {kTileBindingGuidance, guidance},
+                                           {kTileBindingColour, orDummy(slot.colour)},
+                                           {kTileBindingDisplay, &slot.display},
+                                           {kTileBindingParams, &params_}}));
+  slot.resampleSet =
+      resample_.makeSet(vk::named({{kResampleBindingDisplay, &slot.display}, {kResampleBindingView, &view_}}));
+  slot.setsGeneration = viewGeneration_;
+}
+
+bool Compositor::prepare(VkCommandBuffer cmd, const TileDraw& d) {
+  Slot& s = *d.slot;
+  makeSets(s);
+  if (s.displayMode == d.mode && s.displayContent == d.contentVersion && s.displayParams == paramsGeneration_ &&
+      s.displayBgra == bgra_ && s.displayLabels == d.nLabels)
+    return false;
+  TilePush push{s.size, s.pitch, s.pad, d.nLabels, bgra_ ? 1 : 0};
+  tilePipeline(d.mode).dispatch(cmd, s.tileSet, &push, vk::groupsFor(uint32_t(s.size), kViewGroupX),
+                                vk::groupsFor(uint32_t(s.size), kViewGroupY));
+  s.displayMode = d.mode;
+  s.displayContent = d.contentVersion;
+  s.displayParams = paramsGeneration_;
+  s.displayBgra = bgra_;
+  s.displayLabels = d.nLabels;
+  ++conversions_;
+  return true;
+}
+
+void Compositor::displaysReady(VkCommandBuffer cmd) {
+  // The conversions (compute writes) and the clear (transfer) → the copies and resamples.
+  vk::computeBarrier(cmd);
+  vk::transferBarrier(cmd);
+}
+
+void Compositor::layerBarrier(VkCommandBuffer cmd) {
+  vk::computeBarrier(cmd);
+  vk::transferBarrier(cmd);
+}
+
+void Compositor::draw(VkCommandBuffer cmd, const ViewCamera& cam, const TileDraw& d) {
+  glm::ivec4 r = d.clip;
+  r.x = std::max(r.x, 0);
+  r.y = std::max(r.y, 0);
+  r.z = std::min(r.z, width_);
+  r.w = std::min(r.w, height_);
+  if (r.z <= r.x || r.w <= r.y) return;
+  const double ax = (cam.ox - d.wx) / d.scale, ay = (cam.oy - d.wy) / d.scale;
+  const bool oneToOne = cam.scale == d.scale && ax == std::floor(ax) && ay == std::floor(ay) &&
+                        std::abs(ax) < 1e9 && std::abs(ay) < 1e9;
+  if (oneToOne) {
+    // Screen x shows tile column i = ax + x; screen row y shows tile row j = ay + H − 1 − y, which
+    // is display row size − 1 − j.
+    const int64_t iax = int64_t(ax), iay = int64_t(ay);
+    const int x0 = int(std::max<int64_t>(r.x, -iax)), x1 = int(std::min<int64_t>(r.z, d.size - iax));
+    if (x1 <= x0) return;
+    regions_.clear();
+    for (int y = r.y; y < r.w; ++y) {
+      const int64_t j = iay + (height_ - 1 - y);
+      if (j < 0 || j >= d.size) continue;
+      const int64_t row = d.size - 1 - j;
+      VkBufferCopy c{};
+      c.srcOffset = VkDeviceSize((row * d.size + (x0 + iax)) * 4);
+      c.dstOffset = VkDeviceSize((int64_t(y) * width_ + x0) * 4);
+      c.size = VkDeviceSize(x1 - x0) * 4;
+      regions_.push_back(c);
+    }
+    if (regions_.empty()) return;
+    vkCmdCopyBuffer(cmd, d.slot->display.handle(), view_.handle(), uint32_t(regions_.size()), regions_.data());
+    ++copies_;
+    return;
+  }
+  ResamplePush push{};
+  push.rect = r;
+  push.ax = float(ax);
+  push.ay = float(ay);
+  push.b = float(cam.scale / d.scale);
+  push.viewWidth = width_;
+  push.viewHeight = height_;
+  push.size = d.size;
+  resample_.dispatch(cmd, d.slot->resampleSet, &push, vk::groupsFor(uint32_t(r.z - r.x), kViewGroupX),
+                     vk::groupsFor(uint32_t(r.w - r.y), kViewGroupY));
+  ++resamples_;
+}
+
+void Compositor::copyToImage(VkCommandBuffer cmd, VkImage image) {
+  vk::computeBarrier(cmd);  // the resamples → the copy
+  vk::transferBarrier(cmd);
+  VkImageMemoryBarrier toDst{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
+  toDst.srcAccessMask = 0;
+  toDst.dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+  toDst.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  toDst.newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+  toDst.srcQueueFamilyIndex = toDst.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  toDst.image = image;
+  toDst.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0,
+                       nullptr, 1, &toDst);
+  VkBufferImageCopy region{};
+  region.bufferRowLength = uint32_t(width_);
+  region.bufferImageHeight = uint32_t(height_);
+  region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+  region.imageExtent = {uint32_t(width_), uint32_t(height_), 1};
+  vkCmdCopyBufferToImage(cmd, view_.handle(), image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+}
+
+void Compositor::copyToReadback(VkCommandBuffer cmd) {
+  const size_t bytes = size_t(width_) * size_t(height_) * 4;
+  if (!readback_.valid() || readback_.size() < bytes) {
+    if (readback_.valid()) ctx_.retire(std::move(readback_));
+    readback_ = vk::Buffer(ctx_, bytes, vk::MemoryUse::Readback);
+  }
+  vk::computeBarrier(cmd);
+  vk::transferBarrier(cmd);
+  vk::recordCopy(cmd, view_, readback_, bytes);
+  vk::transferBarrier(cmd);
+  readWidth_ = width_;
+  readHeight_ = height_;
+  readBgra_ = bgra_;
+}
+
+void Compositor::copyImageToReadback(VkCommandBuffer cmd, VkImage image) {
+  const size_t bytes = size_t(width_) * size_t(height_) * 4;
+  if (!readback_.valid() || readback_.size() < bytes) {
+    if (readback_.valid()) ctx_.retire(std::move(readback_));
+    readback_ = vk::Buffer(ctx_, bytes, vk::MemoryUse::Readback);
+  }
+  VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
+  b.srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  b.dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+  b.oldLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+  b.newLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+  b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  b.image = image;
+  b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr,
+                       0, nullptr, 1, &b);
+  VkBufferImageCopy region{};
+  region.bufferRowLength = uint32_t(width_);
+  region.bufferImageHeight = uint32_t(height_);
+  region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+  region.imageExtent = {uint32_t(width_), uint32_t(height_), 1};
+  vkCmdCopyImageToBuffer(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback_.handle(), 1, &region);
+  b.srcAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+  b.dstAccessMask = 0;
+  b.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+  b.newLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0, 0, nullptr, 0,
+                       nullptr, 1, &b);
+  vk::transferBarrier(cmd);  // → host reads
+  readWidth_ = width_;
+  readHeight_ = height_;
+  readBgra_ = bgra_;
+}
+
+std::vector<uint8_t> Compositor::readbackRgb() const {
+  std::vector<uint8_t> rgb(size_t(readWidth_) * size_t(readHeight_) * 3);
+  const auto* src = static_cast<const uint8_t*>(readback_.mapped());
+  for (size_t k = 0; k < size_t(readWidth_) * size_t(readHeight_); ++k) {
+    const uint8_t* p = src + 4 * k;
+    rgb[3 * k + 0] = readBgra_ ? p[2] : p[0];
+    rgb[3 * k + 1] = p[1];
+    rgb[3 * k + 2] = readBgra_ ? p[0] : p[2];
+  }
+  return rgb;
+}
+
+}  // namespace spt::viewer

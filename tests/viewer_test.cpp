@@ -1,0 +1,407 @@
+// spt view under a private Xvfb (tests/support/xvfb.h), driven by --script, validation layer on
+// (CTest sets SPT_VALIDATION=1; the viewer exits with 3 on any validation message).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "engine/io/atomic_file.h"
+#include "engine/io/image_io.h"
+#include "engine/pptbf/params.h"
+#include "support/run_cli.h"
+#include "support/temp_dir.h"
+#include "support/window_manager.h"
+#include "support/xvfb.h"
+
+namespace spt::test {
+namespace {
+namespace fs = std::filesystem;
+
+struct Rgb {
+  int width = 0, height = 0;
+  std::vector<uint8_t> px;  // RGB, top row first
+  uint8_t at(int x, int y, int c) const { return px[(size_t(y) * width + x) * 3 + c]; }
+};
+
+Rgb readRgb(const fs::path& p) {
+  const io::Image im = io::readImage(p);
+  Rgb r;
+  r.width = im.width;
+  r.height = im.height;
+  r.px.resize(size_t(im.width) * im.height * 3);
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x)
+      for (int c = 0; c < 3; ++c)
+        r.px[(size_t(y) * im.width + x) * 3 + c] =
+            uint8_t(std::lround(im.at(x, y, std::min(c, im.channels - 1)) * 255.0f));
+  return r;
+}
+
+class ViewerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const std::string why = ensureXvfb();
+    ASSERT_EQ(why, "") << why;
+  }
+  fs::path dir() const {
+    const fs::path d = freshTempDir("spt-viewer-test") /
+                       ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    fs::create_directories(d);
+    return d;
+  }
+  // Runs spt view with `script` (written to a file) and `args`; expects a clean exit.
+  // Panels are hidden (the screenshots are the view alone either way) except where a test asks:
+  // the preset browser's thumbnail worker would add a second Vulkan context to every run.
+  CliResult view(const std::string& script, std::vector<std::string> args, bool expectClean = true,
+                 bool panels = false) {
+    const fs::path s = dir() / "script.txt";
+    std::ofstream(s) << script;
+    std::vector<std::string> all = {"view", "--script", s.string()};
+    if (!panels) all.push_back("--hide-panels");
+    all.insert(all.end(), args.begin(), args.end());
+    CliResult r = runSpt(all);
+    if (expectClean) {
+      EXPECT_EQ(r.exitCode, 0) << r.err;
+      EXPECT_EQ(r.err.find("validation"), std::string::npos) << r.err;
+    }
+    return r;
+  }
+};
+
+// Fraction of white pixels of a binary screenshot (every channel 0 or 255, equal).
+double whiteFraction(const Rgb& im) {
+  size_t white = 0;
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x) {
+      EXPECT_TRUE(im.at(x, y, 0) == 0 || im.at(x, y, 0) == 255);
+      EXPECT_EQ(im.at(x, y, 0), im.at(x, y, 1));
+      white += im.at(x, y, 0) == 255;
+    }
+  return double(white) / (double(im.width) * im.height);
+}
+
+// Pixels where the screenshot differs from spt render's grey PNG (R = G = B = the PNG's byte).
+size_t diffToRender(const Rgb& shot, const Rgb& render) {
+  EXPECT_EQ(shot.width, render.width);
+  EXPECT_EQ(shot.height, render.height);
+  if (shot.width != render.width || shot.height != render.height) return SIZE_MAX;
+  size_t n = 0;
+  for (int y = 0; y < shot.height; ++y)
+    for (int x = 0; x < shot.width; ++x)
+      for (int c = 0; c < 3; ++c) n += shot.at(x, y, c) != render.at(x, y, 0);
+  return n;
+}
+
+// A drag by (dx, dy) moves the content with the mouse: b(x + dx, y + dy) == a(x, y) on the overlap.
+void expectShifted(const Rgb& a, const Rgb& b, int dx, int dy) {
+  ASSERT_EQ(a.width, b.width);
+  ASSERT_EQ(a.height, b.height);
+  size_t compared = 0, different = 0, changed = 0;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      const int bx = x + dx, by = y + dy;
+      if (bx < 0 || by < 0 || bx >= b.width || by >= b.height) continue;
+      for (int c = 0; c < 3; ++c) {
+        ++compared;
+        different += a.at(x, y, c) != b.at(bx, by, c);
+        changed += a.at(x, y, c) != b.at(x, y, c);
+      }
+    }
+  EXPECT_GT(compared, size_t(a.width) * a.height);  // a real overlap
+  EXPECT_EQ(different, 0u) << "of " << compared;
+  EXPECT_GT(changed, compared / 50) << "the view did not move";
+}
+
+TEST_F(ViewerTest, PanShiftsTheViewExactlyInBinaryMode) {
+  const fs::path d = dir();
+  view("wait-idle 90000\nscreenshot " + (d / "a.png").string() + "\ndrag 37 -21 3\nwait-idle 90000\nscreenshot " +
+           (d / "b.png").string() + "\nquit\n",
+       {"--size", "320x240", "--preset", "cells/stones_seg_scrop", "--origin", "100,-60"});
+  const Rgb a = readRgb(d / "a.png"), b = readRgb(d / "b.png");
+  const double w = whiteFraction(a);
+  EXPECT_GT(w, 0.2);
+  EXPECT_LT(w, 0.9);
+  expectShifted(a, b, 37, -21);
+}
+
+TEST_F(ViewerTest, ScreenshotEqualsSptRenderInBinaryAndFieldModes) {
+  const fs::path d = dir();
+  // A window away from the origin at a coarse and a fine power-of-two scale, in both modes (its
+  // origin on the scale's pixel lattice: the viewer's views always are).
+  view("wait-idle 90000\nscreenshot " + (d / "binary.png").string() + "\nset mode field\nwait-idle 90000\nscreenshot " +
+           (d / "field.png").string() + "\nzoom 4 0 239\nset mode binary\nwait-idle 90000\nscreenshot " +
+           (d / "binary_fine.png").string() + "\nquit\n",
+       {"--size", "300x240", "--preset", "cells/TexturesCom_FloorsRounded0112_S_seg_scrop", "--origin", "-1234,566",
+        "--scale", "2"});
+  const CliResult r = runSpt({"render", "--preset", "cells/TexturesCom_FloorsRounded0112_S_seg_scrop", "--size",
+                              "300x240", "--origin", "-1234,566", "--scale", "2", "--binary", (d / "rb.png").string(),
+                              "--field", (d / "rf.png").string()});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  // zoom 4 about the bottom-left pixel keeps the origin: scale 2 → 0.5.
+  const CliResult r2 = runSpt({"render", "--preset", "cells/TexturesCom_FloorsRounded0112_S_seg_scrop", "--size",
+                               "300x240", "--origin", "-1234,566", "--scale", "0.5", "--binary",
+                               (d / "rb_fine.png").string()});
+  ASSERT_EQ(r2.exitCode, 0) << r2.err;
+  const Rgb binary = readRgb(d / "binary.png");
+  EXPECT_EQ(diffToRender(binary, readRgb(d / "rb.png")), 0u);
+  EXPECT_EQ(diffToRender(readRgb(d / "field.png"), readRgb(d / "rf.png")), 0u);
+  EXPECT_EQ(diffToRender(readRgb(d / "binary_fine.png"), readRgb(d / "rb_fine.png")), 0u);
+  const double w = whiteFraction(binary);
+  EXPECT_GT(w, 0.1);
+  EXPECT_LT(w, 0.95);
+}
+
+// The copied command of a view, run, makes the screenshot of that view.
+TEST_F(ViewerTest, CopiedCommandMakesTheView) {
+  const fs::path d = dir();
+  const CliResult r = view("drag -50 31 2\nzoom 2 10 20\nwait-idle 90000\nscreenshot " + (d / "v.png").string() +
+                               "\nprint-command\nquit\n",
+                           {"--size", "240x180", "--preset", "cells/stones_seg_scrop", "--scale", "2"});
+  std::istringstream words(r.out);
+  std::vector<std::string> args;
+  for (std::string w; words >> w;) args.push_back(w == "view.png" ? (d / "c.png").string() : w);
+  ASSERT_GE(args.size(), 3u) << r.out;
+  ASSERT_EQ(args[0], "spt");
+  ASSERT_EQ(args[1], "render");
+  const CliResult c = runSpt(std::vector<std::string>(args.begin() + 1, args.end()));
+  ASSERT_EQ(c.exitCode, 0) << r.out << c.err;
+  EXPECT_EQ(diffToRender(readRgb(d / "v.png"), readRgb(d / "c.png")), 0u) << r.out;
+}
+
+// The guidance, labels and χ modes show the pixels of spt structure render's guidance.png (the
+// paper's Fig. 2 encoding), labels.png and chi.png, and the copied command is that render (the
+// window straddles the 256² structure tiles' borders).
+TEST_F(ViewerTest, StructureModesEqualSptStructureRender) {
+  const fs::path d = dir();
+  const CliResult r = view("wait-idle 90000\nscreenshot " + (d / "guidance.png").string() +
+                               "\nset mode labels\nwait-idle 90000\nscreenshot " + (d / "labels.png").string() +
+                               "\nset mode chi\nwait-idle 90000\nscreenshot " + (d / "chi.png").string() +
+                               "\nprint-command\nquit\n",
+                           {"--size", "320x240", "--preset", "cells/stones_seg_scrop", "--mode", "guidance", "--labels",
+                            "8", "--chi", "0.6", "--epsilon", "0.05", "--origin", "50,-30"});
+  std::istringstream words(r.out);
+  std::vector<std::string> args;
+  for (std::string w; words >> w;) args.push_back(w == "view_structure" ? (d / "s").string() : w);
+  ASSERT_GE(args.size(), 3u) << r.out;
+  ASSERT_EQ(args[0], "spt");
+  ASSERT_EQ(args[1], "structure");
+  const CliResult c = runSpt(std::vector<std::string>(args.begin() + 1, args.end()));
+  ASSERT_EQ(c.exitCode, 0) << r.out << c.err;
+  for (const char* name : {"guidance.png", "labels.png", "chi.png"}) {
+    const Rgb v = readRgb(d / name), f = readRgb(d / "s" / name);
+    ASSERT_EQ(v.width, f.width);
+    ASSERT_EQ(v.height, f.height);
+    size_t diff = 0, lit = 0;
+    for (size_t k = 0; k < v.px.size(); ++k) {
+      diff += v.px[k] != f.px[k];
+      lit += f.px[k] != 0;
+    }
+    EXPECT_EQ(diff, 0u) << name;
+    EXPECT_GT(lit, v.px.size() / 4) << name;  // not an empty image
+  }
+}
+
+// Export of a larger region at another scale, in the background: spt render's pixels.
+TEST_F(ViewerTest, ExportEqualsSptRender) {
+  const fs::path d = dir();
+  view("wait-idle 90000\nexport " + (d / "e.png").string() + " 300 200 2\nwait-export\nquit\n",
+       {"--size", "160x120", "--preset", "cells/stones_seg_scrop", "--origin", "64,32"});
+  // The export keeps the view's top-left world point (64, 32 + 120) at 2 world units per pixel.
+  const CliResult r = runSpt({"render", "--preset", "cells/stones_seg_scrop", "--size", "300x200", "--origin", "64,-248",
+                              "--scale", "2", "--binary", (d / "r.png").string()});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(diffToRender(readRgb(d / "e.png"), readRgb(d / "r.png")), 0u);
+}
+
+// Texture mode: tiles synthesized alone agree (a pan across a tile border shifts the view
+// exactly) and equal spt synth of the same window, and so does the view's export.
+TEST_F(ViewerTest, TexturePanIsExactAndEqualsSptSynth) {
+  const fs::path d = dir();
+  const std::string e = std::string(SPT_TEST_DATA_DIR) + "/exemplars/asphalt";
+  // Asphalt is 512 px wide: 400 / 512 = 0.78125 world units per output pixel; x = 156.25 is
+  // output pixel 200, so the view straddles the texture tiles [0, 256) and [256, 512).
+  // The export of the view (a spt synth directory, in the background) runs while the view pans.
+  view("wait-idle 120000\nscreenshot " + (d / "a.png").string() + "\nexport " + (d / "export").string() +
+           " 200 150\ndrag 23 -17 2\nwait-idle 120000\nscreenshot " + (d / "b.png").string() + "\nwait-export\nquit\n",
+       {"--size", "200x150", "--mode", "texture", "--exemplar", e + "/exemplar.png", "--structure", e + "/structure.png",
+        "--params", e + "/pptbf_params.txt", "--origin", "156.25,0"});
+  const Rgb a = readRgb(d / "a.png"), b = readRgb(d / "b.png");
+  expectShifted(a, b, 23, -17);
+  const CliResult r = runSpt({"synth", "--exemplar", e + "/exemplar.png", "--structure", e + "/structure.png", "--params",
+                              e + "/pptbf_params.txt", "--size", "200x150", "--origin", "200,0", "--out",
+                              (d / "synth").string()});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const Rgb s = readRgb(d / "synth" / "albedo.png"), x = readRgb(d / "export" / "albedo.png");
+  ASSERT_EQ(s.width, a.width);
+  ASSERT_EQ(x.width, a.width);
+  size_t diff = 0, exportDiff = 0;
+  for (size_t k = 0; k < a.px.size(); ++k) {
+    diff += a.px[k] != s.px[k];
+    exportDiff += x.px[k] != s.px[k];
+  }
+  EXPECT_EQ(diff, 0u);
+  EXPECT_EQ(exportDiff, 0u);
+}
+
+TEST_F(ViewerTest, ThresholdMovesTheCoverageAsSptRenderDoes) {
+  const fs::path d = dir();
+  view("wait-idle 90000\nset threshold 0.3\nwait-idle 90000\nscreenshot " + (d / "t3.png").string() +
+           "\nset threshold 0.7\nwait-idle 90000\nscreenshot " + (d / "t7.png").string() + "\nquit\n",
+       {"--size", "256x200", "--preset", "cells/stones_seg_scrop"});
+  const double w3 = whiteFraction(readRgb(d / "t3.png")), w7 = whiteFraction(readRgb(d / "t7.png"));
+  // The threshold is the foreground fraction of the statistics window (origin 0, 400²), which
+  // this view overlaps: the coverage follows it.
+  EXPECT_NEAR(w3, 0.3, 0.1);
+  EXPECT_NEAR(w7, 0.7, 0.1);
+  for (const char* t : {"0.3", "0.7"}) {
+    const std::string out = (d / (std::string("r") + t + ".png")).string();
+    const CliResult r = runSpt({"render", "--preset", "cells/stones_seg_scrop", "--size", "256x200", "--threshold", t,
+                                "--binary", out});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(diffToRender(readRgb(d / (std::string("t") + (t[2] == '3' ? "3" : "7") + ".png")), readRgb(out)), 0u)
+        << t;
+  }
+}
+
+// Resize, then minimize and restore under a window manager (support/window_manager.h: without
+// one, X11 has no minimized state and glfwIconifyWindow does nothing).
+TEST_F(ViewerTest, ResizeMinimizeRestoreKeepTheView) {
+  const fs::path d = dir();
+  TestWindowManager wm;
+  ASSERT_EQ(wm.start(), "");
+  view("wait-idle 90000\nresize 200 150\nwait-frames 3\nwait-idle 90000\nscreenshot " + (d / "small.png").string() +
+           "\nminimize\nwait-frames 5\nmark minimized\nset threshold 0.4\nwait-frames 5\nrestore\nwait-frames 3\n"
+           "wait-idle 90000\nscreenshot " + (d / "restored.png").string() + "\nquit\n",
+       {"--size", "320x240", "--preset", "cells/stones_seg_scrop", "--stats", (d / "stats.jsonl").string()});
+  EXPECT_GE(wm.mapped(), 1);
+  EXPECT_EQ(wm.iconified(), 1);
+  wm.stop();
+  // The viewer saw the window minimized: frames that drew nothing, after which it went on.
+  int minimized = 0, afterwards = 0;
+  std::ifstream in(d / "stats.jsonl");
+  for (std::string line; std::getline(in, line);) {
+    if (line.find("\"minimized\":true") != std::string::npos) ++minimized;
+    else if (minimized > 0 && line.find("\"frame_ms\"") != std::string::npos) ++afterwards;
+  }
+  EXPECT_GE(minimized, 5);
+  EXPECT_GE(afterwards, 3);
+  const Rgb small = readRgb(d / "small.png"), restored = readRgb(d / "restored.png");
+  ASSERT_EQ(small.width, 200);
+  ASSERT_EQ(small.height, 150);
+  ASSERT_EQ(restored.width, 200);
+  ASSERT_EQ(restored.height, 150);
+  // The top-left world point stays: the 200×150 view's origin is (0, (240 − 150)·1); a threshold
+  // changed while minimized shows after the restore.
+  for (const auto& [shot, threshold] : {std::pair{small, std::string()}, std::pair{restored, std::string("0.4")}}) {
+    const fs::path out = d / ("r" + threshold + ".png");
+    std::vector<std::string> args = {"render", "--preset", "cells/stones_seg_scrop", "--size", "200x150", "--origin", "0,90",
+                                     "--binary", out.string()};
+    if (!threshold.empty()) args.insert(args.end(), {"--threshold", threshold});
+    const CliResult r = runSpt(args);
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(diffToRender(shot, readRgb(out)), 0u) << threshold;
+  }
+}
+
+TEST_F(ViewerTest, BadFilesGiveOneLineEachAndLoseNothing) {
+  const fs::path d = dir();
+  std::ofstream(d / "bad_params.txt") << "0.5\n1 2 3\n";
+  std::ofstream(d / "not_an_image.png") << "hello";
+  const CliResult r =
+      view("wait-idle 90000\nset exemplar " + (d / "missing.png").string() + "\ndrop " + (d / "bad_params.txt").string() +
+               "\nset structure " + (d / "not_an_image.png").string() + "\nset jittering nan\nset window_shape 9\n"
+               "wait-idle 90000\nscreenshot " + (d / "after.png").string() + "\nquit\n",
+           {"--size", "200x160", "--preset", "cells/stones_seg_scrop", "--stats", (d / "stats.jsonl").string()}, false,
+           true);
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  // One line per bad input, naming it; nothing else on stderr.
+  EXPECT_EQ(lineCount(r.err), 4) << r.err;
+  // The same messages in the window (its message list, which --stats mirrors as "error" lines).
+  std::string shown;
+  std::ifstream in(d / "stats.jsonl");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("{\"error\":", 0) == 0) shown += line + "\n";
+  EXPECT_EQ(lineCount(shown), 4) << shown;
+  for (const char* name : {"missing.png", "bad_params.txt", "not_an_image.png", "jittering"})
+    EXPECT_NE(shown.find(name), std::string::npos) << name << "\n" << shown;
+  EXPECT_NE(r.err.find("missing.png"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("bad_params.txt"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("not_an_image.png"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("jittering"), std::string::npos) << r.err;
+  // window shape 9 is clamped to 3 (no message), so the view is that of the edited file.
+  pptbf::Params p = pptbf::parseParams(io::readTextFile(fs::path(SPT_SOURCE_DIR) / "presets/cells/stones_seg_scrop_pptbf_params.txt"), "stones");
+  p.p[8] = 3;
+  io::writeTextFile(d / "edited.txt", p.toText());
+  const CliResult rr = runSpt({"render", "--params", (d / "edited.txt").string(), "--size", "200x160", "--binary",
+                               (d / "r.png").string()});
+  ASSERT_EQ(rr.exitCode, 0) << rr.err;
+  EXPECT_EQ(diffToRender(readRgb(d / "after.png"), readRgb(d / "r.png")), 0u);
+}
+
+// The whole window (the view with its panels), as the README shows it: the panels draw over the
+// view and leave the rest of it as the view screenshot has it. Also kept in the build directory
+// (viewer_window.png) for docs/viewer.png.
+TEST_F(ViewerTest, WindowScreenshotShowsThePanelsOverTheView) {
+  const fs::path d = dir();
+  view("wait-idle 90000\nwait-frames 20\nwait-idle 90000\nscreenshot " + (d / "view.png").string() +
+           "\nscreenshot-window " + (d / "window.png").string() + "\nquit\n",
+       {"--size", "1024x576", "--preset", "cells/stones_seg_scrop", "--mode", "distance"}, true, true);
+  const Rgb v = readRgb(d / "view.png"), w = readRgb(d / "window.png");
+  ASSERT_EQ(v.width, w.width);
+  ASSERT_EQ(v.height, w.height);
+  auto differs = [&](int x0, int y0, int x1, int y1) {
+    size_t n = 0;
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x)
+        for (int c = 0; c < 3; ++c) n += v.at(x, y, c) != w.at(x, y, c);
+    return n;
+  };
+  EXPECT_GT(differs(10, 10, 300, 300), 10000u);   // the structure panel (top left)
+  EXPECT_EQ(differs(700, 200, 900, 400), 0u);     // open view (right of the panels, above the status bar)
+  EXPECT_GT(differs(0, w.height - 10, w.width, w.height), 1000u);  // the status bar
+  std::error_code ec;
+  fs::copy_file(d / "window.png", fs::path(SPT_BUILD_DIR) / "viewer_window.png", fs::copy_options::overwrite_existing, ec);
+}
+
+// Quitting while everything is busy — tiles in flight, the texture session being built, a large
+// export running — ends at once and cleanly: exit 0, nothing on stderr (no validation message, no
+// warning about unfinished submissions), and the cancelled export leaves no file.
+TEST_F(ViewerTest, QuitWithWorkInFlightIsClean) {
+  const fs::path d = dir();
+  const std::string e = std::string(SPT_TEST_DATA_DIR) + "/exemplars/asphalt";
+  const auto t0 = std::chrono::steady_clock::now();
+  const CliResult r =
+      view("wait-frames 2\nexport " + (d / "big.png").string() + " 4096 4096 1\nset mode texture\nwait-frames 2\nquit\n",
+           {"--size", "320x240", "--exemplar", e + "/exemplar.png", "--structure", e + "/structure.png", "--params",
+            e + "/pptbf_params.txt", "--stats", (d / "stats.jsonl").string()},
+           false);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_FALSE(fs::exists(d / "big.png"));
+  // The work really was in flight when it quit.
+  std::string last;
+  std::ifstream in(d / "stats.jsonl");
+  for (std::string line; std::getline(in, line);)
+    if (line.find("\"complete\"") != std::string::npos) last = line;
+  EXPECT_NE(last.find("\"complete\":false"), std::string::npos) << last;
+  // A 16 Mpx export alone takes tens of seconds here; the exit waits for no more than the
+  // running band and the texture session's build.
+  EXPECT_LT(seconds, 60.0);
+}
+
+TEST_F(ViewerTest, BadScriptIsRefusedBeforeTheWindowOpens) {
+  const CliResult r = view("wait-idle\nfly 3\n", {"--size", "64x64"}, false);
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_EQ(lineCount(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find(":2: unknown action 'fly'"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace spt::test
