@@ -31,7 +31,7 @@ constexpr ParamInfo kInfo[kParamCount] = {
     {"window smoothness", false, 0, 3, false},
     {"window blend", false, 0, 1, false},
     {"window sigwcell", false, 0, 100, true},
-    {"feature bombing", true, 0, 4, false},
+    {"feature bombing", true, 0, 5, false},  // 5: constant feature with phase (spec §6.3)
     {"feature norm", false, 0.1f, 3, false},
     {"feature winfeatcorrel", false, 0, 1, false},
     {"feature aniso", false, 0, 10, false},
