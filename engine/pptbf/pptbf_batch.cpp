@@ -55,6 +55,7 @@ struct PptbfBatch::Impl {
   int lastBuckets = 0;
   Mode mode = Mode::Grouped;
   std::unique_ptr<PptbfPass> pass;  // PerWindow
+  PptbfPass::Variants passVariants = PptbfPass::Variants::Specialized;
   void recordPerWindow(VkCommandBuffer cmd, std::span<const BatchItem> items);
 
   Pipeline& pipeline(const Variant& v) {
@@ -83,7 +84,15 @@ PptbfBatch::PptbfBatch(vk::Context& ctx, int maxItems, int maxWidth, int maxHeig
 
 void PptbfBatch::setMode(Mode mode) {
   impl_->mode = mode;
-  if (mode == Mode::PerWindow && !impl_->pass) impl_->pass = std::make_unique<PptbfPass>(impl_->ctx, impl_->maxW, impl_->maxH);
+  if (mode == Mode::PerWindow && !impl_->pass) {
+    impl_->pass = std::make_unique<PptbfPass>(impl_->ctx, impl_->maxW, impl_->maxH);
+    impl_->pass->setVariants(impl_->passVariants);
+  }
+}
+
+void PptbfBatch::setPassVariants(PptbfPass::Variants variants) {
+  impl_->passVariants = variants;
+  if (impl_->pass) impl_->pass->setVariants(variants);
 }
 
 PptbfBatch::Mode PptbfBatch::mode() const { return impl_->mode; }

@@ -22,6 +22,7 @@
 
 #include "engine/pptbf/params.h"
 #include "engine/pptbf/plane.h"
+#include "engine/pptbf/pptbf_pass.h"
 #include "engine/pptbf/reference.h"
 #include "engine/vk/buffer.h"
 
@@ -39,6 +40,10 @@ class PptbfBatch {
   PptbfBatch(vk::Context& ctx, int maxItems, int maxWidth, int maxHeight);
   void setMode(Mode mode);
   Mode mode() const;
+  // PerWindow: which PptbfPass shader variants run (PptbfPass::setVariants; the pixels are the
+  // same). A build of many different files uses General: with Specialized, a fresh machine
+  // JIT-compiles a variant for nearly every file until the general shader happens to be warm.
+  void setPassVariants(PptbfPass::Variants variants);
   ~PptbfBatch();
   PptbfBatch(const PptbfBatch&) = delete;
   PptbfBatch& operator=(const PptbfBatch&) = delete;
