@@ -3,7 +3,7 @@
 file(GLOB SPT_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 add_library(spt_test_support STATIC ${SPT_TEST_SUPPORT})
 target_include_directories(spt_test_support PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(spt_test_support PUBLIC GTest::gtest spt_synthesis spt_structure spt_pptbf spt_io spt_vk)
+target_link_libraries(spt_test_support PUBLIC GTest::gtest spt_estimator spt_synthesis spt_structure spt_pptbf spt_io spt_vk)
 target_compile_definitions(spt_test_support PUBLIC
   SPT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   SPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -16,6 +16,7 @@ void addBenchCommand(CLI::App& app, Globals& globals);
 void addBenchPptbf(CLI::App& bench, Globals& globals);
 void addSynthCommand(CLI::App& app, Globals& globals);
 void addBenchSynth(CLI::App& bench, Globals& globals);
+void addDbCommand(CLI::App& app, Globals& globals);
 
 std::string unknownPresetMessage(const std::string& name);
 

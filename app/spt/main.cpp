@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   addStructureCommand(app, globals);
   addSynthCommand(app, globals);
   addBenchCommand(app, globals);
+  addDbCommand(app, globals);
 
   try {
     app.parse(argc, argv);
