@@ -1,0 +1,205 @@
+// spt db build | merge | info on small databases: determinism, shards merged = the single build
+// byte for byte, resume after a real SIGKILL of a child build, torn checkpoints, corrupt and
+// wrong-version files (one line, exit 2).
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "estimator/builder.h"
+#include "estimator/database.h"
+#include "estimator/sampler.h"
+#include "support/run_cli.h"
+#include "support/temp_dir.h"
+
+using namespace spt;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string bytesOf(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+void writeBytes(const fs::path& p, const std::string& b) {
+  std::ofstream o(p, std::ios::binary | std::ios::trunc);
+  o.write(b.data(), std::streamsize(b.size()));
+}
+
+fs::path dir() { return test::freshTempDir("spt-db-cli"); }
+
+// One uninterrupted build of 18 samples shared by the tests (built on first use).
+const fs::path& referenceDb() {
+  static const fs::path p = [] {
+    const fs::path out = dir() / "ref.sptdb";
+    const test::CliResult r = test::runSpt({"-q", "db", "build", "--count", "18", "--batch", "8", "--out", out.string()});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    return out;
+  }();
+  return p;
+}
+
+pid_t spawnSpt(const std::vector<std::string>& args) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    std::string exe = SPT_CLI_PATH;
+    argv.push_back(exe.data());
+    std::vector<std::string> copy = args;
+    for (std::string& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    freopen("/dev/null", "w", stderr);
+    execv(exe.c_str(), argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+}  // namespace
+
+TEST(DbCli, BuildIsDeterministicAndInfoDescribesIt) {
+  const fs::path again = dir() / "again.sptdb";
+  const test::CliResult r = test::runSpt({"-q", "db", "build", "--count", "18", "--batch", "5", "--out", again.string()});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  // Another batch size, the same bytes: a record depends only on its sample.
+  EXPECT_EQ(bytesOf(again), bytesOf(referenceDb()));
+  EXPECT_FALSE(fs::exists(estimator::partialPath(again)));
+  const estimator::Database db = estimator::Database::load(referenceDb());
+  EXPECT_EQ(db.size(), 54u);
+  EXPECT_TRUE(db.header.whole());
+  EXPECT_EQ(db.header.samplerVersion, estimator::kSamplerVersion);
+  for (size_t i = 0; i < db.size(); ++i) {
+    EXPECT_EQ(db.sample(i), i / 3);
+    EXPECT_EQ(db.level(i), int(i % 3));
+  }
+  const test::CliResult info = test::runSpt({"db", "info", referenceDb().string(), "--json"});
+  ASSERT_EQ(info.exitCode, 0) << info.err;
+  EXPECT_NE(info.out.find("\"records\": 54"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("\"sampler_version\": 1"), std::string::npos);
+  // Running the same build again finds it complete.
+  const test::CliResult up = test::runSpt({"db", "build", "--count", "18", "--out", again.string()});
+  EXPECT_EQ(up.exitCode, 0);
+  EXPECT_NE(up.err.find("up to date"), std::string::npos) << up.err;
+}
+
+TEST(DbCli, MergedShardsEqualTheSingleBuildForAnyK) {
+  for (int k : {2, 3}) {
+    std::vector<std::string> merge = {"-q", "db", "merge", "--out", (dir() / ("merged" + std::to_string(k))).string()};
+    for (int i = k - 1; i >= 0; --i) {  // any order on the command line
+      const fs::path shard = dir() / ("s" + std::to_string(i) + "of" + std::to_string(k));
+      const test::CliResult r = test::runSpt({"-q", "db", "build", "--count", "18", "--batch", "4", "--shard",
+                                              std::to_string(i) + "/" + std::to_string(k), "--out", shard.string()});
+      ASSERT_EQ(r.exitCode, 0) << r.err;
+      merge.push_back(shard.string());
+    }
+    const test::CliResult m = test::runSpt(merge);
+    ASSERT_EQ(m.exitCode, 0) << m.err;
+    EXPECT_EQ(bytesOf(merge[4]), bytesOf(referenceDb())) << "K = " << k;
+  }
+  // A missing shard, a duplicated one, a shard of another database: one line, exit 2.
+  test::expectInputError({"db", "merge", "--out", (dir() / "bad").string(), (dir() / "s0of3").string(),
+                          (dir() / "s2of3").string()},
+                         "uncovered");
+  test::expectInputError({"db", "merge", "--out", (dir() / "bad").string(), (dir() / "s0of2").string(),
+                          (dir() / "s0of3").string(), (dir() / "s1of2").string()},
+                         "overlaps");
+  test::expectInputError({"db", "merge", "--out", (dir() / "bad").string(), (dir() / "s0of2").string(),
+                          (dir() / "s1of2").string(), referenceDb().string()},
+                         "overlaps");
+}
+
+TEST(DbCli, ResumesAfterSigkillWithTheSameBytes) {
+  const fs::path out = dir() / "killed.sptdb";
+  const fs::path partial = estimator::partialPath(out);
+  const std::vector<std::string> args = {"-q", "db", "build", "--count", "18", "--batch", "2", "--out", out.string()};
+  const pid_t pid = spawnSpt(args);
+  // Kill it once at least two batches are checkpointed (a chunk: 20 bytes and 2 samples of 3
+  // records), well before the end (6 batches).
+  const size_t chunk = 20 + 6 * size_t(6 + estimator::descriptorDesign(estimator::kDefaultDescriptor).bytes());
+  const auto t0 = std::chrono::steady_clock::now();
+  bool killed = false;
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120)) {
+    std::error_code ec;
+    if (fs::exists(partial, ec) && fs::file_size(partial, ec) >= estimator::kHeaderBytes + 2 * chunk) {
+      ASSERT_EQ(kill(pid, SIGKILL), 0);
+      killed = true;
+      break;
+    }
+    int status;
+    if (waitpid(pid, &status, WNOHANG) == pid) break;  // finished too early
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(killed) << "the build ended before it could be killed";
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+  ASSERT_FALSE(fs::exists(out));
+  ASSERT_TRUE(fs::exists(partial));
+  // Tear the tail as a kill inside a write would: half a chunk of garbage.
+  {
+    std::ofstream o(partial, std::ios::binary | std::ios::app);
+    o << std::string(500, '\x55');
+  }
+  const test::CliResult r = test::runSpt({"db", "build", "--count", "18", "--batch", "2", "--out", out.string()});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("resumed after"), std::string::npos) << r.err;
+  EXPECT_EQ(bytesOf(out), bytesOf(referenceDb()));
+  EXPECT_FALSE(fs::exists(partial));
+}
+
+TEST(DbCli, CheckpointOfAnotherBuildIsRefused) {
+  const fs::path out = dir() / "other.sptdb";
+  const fs::path partial = estimator::partialPath(out);
+  estimator::DbHeader h;
+  h.samplerVersion = estimator::kSamplerVersion;
+  h.descriptorId = 1;
+  h.descriptorBytes = 10;
+  h.imageSize = 128;
+  h.levels = 3;
+  h.sampleCount = h.endSample = 99;
+  const auto bytes = h.encode();
+  writeBytes(partial, std::string(bytes.begin(), bytes.end()));
+  test::expectInputError({"-q", "db", "build", "--count", "18", "--out", out.string()}, "checkpoint of another build");
+  fs::remove(partial);
+}
+
+TEST(DbCli, CorruptTruncatedAndWrongVersionFiles) {
+  const std::string good = bytesOf(referenceDb());
+  const fs::path bad = dir() / "bad.sptdb";
+  auto check = [&](const std::string& content, const std::string& needle) {
+    writeBytes(bad, content);
+    test::expectInputError({"db", "info", bad.string()}, needle);
+    const test::CliResult r = test::runSpt({"db", "info", bad.string()});
+    EXPECT_NE(r.err.find(bad.string()), std::string::npos) << "the message names the file: " << r.err;
+  };
+  std::string flipped = good;
+  flipped[good.size() / 2] ^= 0x10;
+  check(flipped, "checksum mismatch");
+  check(good.substr(0, good.size() - 100), "truncated");
+  check(good + "x", "too long");
+  check(good.substr(0, 50), "truncated");
+  check("hello, not a database at all, but long enough to hold a header ..." + std::string(200, 'x'), "bad magic");
+  std::string version = good;
+  version[8] = 7;  // format version 7
+  check(version, "rebuild it with `spt db build");
+  // Another sampler version: the message gives the exact rebuild command (CRC made valid).
+  std::string sampler = good;
+  sampler[16] = 9;
+  const uint32_t crc = estimator::crc32Of(std::span(reinterpret_cast<const uint8_t*>(sampler.data()), sampler.size() - 12));
+  std::memcpy(&sampler[sampler.size() - 4], &crc, 4);
+  check(sampler, "sampler version 9");
+  writeBytes(bad, sampler);
+  const test::CliResult r = test::runSpt({"db", "info", bad.string()});
+  EXPECT_NE(r.err.find("spt db build --count 18 --seed 1 --descriptor"), std::string::npos) << r.err;
+  test::expectInputError({"db", "info", (dir() / "missing.sptdb").string()}, "no such database");
+  test::expectInputError({"db", "build", "--count", "10", "--shard", "3/3", "--out", bad.string()}, "--shard");
+  test::expectInputError({"db", "build", "--count", "10", "--descriptor", "vgg", "--out", bad.string()}, "--descriptor");
+}
