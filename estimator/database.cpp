@@ -141,6 +141,7 @@ Database Database::load(const std::filesystem::path& path) {
     fail(file, "descriptor id " + std::to_string(h.descriptorId) + " with " + std::to_string(h.descriptorBytes) +
                    " bytes is not one this spt computes: rebuild it with `" + h.rebuildCommand(path) + "`");
   db.records.assign(bytes.begin() + kHeaderBytes, bytes.begin() + std::ptrdiff_t(t));
+  db.fileCrc = stored;
   // Records: (sample, level) strictly increasing, samples within the file's range.
   for (size_t i = 0; i < db.size(); ++i) {
     const uint32_t s = db.sample(i);

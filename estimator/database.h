@@ -72,6 +72,7 @@ class Database {
 
   DbHeader header;
   std::vector<uint8_t> records;  // recordCount · recordBytes
+  uint32_t fileCrc = 0;          // the trailer's CRC (an index names the database by it)
 
   size_t size() const { return size_t(header.recordCount); }
   uint32_t sample(size_t i) const;
