@@ -202,7 +202,10 @@ BuildReport buildDatabase(vk::Context& ctx, const BuildOptions& o,
   if (progress) progress(next - h.firstSample, total);
   const auto t0 = std::chrono::steady_clock::now();
   if (next < h.endSample) {
-    StructureBatch sb(ctx, design, o.imageSize, o.batch, std::vector<float>(kLevels, kLevels + kLevelCount), false, 2);
+    const bool specialized = o.variants == BuildOptions::Variants::Specialized ||
+                             (o.variants == BuildOptions::Variants::Auto && h.endSample - h.firstSample >= kSpecializeFrom);
+    StructureBatch sb(ctx, design, o.imageSize, o.batch, std::vector<float>(kLevels, kLevels + kLevelCount), false, 2,
+                      specialized ? pptbf::PptbfPass::Variants::SpecializedAlways : pptbf::PptbfPass::Variants::General);
     std::deque<std::pair<uint64_t, uint32_t>> inFlight;  // (first sample, samples)
     uint64_t submitted = next;
     std::vector<StructureItem> items;

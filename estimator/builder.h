@@ -29,9 +29,14 @@ struct BuildOptions {
   int imageSize = kImageSize;
   int batch = 64;  // samples per submission
   std::filesystem::path out;
+  // PPTBF shader variants on lavapipe (the records are the same): Auto = specialized for builds of
+  // at least kSpecializeFrom samples (their JIT compiles amortize), general below.
+  enum class Variants { Auto, General, Specialized } variants = Variants::Auto;
 };
 
 // Samples of shard I of K: [I·N/K, (I+1)·N/K).
+inline constexpr uint64_t kSpecializeFrom = 20000;
+
 std::pair<uint64_t, uint64_t> shardRange(uint64_t count, uint32_t shard, uint32_t shards);
 std::filesystem::path partialPath(const std::filesystem::path& out);
 // The header a build with these options writes (device left empty).

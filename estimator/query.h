@@ -1,6 +1,6 @@
 #pragma once
 // Querying a structure database with a binary structure (docs/estimator.md, "Index and query").
-// The database's images are at one world unit per pixel with cells of 8–190 pixels; a structure
+// The database's images are at one world unit per pixel with cells of 6–144 pixels; a structure
 // is described at several scales — itself and its 2×, 4×, … box-downsampled versions (majority
 // vote), as long as the short side stays ≥ kMinQuerySide — each scale is queried, and the matches
 // are merged by distance (best per record). A match at downsampling factor f means the structure's

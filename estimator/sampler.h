@@ -28,7 +28,7 @@ inline constexpr uint64_t kDefaultSeed = 1;
 
 // The database window: kImageSize² pixels at one world unit per pixel (the resolution parameter
 // is then the cell size in pixels), at an origin drawn per sample.
-inline constexpr int kImageSize = 128;
+inline constexpr int kImageSize = 96;
 inline constexpr int kLevelCount = 3;
 inline constexpr float kLevels[kLevelCount] = {0.2f, 0.5f, 0.8f};  // foreground fractions
 

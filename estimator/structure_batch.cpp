@@ -15,15 +15,15 @@
 namespace spt::estimator {
 
 struct StructureBatch::Impl {
-  Impl(vk::Context& c, const DescriptorDesign& d, int size, int n, std::vector<float> lv, bool keep, int flight)
+  Impl(vk::Context& c, const DescriptorDesign& d, int size, int n, std::vector<float> lv, bool keep, int flight,
+       pptbf::PptbfPass::Variants variants)
       : ctx(c), design(d), imageSize(size), maxItems(n), levels(std::move(lv)), keepBinaries(keep),
         inFlight(flight), batch(c, n, size, size), stats(c, batch.field(), n),
         desc(c, d, size, n * int(levels.size()), uint64_t(n) * levels.size() * wordsPerImage(size),
              n * int(levels.size())) {
     if (levels.empty() || levels.size() > size_t(pptbf::kMaxStatsThresholds))
       throw std::invalid_argument("StructureBatch: 1..4 levels");
-    // Every sample is a different file: one general shader, not a JIT compile per variant.
-    batch.setPassVariants(pptbf::PptbfPass::Variants::General);
+    batch.setPassVariants(variants);
     const size_t images = size_t(n) * levels.size();
     for (int s = 0; s < inFlight; ++s) {
       Slot slot;
@@ -60,9 +60,10 @@ struct StructureBatch::Impl {
 };
 
 StructureBatch::StructureBatch(vk::Context& ctx, const DescriptorDesign& design, int imageSize, int maxItems,
-                               std::vector<float> levels, bool keepBinaries, int inFlight) {
+                               std::vector<float> levels, bool keepBinaries, int inFlight,
+                               pptbf::PptbfPass::Variants variants) {
   if (maxItems < 1 || inFlight < 1) throw std::invalid_argument("StructureBatch: capacity");
-  impl_ = std::make_unique<Impl>(ctx, design, imageSize, maxItems, std::move(levels), keepBinaries, inFlight);
+  impl_ = std::make_unique<Impl>(ctx, design, imageSize, maxItems, std::move(levels), keepBinaries, inFlight, variants);
 }
 
 StructureBatch::~StructureBatch() {

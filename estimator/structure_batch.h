@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "engine/pptbf/params.h"
+#include "engine/pptbf/pptbf_pass.h"
 #include "engine/pptbf/plane.h"
 #include "estimator/descriptor.h"
 
@@ -35,8 +36,13 @@ struct StructureResult {
 
 class StructureBatch {
  public:
+  // `variants`: the PPTBF shader variants of the per-window mode (lavapipe). General by default:
+  // every sample is a different file, and each specialized variant costs a JIT compile (seconds)
+  // the first time on a machine; SpecializedAlways runs ≈ 1.5× faster per pixel once compiled
+  // (docs/performance.md). The pixels are the same either way.
   StructureBatch(vk::Context& ctx, const DescriptorDesign& design, int imageSize, int maxItems,
-                 std::vector<float> levels, bool keepBinaries = false, int inFlight = 2);
+                 std::vector<float> levels, bool keepBinaries = false, int inFlight = 2,
+                 pptbf::PptbfPass::Variants variants = pptbf::PptbfPass::Variants::General);
   ~StructureBatch();
   StructureBatch(const StructureBatch&) = delete;
   StructureBatch& operator=(const StructureBatch&) = delete;

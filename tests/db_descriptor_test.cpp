@@ -119,14 +119,14 @@ TEST(DbDescriptor, TellsScaleOrientationCoverageAndShapeApart) {
   // A stretched, rotated structure (bricks) and its variations; "same" = the same parameters at
   // another place of the plane. Each variation must be farther than the same structure elsewhere.
   pptbf::Params base = sampleAt(kDefaultSeed, 0).params;
-  base.p = {4, 0.1f, 24, 0.15f, 2.5f, 0, 0, 1, 1, 2, 0, 2, 0, 1, 1, 0, 2, 0, 0, 1, 1, 4, 0.2f, 0, 0, 1, 0, 0};
+  base.p = {4, 0.1f, 12, 0.15f, 2.5f, 0, 0, 1, 1, 2, 0, 2, 0, 1, 1, 0, 2, 0, 0, 1, 1, 4, 0.2f, 0, 0, 1, 0, 0};
   auto with = [&](int i, float v) {
     pptbf::Params p = base;
     p.p[size_t(i)] = v;
     return p;
   };
   const pptbf::Window w0{1000, 2000, 1, kImageSize, kImageSize}, w1{53000, 9000, 1, kImageSize, kImageSize};
-  std::vector<StructureItem> items = {{base, w0}, {base, w1}, {with(2, 48), w1}, {with(3, 0.65f), w1},
+  std::vector<StructureItem> items = {{base, w0}, {base, w1}, {with(2, 24), w1}, {with(3, 0.65f), w1},
                                       {with(0, 6), w1}, {with(4, 1.0f), w1}};
   for (DescriptorId id : allDescriptors()) {
     const DescriptorDesign& d = descriptorDesign(id);

@@ -90,6 +90,7 @@ struct BuildArgs {
   uint64_t count = 0, seed = estimator::kDefaultSeed;
   std::string out, shard = "0/1", descriptor = estimator::descriptorDesign(estimator::kDefaultDescriptor).name;
   int batch = 64, imageSize = estimator::kImageSize;
+  std::string variants = "auto";
 };
 
 estimator::DescriptorId parseDescriptor(const std::string& name) {
@@ -121,6 +122,10 @@ void runBuild(const BuildArgs& a, const Globals& g) {
   o.batch = a.batch;
   o.imageSize = a.imageSize;
   o.out = a.out;
+  if (a.variants == "auto") o.variants = estimator::BuildOptions::Variants::Auto;
+  else if (a.variants == "general") o.variants = estimator::BuildOptions::Variants::General;
+  else if (a.variants == "specialized") o.variants = estimator::BuildOptions::Variants::Specialized;
+  else throw InputError("--variants '" + a.variants + "': must be auto, general or specialized");
   io::checkWritable(o.out);
   vk::Context ctx(contextOptions(g));
   const auto [first, end] = estimator::shardRange(o.count, o.shard, o.shards);
@@ -230,6 +235,10 @@ void addDbCommand(CLI::App& app, Globals& g) {
   build->add_option("--seed", a->seed, "Sampler seed")->capture_default_str();
   build->add_option("--descriptor", a->descriptor, "Descriptor design: s2, chords, mixed")->capture_default_str();
   build->add_option("--batch", a->batch, "Samples per device submission")->capture_default_str();
+  build->add_option("--variants", a->variants,
+                    "PPTBF shader variants on a CPU device (same records): general, specialized (faster once "
+                    "JIT-compiled, seconds per variant the first time), auto (specialized from 20000 samples)")
+      ->capture_default_str();
   build->add_option("--image-size", a->imageSize, "Side of each sample's image in pixels (one world unit each)")
       ->capture_default_str();
   build->callback([a, &g] { dbGuard([&] { runBuild(*a, g); }); });

@@ -1,6 +1,8 @@
 // spt db bench: where a database build's device time goes — each sample rendered alone
 // (PPTBF device time, timestamp queries), averaged per category (mixture, tiling, window shape,
 // cellular window, kernel count), and the projection of the whole build.
+#include <sys/resource.h>
+
 #include <cinttypes>
 #include <cstdio>
 #include <map>
@@ -17,7 +19,7 @@ namespace spt::cli {
 void addDbBenchCommand(CLI::App& db, Globals& g) {
   struct Args {
     uint64_t first = 0, count = 200, seed = estimator::kDefaultSeed;
-    int size = estimator::kImageSize;
+    int size = estimator::kImageSize, passes = 1;
     std::string json, variants = "always";
   };
   auto a = std::make_shared<Args>();
@@ -27,6 +29,9 @@ void addDbBenchCommand(CLI::App& db, Globals& g) {
   cmd->add_option("--seed", a->seed, "Sampler seed")->capture_default_str();
   cmd->add_option("--size", a->size, "Image side (pixels)")->capture_default_str();
   cmd->add_option("--json", a->json, "Write the figures as JSON");
+  cmd->add_option("--passes", a->passes,
+                  "Render the samples this many times, time the last (2: steady state, pipelines compiled)")
+      ->capture_default_str();
   cmd->add_option("--variants", a->variants,
                   "PPTBF shader variants: always (specialized, compiled on first use), fallback (the general shader "
                   "where a variant is not compiled yet), general")->capture_default_str();
@@ -43,6 +48,16 @@ void addDbBenchCommand(CLI::App& db, Globals& g) {
     std::map<std::string, std::map<std::string, std::pair<double, int>>> groups;
     double total = 0;
     RateProgress bar("db bench", "samples", g.quiet);
+    auto cpuSeconds = [] {
+      rusage u{};
+      getrusage(RUSAGE_SELF, &u);
+      return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+    };
+    double cpu0 = 0, cpu1 = 0;
+    for (uint64_t pass = 0; pass < uint64_t(a->passes); ++pass) {
+    total = 0;
+    groups.clear();
+    cpu0 = cpuSeconds();
     for (uint64_t i = 0; i < a->count; ++i) {
       estimator::Sample s = estimator::sampleAt(a->seed, a->first + i);
       s.window.width = s.window.height = a->size;
@@ -51,6 +66,7 @@ void addDbBenchCommand(CLI::App& db, Globals& g) {
       (void)renderer.render(s.params, s.window, false);
       const double ms = renderer.lastDeviceMs();
       if (i == 0) continue;  // JIT warm-up of the first variant
+      if (a->passes > 1 && pass + 1 < uint64_t(a->passes)) continue;
       total += ms;
       const auto& p = s.params;
       auto add = [&](const std::string& group, const std::string& key) {
@@ -64,14 +80,19 @@ void addDbBenchCommand(CLI::App& db, Globals& g) {
       add("cellular", p.windowBlend() != 0.0f ? "yes" : "no");
       add("kernels", p.featureMixture() >= 1 && p.featureMixture() <= 4 ? std::to_string(p.featureMaxKernels()) : "-");
       add("turbulence", p.turbulenceAmplitude() != 0.0f ? "yes" : "no");
-      bar.update(i + 1, a->count);
+      bar.update(pass * a->count + i + 1, a->count * uint64_t(a->passes));
+    }
+    cpu1 = cpuSeconds();
     }
     bar.finish();
     const double n = double(a->count - 1);
-    std::printf("device: %s, %d x %d, %" PRIu64 " samples\nmean PPTBF device time %.2f ms per sample: 150k samples = %.1f min of PPTBF\n",
-                ctx.driverDescription().c_str(), a->size, a->size, a->count - 1, total / n, total / n * 150000 / 60000);
+    const double cpuMs = (cpu1 - cpu0) * 1000.0 / double(a->count);
+    std::printf("device: %s, %d x %d, %" PRIu64 " samples\nmean PPTBF device time %.2f ms per sample: 150k samples = %.1f min of PPTBF\n"
+                "process CPU time %.2f ms per sample (the load-independent cost on lavapipe: /2 cores = %.1f min for 150k)\n",
+                ctx.driverDescription().c_str(), a->size, a->size, a->count - 1, total / n, total / n * 150000 / 60000,
+                cpuMs, cpuMs * 150000 / 2 / 60000);
     nlohmann::json j = {{"device", ctx.driverDescription()}, {"size", a->size}, {"samples", a->count - 1},
-                        {"mean_ms", total / n}};
+                        {"mean_ms", total / n}, {"cpu_ms", cpuMs}};
     for (const auto& [group, m] : groups) {
       std::printf("  %-10s", group.c_str());
       for (const auto& [key, e] : m) {
