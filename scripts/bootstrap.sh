@@ -9,6 +9,7 @@ PACKAGES=(
   libglfw3-dev libglm-dev libopenimageio-dev openimageio-tools libopenexr-dev libflann-dev
   libimgui-dev libgtest-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   libbenchmark-dev xvfb xauth
+  slurm-wlm munge parallel  # the structure database's distributed builds and their test (scripts/db)
 )
 
 missing=()
