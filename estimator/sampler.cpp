@@ -78,10 +78,12 @@ pptbf::Params drawParams(const Category& cat, const Draw& d) {
   auto& p = P.p;
   p[0] = float(cat.tiling);
   p[1] = q12(d.u(kJitter));
-  const int R = int(std::lround(6.0 * resolutionFactor(cat.tiling) * std::exp2(d.u(kResolution) * 3.0)));  // 6..48 px × factor
+  const double uR = d.u(kResolution);
+  const int R = int(std::lround(6.0 * resolutionFactor(cat.tiling) * std::exp2(uR * 3.0)));  // 6..48 px × factor
   p[2] = float(R);
   p[3] = d.chance(kRotationOn, 0.25) ? 0.0f : q12(d.u(kRotation));  // units of π; [0, 1) suffices (π-symmetric)
-  p[4] = d.chance(kAspectOn, 0.4) ? 1.0f : q12(d.octaves(kAspect, 1.0, 2.0));  // X stretch 1..4
+  // X stretch 1..4, at most 96 px / (6·2^(3·uR)) = 2^(4 − 3·uR): a stretched cell stays within a window.
+  p[4] = d.chance(kAspectOn, 0.4) ? 1.0f : q12(d.octaves(kAspect, 1.0, std::min(2.0, 4.0 - 3.0 * uR)));
   if (d.chance(kTurbOn, 0.35)) {  // no Brownian distortion
     p[5] = 0.0f, p[6] = 0.0f, p[7] = 1.0f;
   } else {

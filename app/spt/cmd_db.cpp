@@ -290,6 +290,7 @@ void addDbCommand(CLI::App& app, Globals& g) {
 
   addDbQueryCommands(*db, g);
   addDbBenchCommand(*db, g);
+  addDbSheetCommand(*db, g);
 }
 
 }  // namespace spt::cli

@@ -36,5 +36,6 @@ class RateProgress {
 
 void addDbQueryCommands(CLI::App& db, Globals& g);
 void addDbBenchCommand(CLI::App& db, Globals& g);
+void addDbSheetCommand(CLI::App& db, Globals& g);
 
 }  // namespace spt::cli
