@@ -35,7 +35,7 @@ struct BuildOptions {
 };
 
 // Samples of shard I of K: [I·N/K, (I+1)·N/K).
-inline constexpr uint64_t kSpecializeFrom = 20000;
+inline constexpr uint64_t kSpecializeFrom = 100000;
 
 std::pair<uint64_t, uint64_t> shardRange(uint64_t count, uint32_t shard, uint32_t shards);
 std::filesystem::path partialPath(const std::filesystem::path& out);

@@ -13,6 +13,8 @@
 #include <fstream>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "estimator/builder.h"
 #include "estimator/database.h"
 #include "estimator/sampler.h"
@@ -202,4 +204,53 @@ TEST(DbCli, CorruptTruncatedAndWrongVersionFiles) {
   test::expectInputError({"db", "info", (dir() / "missing.sptdb").string()}, "no such database");
   test::expectInputError({"db", "build", "--count", "10", "--shard", "3/3", "--out", bad.string()}, "--shard");
   test::expectInputError({"db", "build", "--count", "10", "--descriptor", "vgg", "--out", bad.string()}, "--descriptor");
+}
+
+TEST(DbCli, QueryWithADatabaseImageFindsItsRecord) {
+  const fs::path db = dir() / "q.sptdb";
+  fs::copy_file(referenceDb(), db, fs::copy_options::overwrite_existing);
+  const test::CliResult ix = test::runSpt({"-q", "db", "index", db.string()});
+  ASSERT_EQ(ix.exitCode, 0) << ix.err;
+  ASSERT_TRUE(fs::exists(db.string() + ".flann"));
+  // Sample 7 at 80 %, rendered by `spt render` in its database window with that window as the
+  // statistics window: the very binary the database described.
+  const test::CliResult p = test::runSpt({"db", "sample", "7", "--threshold", "0.8"});
+  ASSERT_EQ(p.exitCode, 0) << p.err;
+  const fs::path params = dir() / "s7.txt", png = dir() / "s7.png";
+  writeBytes(params, p.out);
+  const estimator::Sample s = estimator::sampleAt(estimator::kDefaultSeed, 7);
+  const std::string origin = std::to_string(int64_t(s.window.ox)) + "," + std::to_string(int64_t(s.window.oy));
+  const std::string size = std::to_string(estimator::kImageSize) + "x" + std::to_string(estimator::kImageSize);
+  const test::CliResult r = test::runSpt({"render", "--params", params.string(), "--origin", origin, "--size", size,
+                                          "--stats-origin", origin, "--stats-size", size, "--binary", png.string()});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const test::CliResult q = test::runSpt({"db", "query", "--db", db.string(), "--structure", png.string(), "--k", "3",
+                                          "--downsample", "1", "--json"});
+  ASSERT_EQ(q.exitCode, 0) << q.err;
+  const nlohmann::json j = nlohmann::json::parse(q.out);
+  ASSERT_GE(j["matches"].size(), 1u) << q.out;
+  const auto& top = j["matches"][0];
+  EXPECT_EQ(top["sample"], 7) << q.out;
+  EXPECT_EQ(top["level"], 2);
+  EXPECT_EQ(top["distance"], 0.0);
+  EXPECT_EQ(top["scale"], 1.0);
+  EXPECT_EQ(top["params"], p.out);  // the parameter file, threshold 0.8 on line 1
+  // An index made for another database is refused, with the command that rebuilds it.
+  const fs::path other = dir() / "other_index.sptdb";
+  ASSERT_EQ(test::runSpt({"-q", "db", "build", "--count", "6", "--out", other.string()}).exitCode, 0);
+  fs::copy_file(db.string() + ".flann", other.string() + ".flann", fs::copy_options::overwrite_existing);
+  test::expectInputError({"db", "query", "--db", other.string(), "--structure", png.string()}, "spt db index");
+  writeBytes(other.string() + ".flann", "garbage");
+  test::expectInputError({"db", "query", "--db", other.string(), "--structure", png.string()}, "not an spt database index");
+}
+
+TEST(DbCli, EvalReportsHitRates) {
+  const fs::path json = dir() / "eval.json";
+  const test::CliResult r = test::runSpt({"-q", "db", "eval", "--db", referenceDb().string(), "--queries", "4", "--k", "5",
+                                          "--json", json.string()});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("top-1 hit rate"), std::string::npos) << r.out;
+  const std::string j = bytesOf(json);
+  for (const char* key : {"\"top1\"", "\"top10\"", "\"tau\"", "\"mean_random\"", "\"per_query\""})
+    EXPECT_NE(j.find(key), std::string::npos) << key;
 }

@@ -16,6 +16,7 @@
 #include "engine/io/atomic_file.h"
 #include "estimator/builder.h"
 #include "estimator/database.h"
+#include "estimator/default_db.h"
 #include "estimator/sampler.h"
 
 namespace spt::cli {
@@ -26,6 +27,16 @@ void dbGuard(const std::function<void()>& body) {
   } catch (const estimator::DbError& e) {
     throw InputError(e.what());
   }
+}
+
+std::string databaseOrDefault(const std::string& path) {
+  if (!path.empty()) return path;
+  const std::filesystem::path def = estimator::defaultDatabasePath();
+  std::error_code ec;
+  if (!std::filesystem::exists(def, ec))
+    throw InputError(def.string() + ": the default structure database is missing: build it with `spt db build --count " +
+                     std::to_string(estimator::kDefaultDbCount) + " --out " + def.string() + "` (or set SPT_DB)");
+  return def.string();
 }
 
 RateProgress::RateProgress(std::string label, std::string unit, bool quiet, double lineSeconds)
@@ -237,7 +248,7 @@ void addDbCommand(CLI::App& app, Globals& g) {
   build->add_option("--batch", a->batch, "Samples per device submission")->capture_default_str();
   build->add_option("--variants", a->variants,
                     "PPTBF shader variants on a CPU device (same records): general, specialized (faster once "
-                    "JIT-compiled, seconds per variant the first time), auto (specialized from 20000 samples)")
+                    "JIT-compiled, seconds per variant the first time), auto (specialized from 100000 samples)")
       ->capture_default_str();
   build->add_option("--image-size", a->imageSize, "Side of each sample's image in pixels (one world unit each)")
       ->capture_default_str();
@@ -262,10 +273,12 @@ void addDbCommand(CLI::App& app, Globals& g) {
   auto infoJson = std::make_shared<bool>(false);
   auto infoCat = std::make_shared<bool>(false);
   auto* info = db->add_subcommand("info", "Describe a database file (checks it completely)");
-  info->add_option("DB", *infoPath, "Database file")->required();
+  info->add_option("DB", *infoPath, "Database file (default: the default database)");
   info->add_flag("--json", *infoJson, "JSON on stdout");
   info->add_flag("--categories", *infoCat, "Also the share of each tiling, window shape and mixture (regenerates the samples)");
-  info->callback([infoPath, infoJson, infoCat] { dbGuard([&] { runInfo(*infoPath, *infoJson, *infoCat); }); });
+  info->callback([infoPath, infoJson, infoCat] {
+    dbGuard([&] { runInfo(databaseOrDefault(*infoPath), *infoJson, *infoCat); });
+  });
 
   struct SampleArgs {
     uint64_t index = 0, seed = estimator::kDefaultSeed;

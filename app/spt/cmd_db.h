@@ -14,6 +14,9 @@ namespace spt::cli {
 
 // Runs `body`, turning the estimator's DbError into a one-line input error (exit 2).
 void dbGuard(const std::function<void()>& body);
+// `path`, or the default database (estimator/default_db.h) when empty; a missing default database
+// is reported with the command that builds it.
+std::string databaseOrDefault(const std::string& path);
 
 // Progress with rate and ETA on stderr: a redrawn bar on a terminal, else a line every
 // `lineSeconds` (batch logs, e.g. Slurm's), nothing when quiet.

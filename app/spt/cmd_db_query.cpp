@@ -77,7 +77,7 @@ void addDbQueryCommands(CLI::App& db, Globals& g) {
   };
   auto qa = std::make_shared<QueryArgs>();
   auto* query = db.add_subcommand("query", "The database records nearest to a binary structure (white = foreground), with their parameters");
-  query->add_option("--db", qa->db, "Database file (its index DB.flann is used when present)")->required();
+  query->add_option("--db", qa->db, "Database file (its index DB.flann is used when present; default: the default database)");
   query->add_option("--structure", qa->structure, "Binary structure image")->required();
   query->add_option("--k", qa->k, "Matches")->capture_default_str();
   query->add_option("--checks", qa->checks, "FLANN search budget (leaves visited)")->capture_default_str();
@@ -103,6 +103,7 @@ void addDbQueryCommands(CLI::App& db, Globals& g) {
       if (tilePixels > (uint64_t(1) << 23))
         throw InputError(qa->structure + ": " + std::to_string(s.width) + "x" + std::to_string(s.height) +
                          " is too large to describe (at most about 2048x2048): downsample it first");
+      qa->db = databaseOrDefault(qa->db);
       const auto t0 = std::chrono::steady_clock::now();
       const estimator::Database d = estimator::Database::load(qa->db);
       const estimator::StructureIndex ix = estimator::StructureIndex::loadOrBuild(d, qa->db, g.quiet);
@@ -135,7 +136,7 @@ void addDbQueryCommands(CLI::App& db, Globals& g) {
   };
   auto ea = std::make_shared<EvalArgs>();
   auto* eval = db.add_subcommand("eval", "Retrieval accuracy: held-out samples at a random offset, queried; top-1/top-10 hit rates");
-  eval->add_option("--db", ea->db, "Database file")->required();
+  eval->add_option("--db", ea->db, "Database file (default: the default database)");
   eval->add_option("--queries", ea->queries, "Held-out samples")->capture_default_str();
   eval->add_option("--k", ea->k, "Matches per query")->capture_default_str();
   eval->add_option("--checks", ea->checks, "FLANN search budget")->capture_default_str();
@@ -145,6 +146,7 @@ void addDbQueryCommands(CLI::App& db, Globals& g) {
       if (ea->queries < 1 || ea->queries > 100000) throw InputError("--queries: must be in 1..100000");
       if (ea->k < 1 || ea->k > 100) throw InputError("--k: must be in 1..100");
       if (!ea->json.empty()) io::checkWritable(ea->json);
+      ea->db = databaseOrDefault(ea->db);
       const estimator::Database d = estimator::Database::load(ea->db);
       const estimator::StructureIndex ix = estimator::StructureIndex::loadOrBuild(d, ea->db, g.quiet);
       vk::Context ctx(contextOptions(g));
