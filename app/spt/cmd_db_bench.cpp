@@ -4,7 +4,10 @@
 #include <sys/resource.h>
 
 #include <cinttypes>
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -12,15 +15,107 @@
 #include "engine/io/atomic_file.h"
 #include "engine/pptbf/field_renderer.h"
 #include "engine/pptbf/pptbf_pass.h"
+#include "engine/io/image_io.h"
+#include "engine/vk/sequence.h"
+#include "estimator/database.h"
+#include "estimator/descriptor_pass.h"
+#include "estimator/index.h"
+#include "estimator/query.h"
 #include "estimator/sampler.h"
 
 namespace spt::cli {
+
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+// --db DB --structure S.png: one query descriptor (device, warm pass) and one FLANN query, timed;
+// --records N replicates the database's index vectors with a small jitter up to N rows (the
+// search time at a size the database does not have yet).
+void runQueryBench(const std::string& dbPath, const std::string& structure, uint64_t records, const Globals& g) {
+  const estimator::Database db = estimator::Database::load(dbPath);
+  const io::Image image = io::readImage(structure);
+  const estimator::PackedImage s = estimator::binaryFromImage(image);
+  vk::Context ctx(contextOptions(g));
+  const estimator::DescriptorDesign& d = db.design();
+  const int T = int(db.header.imageSize);
+  const int tiles = int(estimator::tilesFor(s.width, s.height, T).size());
+  estimator::DescriptorPass pass(ctx, d, T, 1, uint64_t(s.stride) * s.height, tiles);
+  const std::vector<std::pair<int, int>> sizes = {{s.width, s.height}};
+  const auto layout = pass.layout(sizes);
+  vk::Buffer readback(ctx, size_t(pass.outWordsPerImage()) * 4, vk::MemoryUse::Readback);
+  std::vector<double> descMs;
+  std::vector<uint8_t> q;
+  auto cpuSeconds = [] {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  };
+  double cpu0 = 0;
+  for (int r = 0; r < 11; ++r) {
+    if (r == 1) cpu0 = cpuSeconds();
+    const auto t0 = std::chrono::steady_clock::now();
+    ctx.submit([&](vk::Sequence& seq) {
+      pass.recordUpload(seq, layout, std::span(&s, 1));
+      pass.recordDescribe(seq, layout);
+      vk::recordCopy(seq, pass.out(), readback, size_t(pass.outWordsPerImage()) * 4);
+      vk::transferBarrier(seq);
+    });
+    q = estimator::DescriptorPass::decode(d, static_cast<const uint32_t*>(readback.mapped())).bytes;
+    if (r > 0) descMs.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  const double cpuMs = (cpuSeconds() - cpu0) * 100.0;  // per run
+  std::printf("device: %s\nquery descriptor of %s (%dx%d, %d tiles): median %.2f ms (upload, describe, readback; 10 runs), "
+              "process CPU %.2f ms per run\n",
+              ctx.driverDescription().c_str(), structure.c_str(), s.width, s.height, tiles, median(descMs), cpuMs);
+  const auto t1 = std::chrono::steady_clock::now();
+  estimator::StructureIndex ix = estimator::StructureIndex::build(db);
+  double buildMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
+  std::string what = "the database's " + std::to_string(ix.size()) + " records";
+  estimator::Database big;
+  if (records > ix.size()) {
+    // Replicate the records (descriptor bytes ± 1 by a hash) up to `records` rows.
+    big.header = db.header;
+    const size_t rb = db.header.recordBytes();
+    big.records.resize(records * rb);
+    for (uint64_t i = 0; i < records; ++i) {
+      const size_t src = size_t(i % db.size());
+      std::memcpy(&big.records[i * rb], &db.records[src * rb], rb);
+      big.records[i * rb + 5] = 0;
+      if (i >= db.size())
+        for (size_t b = 6; b < rb; ++b) {
+          const int v = int(big.records[i * rb + b]) + int(estimator::sampleHash(i, b, 400) % 3) - 1;
+          big.records[i * rb + b] = uint8_t(std::clamp(v, 0, 255));
+        }
+    }
+    big.header.recordCount = records;
+    const auto t2 = std::chrono::steady_clock::now();
+    ix = estimator::StructureIndex::build(big);
+    buildMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t2).count();
+    what = std::to_string(records) + " rows (the records replicated with ±1 jitter)";
+  }
+  const std::vector<float> v = ix.vectorOf(q.data());
+  std::vector<double> queryMs;
+  for (int r = 0; r < 200; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    (void)ix.query(v.data(), 10, estimator::kDefaultChecks);
+    queryMs.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::printf("FLANN index over %s: built in %.0f ms; one query (k = 10, %d checks): median %.3f ms over 200\n",
+              what.c_str(), buildMs, estimator::kDefaultChecks, median(queryMs));
+}
+
+}  // namespace
 
 void addDbBenchCommand(CLI::App& db, Globals& g) {
   struct Args {
     uint64_t first = 0, count = 200, seed = estimator::kDefaultSeed;
     int size = estimator::kImageSize, passes = 1;
-    std::string json, variants = "always";
+    std::string json, variants = "always", db, structure;
+    uint64_t records = 0;
   };
   auto a = std::make_shared<Args>();
   auto* cmd = db.add_subcommand("bench", "Device time per sample of the database's PPTBF renders, by category");
@@ -35,7 +130,14 @@ void addDbBenchCommand(CLI::App& db, Globals& g) {
   cmd->add_option("--variants", a->variants,
                   "PPTBF shader variants: always (specialized, compiled on first use), fallback (the general shader "
                   "where a variant is not compiled yet), general")->capture_default_str();
+  cmd->add_option("--db", a->db, "With --structure: time one query descriptor and one FLANN query on this database");
+  cmd->add_option("--structure", a->structure, "The query structure for --db");
+  cmd->add_option("--records", a->records, "With --db: replicate the records to this many index rows first");
   cmd->callback([a, &g] {
+    if (!a->db.empty() || !a->structure.empty()) {
+      if (a->db.empty() || a->structure.empty()) throw InputError("--db and --structure go together");
+      return dbGuard([&] { runQueryBench(a->db, a->structure, a->records, g); });
+    }
     if (a->count < 1 || a->count > 100000) throw InputError("--count: must be in 1..100000");
     if (a->size < 16 || a->size > 1024) throw InputError("--size: must be in 16..1024");
     if (!a->json.empty()) io::checkWritable(a->json);
