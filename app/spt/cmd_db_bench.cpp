@@ -114,7 +114,7 @@ void addDbBenchCommand(CLI::App& db, Globals& g) {
   struct Args {
     uint64_t first = 0, count = 200, seed = estimator::kDefaultSeed;
     int size = estimator::kImageSize, passes = 1;
-    std::string json, variants = "always", db, structure;
+    std::string json, variants = "always", db, structure, cache = "on";
     uint64_t records = 0;
   };
   auto a = std::make_shared<Args>();
@@ -130,6 +130,8 @@ void addDbBenchCommand(CLI::App& db, Globals& g) {
   cmd->add_option("--variants", a->variants,
                   "PPTBF shader variants: always (specialized, compiled on first use), fallback (the general shader "
                   "where a variant is not compiled yet), general")->capture_default_str();
+  cmd->add_option("--cache", a->cache, "PPTBF point-set and border caches: on (the engine's choice per window) or off")
+      ->capture_default_str();
   cmd->add_option("--db", a->db, "With --structure: time one query descriptor and one FLANN query on this database");
   cmd->add_option("--structure", a->structure, "The query structure for --db");
   cmd->add_option("--records", a->records, "With --db: replicate the records to this many index rows first");
@@ -165,6 +167,7 @@ void addDbBenchCommand(CLI::App& db, Globals& g) {
       s.window.width = s.window.height = a->size;
       if (i == 0) (void)renderer.render(s.params, pptbf::Window{0, 0, 1, 8, 8}, false);  // makes the pass
       renderer.pass()->setVariants(variants);
+      if (a->cache == "off") renderer.pass()->setPointCacheEnabled(false);
       (void)renderer.render(s.params, s.window, false);
       const double ms = renderer.lastDeviceMs();
       if (i == 0) continue;  // JIT warm-up of the first variant
