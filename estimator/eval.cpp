@@ -128,12 +128,20 @@ EvalReport evaluate(vk::Context& ctx, const Database& db, const StructureIndex& 
   }
   std::sort(selfs.begin(), selfs.end());
   rep.tau = selfs[std::min(selfs.size() - 1, size_t(std::ceil(0.9 * double(selfs.size()))) - 1)];
-  int h1 = 0, h10 = 0, exact = 0;
+  rep.tauStrict = selfs[(selfs.size() - 1) / 2];
+  int h1 = 0, h10 = 0, s1 = 0, s10 = 0, exact = 0;
+  std::vector<double> top1s;
   for (const EvalQuery& eq : rep.perQuery) {
     if (!eq.distance.empty()) {
-      h1 += eq.distance[0] <= rep.tau;
       const size_t n = std::min<size_t>(10, eq.distance.size());
-      h10 += std::any_of(eq.distance.begin(), eq.distance.begin() + std::ptrdiff_t(n), [&](double d) { return d <= rep.tau; });
+      auto any = [&](double tau) {
+        return std::any_of(eq.distance.begin(), eq.distance.begin() + std::ptrdiff_t(n), [&](double d) { return d <= tau; });
+      };
+      h1 += eq.distance[0] <= rep.tau;
+      h10 += any(rep.tau);
+      s1 += eq.distance[0] <= rep.tauStrict;
+      s10 += any(rep.tauStrict);
+      top1s.push_back(eq.distance[0]);
       rep.meanTop1 += eq.distance[0];
       rep.meanBestOfK += *std::min_element(eq.distance.begin(), eq.distance.end());
     }
@@ -144,6 +152,10 @@ EvalReport evaluate(vk::Context& ctx, const Database& db, const StructureIndex& 
   const double n = o.queries;
   rep.top1 = h1 / n;
   rep.top10 = h10 / n;
+  rep.top1Strict = s1 / n;
+  rep.top10Strict = s10 / n;
+  std::sort(top1s.begin(), top1s.end());
+  rep.medianTop1 = top1s.empty() ? 0.0 : top1s[(top1s.size() - 1) / 2];
   rep.meanTop1 /= n;
   rep.meanBestOfK /= n;
   rep.meanSelf /= n;

@@ -43,8 +43,11 @@ struct EvalQuery {
 
 struct EvalReport {
   int queries = 0, k = 0;
-  double tau = 0;                 // hit threshold
+  double tau = 0;                 // hit threshold (90th percentile of the self distances)
   double top1 = 0, top10 = 0;     // hit rates (top10: any of the first min(10, k))
+  double tauStrict = 0;           // the median self distance, and the hit rates under it
+  double top1Strict = 0, top10Strict = 0;
+  double medianTop1 = 0;
   double meanTop1 = 0, meanBestOfK = 0, meanSelf = 0, meanRandom = 0;
   double exactTop1Rate = 0;
   double queryMs = 0;             // mean FLANN query time

@@ -164,6 +164,8 @@ void addDbQueryCommands(CLI::App& db, Globals& g) {
       std::printf("  hit threshold tau = %.4f (90th percentile of the same parameters elsewhere; mean %.4f)\n", r.tau,
                   r.meanSelf);
       std::printf("  top-1 hit rate %.1f %%, top-10 hit rate %.1f %%\n", 100 * r.top1, 100 * r.top10);
+      std::printf("  strict (tau = %.4f, the median): top-1 %.1f %%, top-10 %.1f %%; median top-1 distance %.4f\n",
+                  r.tauStrict, 100 * r.top1Strict, 100 * r.top10Strict, r.medianTop1);
       std::printf("  mean structure distance: top-1 %.4f, best of top-%d %.4f, a random record %.4f\n", r.meanTop1, r.k,
                   r.meanBestOfK, r.meanRandom);
       std::printf("  FLANN top-1 = exact nearest neighbour: %.1f %%, %.3f ms per query (%d checks); eval %.0f s\n",
@@ -175,6 +177,8 @@ void addDbQueryCommands(CLI::App& db, Globals& g) {
                        {"structure_distance", e.distance}, {"self", e.self}, {"random", e.random}, {"exact_top1", e.exactTop1}});
         nlohmann::json j = {{"database", ea->db}, {"descriptor", d.design().name}, {"records", ix.size()},
                             {"queries", r.queries}, {"k", r.k}, {"tau", r.tau}, {"top1", r.top1}, {"top10", r.top10},
+                            {"tau_strict", r.tauStrict}, {"top1_strict", r.top1Strict}, {"top10_strict", r.top10Strict},
+                            {"median_top1", r.medianTop1},
                             {"mean_top1", r.meanTop1}, {"mean_best_of_k", r.meanBestOfK}, {"mean_self", r.meanSelf},
                             {"mean_random", r.meanRandom}, {"exact_top1_rate", r.exactTop1Rate},
                             {"query_ms", r.queryMs}, {"checks", o.checks}, {"seconds", seconds},
