@@ -225,4 +225,21 @@ std::vector<std::string> mergeShards(const std::vector<std::filesystem::path>& s
   return warnings;
 }
 
+void headDatabase(const std::filesystem::path& in, uint64_t count, const std::filesystem::path& out) {
+  const Database db = Database::load(in);
+  const DbHeader& src = db.header;
+  if (!src.whole())
+    fail(in.string(), "is a shard (samples " + std::to_string(src.firstSample) + ".." + std::to_string(src.endSample) +
+                          " of " + std::to_string(src.sampleCount) + "): merge the shards first (spt db merge)");
+  if (count < 1 || count > src.sampleCount)
+    throw DbError("--count " + std::to_string(count) + ": must be in 1.." + std::to_string(src.sampleCount) + " (the samples of " +
+                  in.string() + ")");
+  size_t n = 0;  // records are ordered by sample: the first n have sample < count
+  while (n < db.size() && db.sample(n) < count) ++n;
+  DbHeader h = src;
+  h.sampleCount = h.endSample = count;
+  h.recordCount = n;
+  writeDatabaseFile(out, h, std::span(db.records.data(), n * h.recordBytes()));
+}
+
 }  // namespace spt::estimator

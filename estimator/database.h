@@ -94,4 +94,10 @@ void writeDatabaseFile(const std::filesystem::path& path, const DbHeader& header
 inline constexpr const char* kMixedDevices = "(mixed devices)";
 std::vector<std::string> mergeShards(const std::vector<std::filesystem::path>& shards, const std::filesystem::path& out);
 
+// `spt db head`: the database of the first `count` samples of a whole database `in` (1 <= count <=
+// its N), written atomically to `out`: byte-identical to `spt db build --count <count>` with the
+// same seed and descriptor on the same device (a record depends only on its sample index), without
+// rendering anything. Throws DbError (a shard, count out of range).
+void headDatabase(const std::filesystem::path& in, uint64_t count, const std::filesystem::path& out);
+
 }  // namespace spt::estimator

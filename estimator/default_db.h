@@ -9,8 +9,8 @@
 
 namespace spt::estimator {
 
-inline constexpr uint64_t kDefaultDbCount = 30000;
-inline constexpr const char* kDefaultDbCommand = "spt db build --count 30000 --out estimator/data/default.sptdb";
+inline constexpr uint64_t kDefaultDbCount = 10000;
+inline constexpr const char* kDefaultDbCommand = "spt db build --count 10000 --out estimator/data/default.sptdb";
 
 // Where the default database is: $SPT_DB if set, else the repository's estimator/data/default.sptdb
 // (the source tree spt was built from), else <executable dir>/../share/spt/default.sptdb. The first

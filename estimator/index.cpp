@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include "engine/io/atomic_file.h"
@@ -101,8 +102,9 @@ void StructureIndex::save(const std::filesystem::path& path) const {
   });
 }
 
-StructureIndex StructureIndex::load(const Database& db, const std::filesystem::path& dbPath) {
-  const std::filesystem::path path = pathFor(dbPath);
+StructureIndex StructureIndex::load(const Database& db, const std::filesystem::path& dbPath,
+                                    const std::filesystem::path& indexPath) {
+  const std::filesystem::path path = indexPath.empty() ? pathFor(dbPath) : indexPath;
   FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) fail(path, "no index beside the database (make it with `spt db index " + dbPath.string() + "`)");
   IndexHeader h{};
@@ -136,16 +138,44 @@ StructureIndex StructureIndex::load(const Database& db, const std::filesystem::p
   return ix;
 }
 
+std::filesystem::path StructureIndex::cachedIndexPath(const Database& db) {
+  std::filesystem::path base;
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) base = std::filesystem::path(x) / "spt";
+  else if (const char* h = std::getenv("HOME"); h && *h) base = std::filesystem::path(h) / ".cache" / "spt";
+  else return {};
+  char name[64];
+  std::snprintf(name, sizeof name, "index-%08x.flann", db.fileCrc);
+  return base / "db" / name;
+}
+
 StructureIndex StructureIndex::loadOrBuild(const Database& db, const std::filesystem::path& dbPath, bool quiet) {
-  if (!std::filesystem::exists(pathFor(dbPath))) {
-    const auto t0 = std::chrono::steady_clock::now();
-    StructureIndex ix = build(db);
-    if (!quiet)
-      std::fprintf(stderr, "spt: no index beside %s: built one in memory (%.1f s; `spt db index` saves it)\n",
-                   dbPath.c_str(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    return ix;
+  std::error_code ec;
+  if (std::filesystem::exists(pathFor(dbPath), ec)) return load(db, dbPath);
+  const std::filesystem::path cached = cachedIndexPath(db);
+  if (!cached.empty() && std::filesystem::exists(cached, ec)) {
+    try {
+      return load(db, dbPath, cached);
+    } catch (const DbError&) {
+      // A stale or damaged cache entry: rebuilt below.
+    }
   }
-  return load(db, dbPath);
+  const auto t0 = std::chrono::steady_clock::now();
+  StructureIndex ix = build(db);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  bool saved = false;
+  if (!cached.empty()) {
+    try {
+      std::filesystem::create_directories(cached.parent_path(), ec);
+      ix.save(cached);
+      saved = true;
+    } catch (const std::exception&) {
+      // A read-only cache folder: the index is rebuilt next time.
+    }
+  }
+  if (!quiet)
+    std::fprintf(stderr, "spt: no index beside %s: built one (%.1f s)%s\n", dbPath.c_str(), s,
+                 saved ? (", kept in " + cached.string()).c_str() : "");
+  return ix;
 }
 
 std::vector<IndexHit> StructureIndex::query(const float* vector, int k, int checks) const {

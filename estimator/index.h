@@ -33,10 +33,14 @@ class StructureIndex {
   static std::filesystem::path pathFor(const std::filesystem::path& db);
   // Builds over `db`'s records that are not degenerate (deterministic for a seed).
   static StructureIndex build(const Database& db, int trees = kDefaultTrees, unsigned seed = 1);
-  // Loads DB.flann; DbError if missing, corrupt or made for another database.
-  static StructureIndex load(const Database& db, const std::filesystem::path& dbPath);
-  // load(), or build() (with a note on stderr unless quiet) when there is no index file.
+  // Loads DB.flann (or `indexPath`); DbError if missing, corrupt or made for another database.
+  static StructureIndex load(const Database& db, const std::filesystem::path& dbPath,
+                             const std::filesystem::path& indexPath = {});
+  // load() from DB.flann; else from the user's cache (cachedIndexPath), else build() and save it
+  // there for the next time (best effort; a note on stderr unless quiet).
   static StructureIndex loadOrBuild(const Database& db, const std::filesystem::path& dbPath, bool quiet);
+  // $XDG_CACHE_HOME/spt/db/index-<database CRC>.flann (else ~/.cache/spt/...); empty without a home.
+  static std::filesystem::path cachedIndexPath(const Database& db);
   void save(const std::filesystem::path& path) const;  // atomically
 
   // The k nearest records of an index-space vector (dim() floats), nearest first.

@@ -20,3 +20,5 @@ foreach(src IN LISTS SPT_TEST_SOURCES)
     ENVIRONMENT "SPT_VALIDATION=1;SPT_PIPELINE_CACHE_DIR=${CMAKE_BINARY_DIR}/pipeline-cache"
     TIMEOUT 1800)
 endforeach()
+# The cluster test bounds each of its steps itself; this is the backstop.
+set_tests_properties(db_slurm_test PROPERTIES TIMEOUT 600)

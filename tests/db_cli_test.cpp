@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -47,6 +48,26 @@ const fs::path& referenceDb() {
     return out;
   }();
   return p;
+}
+
+// A 6-sample build (another database than referenceDb()'s, and what `db head` must reproduce).
+const fs::path& smallDb() {
+  static const fs::path p = [] {
+    const fs::path out = dir() / "small.sptdb";
+    const test::CliResult r = test::runSpt({"-q", "db", "build", "--count", "6", "--out", out.string()});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    return out;
+  }();
+  return p;
+}
+
+// One run: exit code 2, one line on stderr, containing `needle` and naming `file`.
+void expectDbError(const std::vector<std::string>& args, const std::string& needle, const std::string& file) {
+  const test::CliResult r = test::runSpt(args);
+  EXPECT_EQ(r.exitCode, 2) << r.err;
+  EXPECT_EQ(test::lineCount(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << "expected '" << needle << "' in: " << r.err;
+  EXPECT_NE(r.err.find(file), std::string::npos) << "the message names the file: " << r.err;
 }
 
 pid_t spawnSpt(const std::vector<std::string>& args) {
@@ -178,9 +199,7 @@ TEST(DbCli, CorruptTruncatedAndWrongVersionFiles) {
   const fs::path bad = dir() / "bad.sptdb";
   auto check = [&](const std::string& content, const std::string& needle) {
     writeBytes(bad, content);
-    test::expectInputError({"db", "info", bad.string()}, needle);
-    const test::CliResult r = test::runSpt({"db", "info", bad.string()});
-    EXPECT_NE(r.err.find(bad.string()), std::string::npos) << "the message names the file: " << r.err;
+    expectDbError({"db", "info", bad.string()}, needle, bad.string());
   };
   std::string flipped = good;
   flipped[good.size() / 2] ^= 0x10;
@@ -198,12 +217,28 @@ TEST(DbCli, CorruptTruncatedAndWrongVersionFiles) {
   const uint32_t crc = estimator::crc32Of(std::span(reinterpret_cast<const uint8_t*>(sampler.data()), sampler.size() - 12));
   std::memcpy(&sampler[sampler.size() - 4], &crc, 4);
   check(sampler, "sampler version 9");
-  writeBytes(bad, sampler);
-  const test::CliResult r = test::runSpt({"db", "info", bad.string()});
-  EXPECT_NE(r.err.find("spt db build --count 18 --seed 1 --descriptor"), std::string::npos) << r.err;
-  test::expectInputError({"db", "info", (dir() / "missing.sptdb").string()}, "no such database");
+  check(sampler, "spt db build --count 18 --seed 1 --descriptor");
+  expectDbError({"db", "info", (dir() / "missing.sptdb").string()}, "no such database", "missing.sptdb");
   test::expectInputError({"db", "build", "--count", "10", "--shard", "3/3", "--out", bad.string()}, "--shard");
   test::expectInputError({"db", "build", "--count", "10", "--descriptor", "vgg", "--out", bad.string()}, "--descriptor");
+}
+
+TEST(DbCli, HeadOfALargerDatabaseEqualsTheSmallerBuild) {
+  const fs::path head = dir() / "head6.sptdb";
+  const test::CliResult r = test::runSpt({"-q", "db", "head", referenceDb().string(), "--count", "6", "--out", head.string()});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(bytesOf(head), bytesOf(smallDb()));
+  ASSERT_EQ(estimator::Database::load(head).size(), 18u);
+  // The whole database is its own head; a count beyond it and a shard are refused.
+  ASSERT_EQ(test::runSpt({"-q", "db", "head", referenceDb().string(), "--count", "18", "--out", head.string()}).exitCode, 0);
+  EXPECT_EQ(bytesOf(head), bytesOf(referenceDb()));
+  expectDbError({"db", "head", referenceDb().string(), "--count", "19", "--out", head.string()}, "1..18",
+                referenceDb().string());
+  const fs::path shard = dir() / "s1of2";  // built by MergedShardsEqualTheSingleBuildForAnyK when it ran
+  if (!fs::exists(shard)) {
+    ASSERT_EQ(test::runSpt({"-q", "db", "build", "--count", "18", "--shard", "1/2", "--out", shard.string()}).exitCode, 0);
+  }
+  expectDbError({"db", "head", shard.string(), "--count", "3", "--out", head.string()}, "is a shard", shard.string());
 }
 
 TEST(DbCli, QueryWithADatabaseImageFindsItsRecord) {
@@ -237,11 +272,48 @@ TEST(DbCli, QueryWithADatabaseImageFindsItsRecord) {
   EXPECT_EQ(top["params"], p.out);  // the parameter file, threshold 0.8 on line 1
   // An index made for another database is refused, with the command that rebuilds it.
   const fs::path other = dir() / "other_index.sptdb";
-  ASSERT_EQ(test::runSpt({"-q", "db", "build", "--count", "6", "--out", other.string()}).exitCode, 0);
+  fs::copy_file(smallDb(), other, fs::copy_options::overwrite_existing);
   fs::copy_file(db.string() + ".flann", other.string() + ".flann", fs::copy_options::overwrite_existing);
   test::expectInputError({"db", "query", "--db", other.string(), "--structure", png.string()}, "spt db index");
   writeBytes(other.string() + ".flann", "garbage");
   test::expectInputError({"db", "query", "--db", other.string(), "--structure", png.string()}, "not an spt database index");
+}
+
+TEST(DbCli, IndexBuiltOnLoadIsKeptInTheUserCache) {
+  // No index beside the database: the first query builds one and keeps it in $XDG_CACHE_HOME/spt,
+  // the next one loads it; a damaged cache entry is rebuilt.
+  const fs::path db = dir() / "cached.sptdb", cache = dir() / "xdg-cache";
+  fs::copy_file(smallDb(), db, fs::copy_options::overwrite_existing);
+  fs::remove_all(cache);
+  // Mesa keeps its compiled shaders under XDG_CACHE_HOME too: keep them where they are.
+  if (!std::getenv("MESA_SHADER_CACHE_DIR")) {
+    const char* xdg = std::getenv("XDG_CACHE_HOME");
+    const char* home = std::getenv("HOME");
+    const fs::path base = xdg && *xdg ? fs::path(xdg) : fs::path(home ? home : "/tmp") / ".cache";
+    setenv("MESA_SHADER_CACHE_DIR", (base / "mesa_shader_cache").c_str(), 1);
+  }
+  setenv("XDG_CACHE_HOME", cache.c_str(), 1);
+  const fs::path png = dir() / "cached_query.png";
+  ASSERT_EQ(test::runSpt({"render", "--preset", "cells/stones_seg_scrop", "--size", "96x96", "--binary", png.string()}).exitCode, 0);
+  const std::vector<std::string> query = {"db", "query", "--db", db.string(), "--structure", png.string(), "--k", "2"};
+  const test::CliResult first = test::runSpt(query);
+  ASSERT_EQ(first.exitCode, 0) << first.err;
+  EXPECT_NE(first.err.find("kept in " + (cache / "spt" / "db").string()), std::string::npos) << first.err;
+  std::vector<fs::path> entries;
+  for (const auto& e : fs::directory_iterator(cache / "spt" / "db")) entries.push_back(e.path());
+  ASSERT_EQ(entries.size(), 1u);
+  const test::CliResult second = test::runSpt(query);
+  ASSERT_EQ(second.exitCode, 0) << second.err;
+  EXPECT_EQ(second.err.find("built one"), std::string::npos) << second.err;
+  // The same matches (the first line has timings).
+  auto matches = [](const std::string& out) { return out.substr(out.find('\n')); };
+  EXPECT_EQ(matches(second.out), matches(first.out));
+  writeBytes(entries[0], "garbage");
+  const test::CliResult third = test::runSpt(query);
+  ASSERT_EQ(third.exitCode, 0) << third.err;
+  EXPECT_NE(third.err.find("built one"), std::string::npos) << third.err;
+  EXPECT_EQ(matches(third.out), matches(first.out));
+  unsetenv("XDG_CACHE_HOME");
 }
 
 TEST(DbCli, EvalReportsHitRates) {

@@ -54,11 +54,13 @@ int freePort() {
   return port;
 }
 
-// Runs a command to completion (stdout and stderr to `log`); returns its exit code.
-int run(const std::vector<std::string>& argv, const fs::path& log) {
+// Runs a command (stdout and stderr appended to `log`, in its own process group) and returns its
+// exit code; past `timeoutSeconds` the whole group is killed and 124 returned (never hangs).
+int run(const std::vector<std::string>& argv, const fs::path& log, int timeoutSeconds = 60) {
   const pid_t pid = fork();
   if (pid == 0) {
-    freopen(log.c_str(), "a", stdout);
+    setpgid(0, 0);
+    if (!freopen(log.c_str(), "a", stdout)) _exit(126);
     dup2(1, 2);
     std::vector<char*> a;
     std::vector<std::string> copy = argv;
@@ -67,10 +69,31 @@ int run(const std::vector<std::string>& argv, const fs::path& log) {
     execv(a[0], a.data());
     _exit(127);
   }
+  setpgid(pid, pid);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(timeoutSeconds);
   int status = 0;
-  waitpid(pid, &status, 0);
+  while (waitpid(pid, &status, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() > end) {
+      kill(-pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      std::ofstream(log, std::ios::app) << "\n[test] " << argv[0] << " killed after " << timeoutSeconds << " s\n";
+      return 124;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
+
+// Removes the cluster's folder and SLURM_CONF when the test ends, however it ends (declared
+// before the daemons: it runs after they are stopped).
+struct ClusterFolder {
+  fs::path path;
+  ~ClusterFolder() {
+    unsetenv("SLURM_CONF");
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
 
 // A daemon in the foreground, stopped by its pid (SIGTERM, then SIGKILL) when the guard goes.
 class Daemon {
@@ -78,7 +101,7 @@ class Daemon {
   Daemon(const std::vector<std::string>& argv, const fs::path& log) {
     pid_ = fork();
     if (pid_ == 0) {
-      freopen(log.c_str(), "a", stdout);
+      if (!freopen(log.c_str(), "a", stdout)) _exit(126);
       dup2(1, 2);
       std::vector<char*> a;
       std::vector<std::string> copy = argv;
@@ -131,7 +154,7 @@ TEST(DbDistributed, GnuParallelBuildEqualsTheLocalBuild) {
   const fs::path out = dir / "parallel.sptdb", log = dir / "parallel.log";
   const int rc = run({"/bin/bash", std::string(SPT_SOURCE_DIR) + "/scripts/db/build_parallel.sh", "--count", kCount,
                       "--shards", "3", "--jobs", "2", "--spt", SPT_CLI_PATH, "--out", out.string()},
-                     log);
+                     log, 240);
   ASSERT_EQ(rc, 0) << bytesOf(log);
   EXPECT_EQ(bytesOf(out), bytesOf(localBuild()));
   EXPECT_FALSE(fs::exists(dir / "parallel.sptdb.shards"));
@@ -145,6 +168,7 @@ TEST(DbDistributed, SlurmJobArrayOnASingleNodeClusterEqualsTheLocalBuild) {
   // A short path: munge's socket path must fit a sockaddr_un.
   const fs::path T = fs::path("/tmp") / ("spt-slurm-" + std::to_string(getpid()));
   fs::remove_all(T);
+  const ClusterFolder cleanup{T};
   for (const char* d : {"state", "spool", "run"}) fs::create_directories(T / d);
   chmod(T.c_str(), 0755);
   const fs::path key = T / "munge.key", log = T / "daemons.log";
@@ -181,23 +205,31 @@ TEST(DbDistributed, SlurmJobArrayOnASingleNodeClusterEqualsTheLocalBuild) {
   setenv("SLURM_CONF", conf.c_str(), 1);
   Daemon controller({ctld, "-D", "-f", conf.string()}, log);
   Daemon node({slurmd, "-D", "-f", conf.string(), "-N", "sptnode"}, log);
-  // Wait for the node to be idle.
+  // Wait for the node to be idle (at most 90 s: daemons start slowly on a loaded machine).
   bool idle = false;
   const fs::path state = T / "sinfo.txt";
-  for (int i = 0; i < 200 && !idle; ++i) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(90);
+  while (!idle && std::chrono::steady_clock::now() < deadline) {
     fs::remove(state);
-    run({sinfo, "-h", "-o", "%T"}, state);
+    run({sinfo, "-h", "-o", "%T"}, state, 15);
     idle = bytesOf(state).find("idle") != std::string::npos;
     if (!idle) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   ASSERT_TRUE(idle) << "the node did not come up: " << bytesOf(state) << bytesOf(log) << bytesOf(T / "slurmctld.log");
 
   const fs::path out = T / "slurm.sptdb", slog = T / "build_slurm.log";
+  // Bounded: 3 shards of 15 samples take well under a minute each even on a loaded machine.
   const int rc = run({"/bin/bash", std::string(SPT_SOURCE_DIR) + "/scripts/db/build_slurm.sh", "--count", kCount,
                       "--shards", "3", "--spt", SPT_CLI_PATH, "--out", out.string(), "--keep-shards", "--",
                       "--time=10", "--job-name=spt-db-test"},
-                     slog);
-  EXPECT_EQ(rc, 0) << bytesOf(slog) << bytesOf(T / "slurmctld.log");
+                     slog, 240);
+  if (rc != 0) {
+    // Cancel whatever is left (job steps outlive slurmd otherwise), then fail with the logs.
+    const std::string scancel = which("scancel");
+    if (!scancel.empty()) run({scancel, "--full", "--quiet", "--name=spt-db-test"}, log, 20);
+    std::this_thread::sleep_for(std::chrono::seconds(2));
+  }
+  ASSERT_EQ(rc, 0) << bytesOf(slog) << bytesOf(T / "slurmctld.log") << bytesOf(T / "slurmd.log");
   EXPECT_EQ(bytesOf(out), bytesOf(localBuild()));
   // Three array tasks ran, each left its log.
   int logs = 0;
@@ -208,6 +240,4 @@ TEST(DbDistributed, SlurmJobArrayOnASingleNodeClusterEqualsTheLocalBuild) {
   node.stop();
   controller.stop();
   munge.stop();
-  unsetenv("SLURM_CONF");
-  fs::remove_all(T);
 }

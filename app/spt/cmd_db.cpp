@@ -269,6 +269,25 @@ void addDbCommand(CLI::App& app, Globals& g) {
     });
   });
 
+  struct HeadArgs {
+    std::string in, out;
+    uint64_t count = 0;
+  };
+  auto ha = std::make_shared<HeadArgs>();
+  auto* head = db->add_subcommand("head", "The database of the first N samples of a larger one (the bytes of `spt db build --count N`, "
+                                          "nothing rendered)");
+  head->add_option("DB", ha->in, "Whole database file")->required();
+  head->add_option("--count", ha->count, "Samples N to keep")->required();
+  head->add_option("--out", ha->out, "Output database file")->required();
+  head->callback([ha, &g] {
+    dbGuard([&] {
+      std::vector<std::filesystem::path> inputs = {ha->in};
+      io::checkWritable(ha->out, inputs);
+      estimator::headDatabase(ha->in, ha->count, ha->out);
+      if (!g.quiet) std::fprintf(stderr, "%s: the first %" PRIu64 " samples of %s\n", ha->out.c_str(), ha->count, ha->in.c_str());
+    });
+  });
+
   auto infoPath = std::make_shared<std::string>();
   auto infoJson = std::make_shared<bool>(false);
   auto infoCat = std::make_shared<bool>(false);
