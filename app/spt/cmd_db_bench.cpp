@@ -6,6 +6,7 @@
 #include <cinttypes>
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstring>
 #include <map>
@@ -97,15 +98,28 @@ void runQueryBench(const std::string& dbPath, const std::string& structure, uint
     buildMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t2).count();
     what = std::to_string(records) + " rows (the records replicated with ±1 jitter)";
   }
-  const std::vector<float> v = ix.vectorOf(q.data());
-  std::vector<double> queryMs;
-  for (int r = 0; r < 200; ++r) {
+  // 200 different queries: the structure's descriptor, then records spread over the database
+  // (a repeated query would find its tree paths in the cache). Wall time and the calling thread's
+  // CPU time (FLANN searches on it), which the machine's load does not inflate.
+  std::vector<std::vector<float>> vs = {ix.vectorOf(q.data())};
+  for (int r = 1; r < 200; ++r) vs.push_back(ix.vectorOf(db.descriptor(size_t(uint64_t(r) * 7919 % db.size()))));
+  auto threadCpu = [] {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
+  };
+  std::vector<double> queryMs, queryCpuMs;
+  for (const auto& v : vs) {
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = threadCpu();
     (void)ix.query(v.data(), 10, estimator::kDefaultChecks);
+    queryCpuMs.push_back(threadCpu() - c0);
     queryMs.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
-  std::printf("FLANN index over %s: built in %.0f ms; one query (k = 10, %d checks): median %.3f ms over 200\n",
-              what.c_str(), buildMs, estimator::kDefaultChecks, median(queryMs));
+  std::printf("FLANN index over %s: built in %.0f ms; one query (k = 10, %d checks, 200 different queries): median "
+              "%.3f ms wall, %.3f ms thread CPU (max %.3f ms)\n",
+              what.c_str(), buildMs, estimator::kDefaultChecks, median(queryMs), median(queryCpuMs),
+              *std::max_element(queryCpuMs.begin(), queryCpuMs.end()));
 }
 
 }  // namespace
