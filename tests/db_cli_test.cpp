@@ -285,13 +285,27 @@ TEST(DbCli, IndexBuiltOnLoadIsKeptInTheUserCache) {
   const fs::path db = dir() / "cached.sptdb", cache = dir() / "xdg-cache";
   fs::copy_file(smallDb(), db, fs::copy_options::overwrite_existing);
   fs::remove_all(cache);
-  // Mesa keeps its compiled shaders under XDG_CACHE_HOME too: keep them where they are.
-  if (!std::getenv("MESA_SHADER_CACHE_DIR")) {
+  // Mesa keeps its compiled shaders in $XDG_CACHE_HOME/mesa_shader_cache too: keep them where they
+  // are (MESA_SHADER_CACHE_DIR names the folder that holds mesa_shader_cache/).
+  const bool setMesa = !std::getenv("MESA_SHADER_CACHE_DIR");
+  if (setMesa) {
     const char* xdg = std::getenv("XDG_CACHE_HOME");
     const char* home = std::getenv("HOME");
     const fs::path base = xdg && *xdg ? fs::path(xdg) : fs::path(home ? home : "/tmp") / ".cache";
-    setenv("MESA_SHADER_CACHE_DIR", (base / "mesa_shader_cache").c_str(), 1);
+    setenv("MESA_SHADER_CACHE_DIR", base.c_str(), 1);
   }
+  const char* oldXdg = std::getenv("XDG_CACHE_HOME");
+  const std::string savedXdg = oldXdg ? oldXdg : "";
+  const bool hadXdg = oldXdg != nullptr;
+  struct Restore {
+    bool setMesa, hadXdg;
+    std::string xdg;
+    ~Restore() {
+      if (setMesa) unsetenv("MESA_SHADER_CACHE_DIR");
+      if (hadXdg) setenv("XDG_CACHE_HOME", xdg.c_str(), 1);
+      else unsetenv("XDG_CACHE_HOME");
+    }
+  } restore{setMesa, hadXdg, savedXdg};
   setenv("XDG_CACHE_HOME", cache.c_str(), 1);
   const fs::path png = dir() / "cached_query.png";
   ASSERT_EQ(test::runSpt({"render", "--preset", "cells/stones_seg_scrop", "--size", "96x96", "--binary", png.string()}).exitCode, 0);
@@ -313,7 +327,6 @@ TEST(DbCli, IndexBuiltOnLoadIsKeptInTheUserCache) {
   ASSERT_EQ(third.exitCode, 0) << third.err;
   EXPECT_NE(third.err.find("built one"), std::string::npos) << third.err;
   EXPECT_EQ(matches(third.out), matches(first.out));
-  unsetenv("XDG_CACHE_HOME");
 }
 
 TEST(DbCli, EvalReportsHitRates) {
