@@ -22,6 +22,7 @@
 // Large outputs are computed tile by tile (synthesis::Session keeps two tiles in flight) and
 // streamed to the files in bands of rows, so memory stays bounded (the peak host memory is printed).
 // This file is the command line only: the job lives in engine/synthesis/session.h.
+#include <nlohmann/json.hpp>
 #include <sys/resource.h>
 
 #include <cmath>
@@ -151,6 +152,8 @@ void runSynth(const SynthArgs& a, const Globals& g, CLI::App* cmd) {
   recipe.synth.levels = 0;  // automatic (the analysis decides)
   vk::Context ctx(contextOptions(g));
   synthesis::Session session(ctx, recipe, std::move(in));
+  // The synthesis still runs (the user may mean it), but a gross mismatch is named.
+  if (const std::string w = session.mismatchWarning(); !w.empty()) std::fprintf(stderr, "spt: warning: %s\n", w.c_str());
   SynthOutputs files(out, session, W, band);
   const int tilesX = (W + recipe.tile - 1) / recipe.tile, tilesY = (H + recipe.tile - 1) / recipe.tile;
   Progress bar("synth", uint64_t(tilesX) * tilesY, g.quiet);

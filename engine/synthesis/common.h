@@ -7,27 +7,31 @@
 #include <string>
 #include <vector>
 
+#include "engine/synthesis/gpu_interface.h"
+
 namespace spt::synthesis {
 
-// ---- fixed sizes (mirrored in synth_common.glsl) ----
-inline constexpr int kAppDims = 4;    // D': per-pixel appearance vector (3 PCA dims of the maps + distance code)
-inline constexpr int kNbhDims = 8;    // d: PCA dims of the 5×5 neighbourhood of appearance vectors
-inline constexpr int kNbhTaps = 25;   // 5×5
+// ---- fixed sizes (those the shaders share: shaders/include/synth_interface.h) ----
+using gpu::kAppDims;  // D': per-pixel appearance vector (3 PCA dims of the maps + distance code)
+using gpu::kNbhDims;  // d: PCA dims of the 5×5 neighbourhood of appearance vectors
+using gpu::kNbhTaps;  // 5×5
 inline constexpr int kAppScale = 1024;  // appearance quantization: 1.0 → 1024
 inline constexpr int kAppClamp = 2047;
 inline constexpr int kProjScale = 4096;  // projection entries × 4096, sums >> 12
 inline constexpr int kProjShift = 12;
-inline constexpr int kDiffClamp = 8191;  // per-dim neighbourhood difference clamp before squaring
-// A correction cost saturates here before the coherence penalty: ×(1 + 8) and then ×(1 + 2) keep
-// it inside 32 bits.
-inline constexpr uint32_t kCostCap = (1u << 27) - 1u;
+using gpu::kDiffClamp;  // per-dim neighbourhood difference clamp before squaring
+// A correction cost saturates at kCostCap before the coherence penalty: ×(1 + 8) and then ×(1 + 2)
+// keep it inside 32 bits.
+using gpu::kCostCap;
 inline constexpr int kCodeScale = 1024;  // distance and label codes: [−1, 1] → [−1024, 1024]
 inline constexpr int kChiScale = 256;    // χ: [0, 1] → [0, 256]
 inline constexpr int kSubPassRadius = 2;  // a correction sub-pass reads the state within 2 px
 inline constexpr int kSubPasses = 4;      // 2×2 parity classes of absolute positions
 
 // Hash salts (the "purpose" key of each random choice).
-inline constexpr uint32_t kSaltInit = 1, kSaltJitter = 2, kSaltRandom = 16;
+using gpu::kSaltInit;
+using gpu::kSaltJitter;
+using gpu::kSaltRandom;
 
 // A rectangle of absolute pixels of one level: [x0, x0+w) × [y0, y0+h). Coordinates are world
 // pixels of that level (finest level: the plane's output pixels); |x|, |y| < 2^30.
@@ -94,8 +98,13 @@ struct Params {
   // Structure term: a candidate whose exemplar structure (sign of the distance code) at u differs
   // from the target's at p costs χ·σ more, in the units of w·(Δcode)² (what adherence measures).
   float signWeight = 16.0f;  // σ, ≤ 32
+  float signWeightFinest = -1.0f;  // σ at the finest level (< 0: signWeight)
   float guidanceWeightFinest = -1.0f;  // w of the correction at the finest level (< 0: guidanceWeight);
                                        // levels between: geometric (or linear, with a 0) blend
+  // Keep every coordinate in its level's valid region (validRange): no coordinate is pinned to the
+  // exemplar's border, where a 5×5 neighbourhood does not exist (clamped there, border pixels
+  // repeated along rows and columns: the "smears" of recipes from before, which run with false).
+  bool validRegion = true;
 
   int passes(int level) const { return level == 0 ? passesFinest : passesCoarse; }
   int padding(int level) const { return passes(level) * kSubPasses * kSubPassRadius; }
@@ -106,9 +115,20 @@ struct Params {
   int penaltyQ() const;           // κ × 16, in [0, 32]
   int kPenaltyQ() const;          // k-coherence penalty × 16, in [0, 32]
   int coherenceQ() const;         // κc × 16, in [0, 128]
-  int signQ() const;              // σ × 4096, in [0, 2^17] (× χ(×256): the cost)
+  int signQ(int level = 1) const; // σ × 4096 at `level`, in [0, 2^17] (× χ(×256): the cost)
   int guidanceQ(int level, int levels) const;  // the correction's w × 16 at `level`
 };
+
+// The valid region of a level: exemplar coordinates u (finest pixels, bottom-up) whose whole 5×5
+// neighbourhood u + 2^level·Δ, |Δ| ≤ 2, and guidance cross u ± 2·2^level lie inside the exemplar,
+// i.e. margin m = 2·2^level on each side (at most (size − 1)/2, so it is never empty). A parent in
+// level k + 1's region gives children in level k's (margin 4s − s ≥ 2s, s = 2^k), and a jitter of
+// at most s from them too, so the synthesis keeps every coordinate valid without clamping.
+struct ValidRange {
+  int x0, y0, x1, y1;  // inclusive
+  bool contains(int x, int y) const { return x >= x0 && x <= x1 && y >= y0 && y <= y1; }
+};
+ValidRange validRange(int level, int exWidth, int exHeight);
 
 // One level of a window's plan: the absolute rectangle computed there.
 struct LevelPlan {
