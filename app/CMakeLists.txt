@@ -1,7 +1,7 @@
 file(GLOB SPT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/spt/*.cpp)
 add_executable(spt ${SPT_CLI_SOURCES})
 target_include_directories(spt PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(spt PRIVATE spt_synthesis spt_structure spt_pptbf spt_io spt_vk CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(spt PRIVATE spt_estimator spt_synthesis spt_structure spt_pptbf spt_io spt_vk CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 # spt view (app/viewer/): GLFW and Dear ImGui 1.86 from Debian (libglfw3-dev, libimgui-dev: its
 # static library carries the GLFW and Vulkan backends).

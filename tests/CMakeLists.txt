@@ -13,8 +13,8 @@ add_library(spt_test_support STATIC ${SPT_TEST_SUPPORT})
 target_include_directories(spt_test_support PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 # The tests read the reference images with OpenImageIO itself (and compare spt's own PNG/EXR
 # reading with it).
-target_link_libraries(spt_test_support PUBLIC GTest::gtest spt_synthesis spt_structure spt_pptbf spt_io spt_vk
-                      PkgConfig::OIIO)
+target_link_libraries(spt_test_support PUBLIC GTest::gtest spt_estimator spt_synthesis spt_structure spt_pptbf spt_io
+                      spt_vk PkgConfig::OIIO)
 target_compile_definitions(spt_test_support PUBLIC
   SPT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   SPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -34,10 +34,12 @@ foreach(src IN LISTS SPT_TEST_SOURCES)
     ENVIRONMENT "SPT_VALIDATION=1;SPT_PIPELINE_CACHE_DIR=${CMAKE_BINARY_DIR}/pipeline-cache"
     TIMEOUT 1800)
 endforeach()
+# The cluster test bounds each of its steps itself; this is the backstop.
+set_tests_properties(db_slurm_test PROPERTIES TIMEOUT 600)
 
 # The long tests start first when ctest runs tests in parallel (scripts/test.sh: one per core), so
 # the short ones fill the other core instead of waiting behind them.
-foreach(name pptbf_gpu_test pptbf_reference_test synthesis_quality_test pptbf_batch_test viewer_test)
+foreach(name pptbf_gpu_test pptbf_reference_test synthesis_quality_test pptbf_batch_test viewer_test db_cli_test)
   if(TEST ${name})
     set_tests_properties(${name} PROPERTIES COST 100)
   endif()

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   addStructureCommand(app, globals);
   addSynthCommand(app, globals);
   addBenchCommand(app, globals);
+  addDbCommand(app, globals);
 #ifdef SPT_WITH_VIEWER
   addViewCommand(app, globals);
 #endif
