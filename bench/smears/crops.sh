@@ -23,9 +23,10 @@ r["synthesis"]["valid_region"] = 0
 json.dump(r, open(sys.argv[2], "w"), indent=2)
 PY
   "$SPT" -q synth --recipe "$O/${n}_before.json" --out "$O/${n}_before"
-  # 192×128 from the middle, 2× nearest: before | after.
-  oiiotool "$O/${n}_before/albedo.png" --ch R,G,B --cut 192x128+160+160 --resize:filter=box 384x256 \
-    "$O/$n/albedo.png" --ch R,G,B --cut 192x128+160+160 --resize:filter=box 384x256 \
+  # 192×128 from the middle, 2× nearest: before | after. Grey exemplars (PNG colour type 0/4) as grey.
+  CH=$(python3 -c "f=open('$O/$n/albedo.png','rb'); f.read(25); print('0,0,0' if f.read(1)[0] in (0, 4) else 'R,G,B')")
+  oiiotool "$O/${n}_before/albedo.png" --ch "$CH" --cut 192x128+160+160 --resize:filter=box 384x256 \
+    "$O/$n/albedo.png" --ch "$CH" --cut 192x128+160+160 --resize:filter=box 384x256 \
     --mosaic:pad=8 2x1 -o "docs/smears_$n.png"
   echo "wrote docs/smears_$n.png (left: before, right: after)" >&2
 done
