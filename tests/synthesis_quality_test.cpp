@@ -201,7 +201,7 @@ void runCase(const Case& c) {
 
 // The bench's window (origin 0, 0) and a far, negative one.
 // Energy bounds: the guided peer's on the same inputs (texture-synthesis 0.8.3, scored by
-// `spt bench synth --score-coords`: asphalt 0.527, cells 0.472, rounded down).
+// `spt bench synth --score-coords`: asphalt 0.528, cells 0.472, rounded down).
 TEST(SynthesisQuality, Asphalt) { runCase({"asphalt", {0, 0}, 0.52}); }
 TEST(SynthesisQuality, AsphaltFarWindow) { runCase({"asphalt", {-12345, 67890}, 0.52}); }
 TEST(SynthesisQuality, Cells) { runCase({"cells", {0, 0}, 0.47}); }
