@@ -201,11 +201,11 @@ void runCase(const Case& c) {
 
 // The bench's window (origin 0, 0) and a far, negative one.
 // Energy bounds: the guided peer's on the same inputs (texture-synthesis 0.8.3, scored by
-// `spt bench synth --score-coords`: asphalt 0.528, cells 0.472, rounded down).
-TEST(SynthesisQuality, Asphalt) { runCase({"asphalt", {0, 0}, 0.52}); }
-TEST(SynthesisQuality, AsphaltFarWindow) { runCase({"asphalt", {-12345, 67890}, 0.52}); }
-TEST(SynthesisQuality, Cells) { runCase({"cells", {0, 0}, 0.47}); }
-TEST(SynthesisQuality, CellsFarWindow) { runCase({"cells", {-12345, 67890}, 0.47}); }
+// `spt bench synth --score-coords`: asphalt 0.528, cells 0.472).
+TEST(SynthesisQuality, Asphalt) { runCase({"asphalt", {0, 0}, 0.528}); }
+TEST(SynthesisQuality, AsphaltFarWindow) { runCase({"asphalt", {-12345, 67890}, 0.528}); }
+TEST(SynthesisQuality, Cells) { runCase({"cells", {0, 0}, 0.472}); }
+TEST(SynthesisQuality, CellsFarWindow) { runCase({"cells", {-12345, 67890}, 0.472}); }
 // The CC0 photos, as a user brings them (512², structure by `spt structure make`): gravel as the
 // demo makes it (bright stones into pebbles), brick with the bricks as foreground, grass blades.
 const Case kGravel{"gravel", {0, 0}, 0, 0, structure::ForegroundClass::Bright, "piles/pebbles_seg_scrop", 3.0, 0.63, 512};
