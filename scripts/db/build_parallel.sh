@@ -40,23 +40,11 @@ while [ $# -gt 0 ]; do
     *) die "unknown option '$1' (see --help)" ;;
   esac
 done
-[[ "$count" =~ ^[0-9]+$ && "$count" -ge 1 ]] || die "--count N: a positive integer is required"
-[[ "$shards" =~ ^[0-9]+$ && "$shards" -ge 1 && "$shards" -le 100000 ]] || die "--shards K: an integer in 1..100000 is required"
 [[ "$jobs" =~ ^[0-9]+%?$ ]] || die "--jobs J: an integer is required"
-[ -n "$out" ] || die "--out DB is required"
-[ -n "$spt" ] || spt="$(command -v spt || true)"
-[ -n "$spt" ] && [ -x "$spt" ] || die "no spt binary (build it, or pass --spt PATH on a shared filesystem)"
 command -v parallel > /dev/null || die "GNU parallel not found (Debian: apt-get install parallel)"
-spt="$(cd "$(dirname "$spt")" && pwd)/$(basename "$spt")"
-mkdir -p "$(dirname "$out")"
-out="$(cd "$(dirname "$out")" && pwd)/$(basename "$out")"
-dir="$out.shards"
-mkdir -p "$dir"
-
-opts=(--count "$count")
-[ -n "$seed" ] && opts+=(--seed "$seed")
-[ -n "$descriptor" ] && opts+=(--descriptor "$descriptor")
-[ -n "$batch" ] && opts+=(--batch "$batch")
+# shellcheck source=common.sh
+source "$here/common.sh"
+db_prepare
 
 echo "build_parallel.sh: $shards shards of $count samples -> $out (-j $jobs${logins:+, ${#logins[@]} ssh logins})" >&2
 seq 0 $((shards - 1)) | parallel --will-cite --halt now,fail=1 -j "$jobs" "${logins[@]}" --joblog "$dir/joblog" \

@@ -35,22 +35,10 @@ while [ $# -gt 0 ]; do
     *) die "unknown option '$1' (see --help)" ;;
   esac
 done
-[[ "$count" =~ ^[0-9]+$ && "$count" -ge 1 ]] || die "--count N: a positive integer is required"
-[[ "$shards" =~ ^[0-9]+$ && "$shards" -ge 1 && "$shards" -le 100000 ]] || die "--shards K: an integer in 1..100000 is required"
-[ -n "$out" ] || die "--out DB is required"
-[ -n "$spt" ] || spt="$(command -v spt || true)"
-[ -n "$spt" ] && [ -x "$spt" ] || die "no spt binary (build it, or pass --spt PATH on a shared filesystem)"
 command -v sbatch > /dev/null || die "sbatch not found (Slurm's client commands are needed on this host)"
-spt="$(cd "$(dirname "$spt")" && pwd)/$(basename "$spt")"
-mkdir -p "$(dirname "$out")"
-out="$(cd "$(dirname "$out")" && pwd)/$(basename "$out")"
-dir="$out.shards"
-mkdir -p "$dir"
-
-opts=(--count "$count")
-[ -n "$seed" ] && opts+=(--seed "$seed")
-[ -n "$descriptor" ] && opts+=(--descriptor "$descriptor")
-[ -n "$batch" ] && opts+=(--batch "$batch")
+# shellcheck source=common.sh
+source "$here/common.sh"
+db_prepare
 
 # The task script: shard $SLURM_ARRAY_TASK_ID of K (spt db build resumes an interrupted shard).
 job="$dir/shard_task.sh"
