@@ -54,20 +54,25 @@ int freePort() {
   return port;
 }
 
+// In a forked child: runs argv with stdout and stderr appended to log; never returns.
+[[noreturn]] void execLogged(const std::vector<std::string>& argv, const fs::path& log) {
+  if (!freopen(log.c_str(), "a", stdout)) _exit(126);
+  dup2(1, 2);
+  std::vector<char*> a;
+  std::vector<std::string> copy = argv;
+  for (auto& s : copy) a.push_back(s.data());
+  a.push_back(nullptr);
+  execv(a[0], a.data());
+  _exit(127);
+}
+
 // Runs a command (stdout and stderr appended to `log`, in its own process group) and returns its
 // exit code; past `timeoutSeconds` the whole group is killed and 124 returned (never hangs).
 int run(const std::vector<std::string>& argv, const fs::path& log, int timeoutSeconds = 60) {
   const pid_t pid = fork();
   if (pid == 0) {
     setpgid(0, 0);
-    if (!freopen(log.c_str(), "a", stdout)) _exit(126);
-    dup2(1, 2);
-    std::vector<char*> a;
-    std::vector<std::string> copy = argv;
-    for (auto& s : copy) a.push_back(s.data());
-    a.push_back(nullptr);
-    execv(a[0], a.data());
-    _exit(127);
+    execLogged(argv, log);
   }
   setpgid(pid, pid);
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(timeoutSeconds);
@@ -101,14 +106,7 @@ class Daemon {
   Daemon(const std::vector<std::string>& argv, const fs::path& log) {
     pid_ = fork();
     if (pid_ == 0) {
-      if (!freopen(log.c_str(), "a", stdout)) _exit(126);
-      dup2(1, 2);
-      std::vector<char*> a;
-      std::vector<std::string> copy = argv;
-      for (auto& s : copy) a.push_back(s.data());
-      a.push_back(nullptr);
-      execv(a[0], a.data());
-      _exit(127);
+      execLogged(argv, log);
     }
   }
   ~Daemon() { stop(); }
