@@ -16,11 +16,11 @@ namespace spt::estimator {
 
 struct StructureBatch::Impl {
   Impl(vk::Context& c, const DescriptorDesign& d, int size, int n, std::vector<float> lv, bool keep, int flight,
-       pptbf::PptbfPass::Variants variants)
+       pptbf::PptbfPass::Variants variants, int tile)
       : ctx(c), design(d), imageSize(size), maxItems(n), levels(std::move(lv)), keepBinaries(keep),
         inFlight(flight), batch(c, n, size, size), stats(c, batch.field(), n),
-        desc(c, d, size, n * int(levels.size()), uint64_t(n) * levels.size() * wordsPerImage(size),
-             n * int(levels.size())) {
+        desc(c, d, tile, n * int(levels.size()), uint64_t(n) * levels.size() * wordsPerImage(size),
+             n * int(levels.size()) * int(tilesFor(size, size, tile).size())) {
     if (levels.empty() || levels.size() > size_t(pptbf::kMaxStatsThresholds))
       throw std::invalid_argument("StructureBatch: 1..4 levels");
     batch.setPassVariants(variants);
@@ -61,9 +61,12 @@ struct StructureBatch::Impl {
 
 StructureBatch::StructureBatch(vk::Context& ctx, const DescriptorDesign& design, int imageSize, int maxItems,
                                std::vector<float> levels, bool keepBinaries, int inFlight,
-                               pptbf::PptbfPass::Variants variants) {
+                               pptbf::PptbfPass::Variants variants, int tileSize) {
   if (maxItems < 1 || inFlight < 1) throw std::invalid_argument("StructureBatch: capacity");
-  impl_ = std::make_unique<Impl>(ctx, design, imageSize, maxItems, std::move(levels), keepBinaries, inFlight, variants);
+  if (tileSize <= 0) tileSize = imageSize;
+  if (tileSize > imageSize) throw std::invalid_argument("StructureBatch: tile larger than the image size");
+  impl_ = std::make_unique<Impl>(ctx, design, imageSize, maxItems, std::move(levels), keepBinaries, inFlight, variants,
+                                 tileSize);
 }
 
 StructureBatch::~StructureBatch() {
@@ -96,6 +99,11 @@ void StructureBatch::submit(std::span<const StructureItem> items) {
     r.offset = i * slice;
     r.count = uint32_t(w.width * w.height);
     r.thresholds = m.levels;
+    if (items[i].level >= 0.0f) {
+      if (L != 1) throw std::invalid_argument("StructureBatch: a per-item level needs a batch of one level");
+      if (!(items[i].level <= 1.0f)) throw std::invalid_argument("StructureBatch: level outside [0, 1]");
+      r.thresholds = {items[i].level};
+    }
     requests.push_back(r);
     for (int l = 0; l < L; ++l) {
       sizes.push_back({w.width, w.height});

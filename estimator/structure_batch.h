@@ -25,6 +25,9 @@ namespace spt::estimator {
 struct StructureItem {
   pptbf::Params params;
   pptbf::Window window;  // width, height ≤ the batch's image size
+  // ≥ 0: this item's foreground fraction, in place of the batch's levels (a batch of one level):
+  // the estimator's candidates each carry their own threshold.
+  float level = -1.0f;
 };
 
 struct StructureResult {
@@ -40,9 +43,11 @@ class StructureBatch {
   // every sample is a different file, and each specialized variant costs a JIT compile (seconds)
   // the first time on a machine; SpecializedAlways runs ≈ 1.5× faster per pixel once compiled
   // (docs/performance.md). The pixels are the same either way.
+  // `tileSize` (0 = imageSize): windows larger than it are described by tiles of that size spread
+  // over them, their counts summed (descriptor.h tilesFor), like a query image.
   StructureBatch(vk::Context& ctx, const DescriptorDesign& design, int imageSize, int maxItems,
                  std::vector<float> levels, bool keepBinaries = false, int inFlight = 2,
-                 pptbf::PptbfPass::Variants variants = pptbf::PptbfPass::Variants::General);
+                 pptbf::PptbfPass::Variants variants = pptbf::PptbfPass::Variants::General, int tileSize = 0);
   ~StructureBatch();
   StructureBatch(const StructureBatch&) = delete;
   StructureBatch& operator=(const StructureBatch&) = delete;

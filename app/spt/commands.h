@@ -17,6 +17,7 @@ void addBenchPptbf(CLI::App& bench, Globals& globals);
 void addSynthCommand(CLI::App& app, Globals& globals);
 void addBenchSynth(CLI::App& bench, Globals& globals);
 void addDbCommand(CLI::App& app, Globals& globals);
+void addEstimateCommand(CLI::App& app, Globals& globals);
 
 std::string unknownPresetMessage(const std::string& name);
 

@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   addSynthCommand(app, globals);
   addBenchCommand(app, globals);
   addDbCommand(app, globals);
+  addEstimateCommand(app, globals);
 #ifdef SPT_WITH_VIEWER
   addViewCommand(app, globals);
 #endif

@@ -1,0 +1,125 @@
+#pragma once
+// By-example estimation (paper §4; docs/estimator.md, "Estimation"): the PPTBF parameters, scale
+// and threshold of a binary structure.
+//   1. Query: the exemplar, brought to the database's nearest foreground fraction by
+//      morphological erosion or dilation (or at its own coverage), is described and the FLANN
+//      index gives the top K records (each at a downsampling factor f: scale 1/f world units per
+//      exemplar pixel).
+//   2. Monte Carlo: each record is evaluated at the exemplar's coverage, at three scales and with
+//      random perturbations of its continuous parameters.
+//   3. Metropolis refinement: `chains` chains from the best distinct starting points; each step
+//      proposes `proposals` moves per chain (one device batch for all), the chain moves to its best
+//      proposal with the Metropolis rule at an annealed temperature; the step sizes shrink.
+// The objective J is the L2 distance, in the index space of the database's descriptor
+// (coverage × 4 included), between the exemplar and the candidate's binary, both at the working
+// factor g (the top record's f): the exemplar downsampled by g, the candidate rendered on the
+// device at scale·g world units per pixel in a window of at most kWorkingSide² pixels at a fixed
+// place of the plane, thresholded at its own foreground fraction. Every random choice is a hash of
+// (seed, stage, chain, step, proposal, parameter): a fixed seed and iteration count give the same
+// estimate on any run.
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/pptbf/params.h"
+#include "engine/pptbf/plane.h"
+#include "estimator/database.h"
+#include "estimator/descriptor.h"
+#include "estimator/index.h"
+#include "estimator/query.h"
+
+namespace spt::vk {
+class Context;
+}
+
+namespace spt::estimator {
+
+inline constexpr int kWorkingSide = 96;    // the candidates' render window, at most (pixels)
+inline constexpr int kMinWorkingSide = 96;
+inline constexpr int kFinalWindows = 4;     // windows the finalists (and the reported distances) are scored in  // the exemplar's short side at the working factor, at least
+inline constexpr int kMinExemplarSide = 32;
+inline constexpr int kMaxExemplarSide = 4096;
+
+enum class QueryCoverage { Morph, Own };
+
+struct EstimateOptions {
+  int k = 16;
+  int iterations = 40;        // Metropolis steps
+  double timeBudget = 0;      // seconds for the whole estimate (0 = none); checked between steps
+  uint64_t seed = 1;
+  int chains = 4, proposals = 6;
+  int monteCarlo = 3;         // random perturbations per database match
+  QueryCoverage queryCoverage = QueryCoverage::Morph;
+  // Parameters to score beside the search (not used by it): EstimateResult::reference*.
+  std::optional<pptbf::Params> reference;
+};
+
+// A PPTBF parameter set (threshold = foreground fraction) at a scale in world units per exemplar pixel.
+struct Candidate {
+  pptbf::Params params;
+  double scale = 1.0;
+  double objective = 0;  // J (lower is better)
+  double coverage = 0;   // of its working binary
+};
+
+struct EstimateTimings {
+  double queryMs = 0, monteCarloMs = 0, refineMs = 0, totalMs = 0;
+};
+
+struct EstimateResult {
+  double exemplarCoverage = 0;
+  double queryCoverage = 0;      // of the image described for the query (after erosion/dilation)
+  int morphRadius = 0;           // > 0 dilation, < 0 erosion (pixels), 0 none
+  int workingFactor = 1;         // g
+  int workingWidth = 0, workingHeight = 0;
+  std::vector<Match> matches;    // top K of the database
+  Candidate bestMatch;           // the best database match as it is (its level's threshold, scale 1/f), J at g
+  Candidate best;                // refined
+  // EstimateOptions::reference at its natural scale (400 / exemplar width) and at the best scale.
+  std::optional<Candidate> referenceNatural, referenceBestScale;
+  std::vector<double> history;   // best J after the Monte Carlo stage and after each step
+  int evaluations = 0, steps = 0;
+  bool stoppedByTime = false;
+  EstimateTimings timings;
+};
+
+// Progress: (steps done, steps total, best J so far).
+using EstimateProgress = std::function<void(int, int, double)>;
+
+EstimateResult estimate(vk::Context& ctx, const Database& db, const StructureIndex& index, const PackedImage& exemplar,
+                        const EstimateOptions& options, const EstimateProgress& progress = {});
+
+// The exemplar at the database level nearest its coverage, by erosion (radius < 0) or dilation
+// with a disc: the radius whose coverage is nearest that level.
+PackedImage morphToNearestLevel(const PackedImage& exemplar, const Database& db, int* radius = nullptr);
+
+double coverageOf(const PackedImage& image);
+
+// ---- the final render (what `spt render --params P --size WxH --scale S` gives) ----------------
+
+// Scales are multiples of 1/512 (as `spt synth` rounds them), at least 1/512.
+double quantizeEstimateScale(double scale);
+
+struct FinalStructure {
+  pptbf::Params params;   // threshold calibrated on the reference statistics window
+  double scale = 1;       // world units per exemplar pixel (quantized)
+  pptbf::Window window;   // origin 0, 0; the exemplar's size
+  std::vector<uint8_t> binary;  // 0/1, index i + j·W, j = 0 the bottom row
+  double coverage = 0;
+};
+
+// Renders `c` at the exemplar's size (origin 0, 0, scale quantized) and chooses the threshold whose
+// binary — thresholded with the statistics of the reference window (origin 0, 400×400, scale 1,
+// as `spt render` and `spt synth` do) — has the coverage nearest `targetCoverage`; with a negative
+// target the candidate's threshold is kept.
+FinalStructure finalStructure(vk::Context& ctx, const Candidate& c, int width, int height, double targetCoverage);
+
+// A binary render of `params` at `scale` world units per pixel, thresholded over its own window
+// (the database's convention), for pictures.
+std::vector<uint8_t> renderOwnThreshold(vk::Context& ctx, const pptbf::Params& params, double scale, int width, int height);
+
+PackedImage packedFrom(const std::vector<uint8_t>& binary, int width, int height);
+
+}  // namespace spt::estimator
