@@ -1,14 +1,13 @@
 #!/usr/bin/env bash
 # The main job on bundled data: installs what is missing, builds, then
 #   1. renders published PPTBF structures (field + binary structure) to out/;
-#   2. makes a semi-procedural gravel texture from the bundled CC0 photo
-#      tests/data/exemplars/cc0/gravel.png: its binary structure (spt structure make: Otsu,
-#      the bright stones as foreground, cleaned with radius 1), then `spt synth` fills the
-#      published piles/pebbles structure with the photo's details → out/gravel/albedo.png
-#      (512x512) + coords.exr, structure.png, band.png, recipe.json.
-# The pebbles are about 4x the size of the photo's stones at the default scale
-# (400 / exemplar width = 0.78 world units per pixel), so --scale 3 matches the feature size;
-# --threshold 0.63 matches the photo's foreground fraction.
+#   2. makes a semi-procedural gravel texture from nothing but the bundled CC0 photo
+#      tests/data/exemplars/cc0/gravel.png: `spt synth --estimate` makes its binary structure
+#      (as `spt structure make` does), estimates the PPTBF parameters, scale and threshold of that
+#      structure from the shipped structure database (spt estimate: query + refinement, about
+#      30 s), then fills the estimated structure with the photo's details → out/gravel/albedo.png
+#      (512x512) + the estimate (params.txt, estimate.json, comparison.png) and the synthesis'
+#      coords.exr, structure.png, band.png, recipe.json (re-run it with --recipe).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
@@ -23,11 +22,8 @@ for preset in cells/stones_seg_scrop grains/whiteash_seg_scrop lines/phasor_seg_
   "$SPT" render --preset "$preset" --size 400x400 --field "out/${name}_field.png" --binary "out/${name}_binary.png"
   echo "wrote out/${name}_field.png out/${name}_binary.png"
 done
-"$SPT" structure make --exemplar tests/data/exemplars/cc0/gravel.png --foreground bright --clean 1 \
-  --out out/gravel_structure.png
-"$SPT" synth --exemplar tests/data/exemplars/cc0/gravel.png --structure out/gravel_structure.png \
-  --preset piles/pebbles_seg_scrop --scale 3 --threshold 0.63 --size 512x512 --out out/gravel
-echo "wrote out/gravel/albedo.png (and coords.exr, structure.png, band.png, recipe.json)"
+"$SPT" synth --exemplar tests/data/exemplars/cc0/gravel.png --estimate --size 512x512 --out out/gravel
+echo "wrote out/gravel/albedo.png (and params.txt, estimate.json, comparison.png, coords.exr, structure.png, band.png, recipe.json)"
 # Every shader variant the 147 published files use, compiled once per machine in the background
 # (a few minutes on 2 cores; until then a file renders with the general shader, 3-4x slower).
 nohup nice -n 10 "$SPT" -q presets warm > /dev/null 2>&1 &

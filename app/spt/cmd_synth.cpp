@@ -29,9 +29,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 #include "app/spt/cli_common.h"
 #include "app/spt/commands.h"
+#include "app/spt/estimate_job.h"
 #include "app/spt/params_source.h"
 #include "app/spt/synth_output.h"
 #include "engine/io/atomic_file.h"
@@ -39,6 +41,9 @@
 #include "engine/io/image_stream.h"
 #include "engine/io/presets.h"
 #include "engine/io/staged_dir.h"
+#include "engine/structure/exemplar_analysis.h"
+#include "engine/structure/structure_io.h"
+#include "engine/structure/structure_make.h"
 #include "engine/synthesis/session.h"
 
 namespace spt::cli {
@@ -63,24 +68,37 @@ struct SynthArgs {
   std::string exemplar, structure, size, origin = "0,0", scale, threshold, chi = "1", epsilon = "0.02",
                                        seed = "1", tile = "1024", out, recipe, passesCoarse;
   std::vector<std::string> maps;
+  bool estimate = false;
+  EstimateArgs est;
 };
+
+// --estimate: the files it adds to DIR.
+const EstimateFileNames kEstimateFiles{"params.txt", "estimate.json", "estimate_structure.png", "comparison.png"};
+constexpr const char* kMadeStructure = "exemplar_structure.png";
 
 // The options, parsed (one line naming the option on bad input), into the session's builder.
 synthesis::Session::Builder builderFromArgs(const SynthArgs& a) {
   synthesis::Session::Builder b;
   if (a.exemplar.empty()) throw InputError("--exemplar FILE is required");
-  if (a.structure.empty()) throw InputError("--structure FILE is required (make one with `spt structure make`)");
+  if (a.structure.empty() && !a.estimate)
+    throw InputError("--structure FILE is required (make one with `spt structure make`, or let --estimate make it)");
   if (a.size.empty()) throw InputError("--size WxH is required");
-  b.exemplar(a.exemplar).structure(a.structure);
+  b.exemplar(a.exemplar);
+  if (!a.structure.empty()) b.structure(a.structure);
   for (const std::string& m : a.maps) {
     const size_t eq = m.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == m.size())
       throw InputError("--map '" + m + "': must be NAME=FILE, e.g. normal=normal.png");
     b.map(m.substr(0, eq), m.substr(eq + 1));
   }
-  if (a.source.paramsFile.empty() && a.source.preset.empty())
-    throw InputError("no structure given: use --params FILE or --preset NAME");
-  if (!a.source.preset.empty()) {
+  if (a.estimate) {
+    if (!a.source.paramsFile.empty() || !a.source.preset.empty())
+      throw InputError("--estimate finds the PPTBF parameters itself: --params / --preset cannot be combined with it");
+    if (!a.scale.empty() || !a.threshold.empty())
+      throw InputError("--estimate finds the scale and threshold itself: --scale / --threshold cannot be combined with it");
+  } else if (a.source.paramsFile.empty() && a.source.preset.empty()) {
+    throw InputError("no structure given: use --params FILE or --preset NAME (or --estimate to find them from the exemplar)");
+  } else if (!a.source.preset.empty()) {
     if (!io::findPreset(a.source.preset)) throw InputError(unknownPresetMessage(a.source.preset));
     b.preset(a.source.preset);
   } else {
@@ -118,6 +136,54 @@ double peakRssMiB() {
   return double(u.ru_maxrss) / 1024.0;
 }
 
+void synthesizeInto(io::StagedDirectory& out, synthesis::Recipe& recipe, synthesis::SessionInputs in, bool fromRecipe,
+                    const Globals& g, vk::Context* existing, const std::filesystem::path& finalStructure = {});
+
+// spt synth --estimate: the structure (given, or made from the exemplar as `spt structure make`
+// does), its estimate (spt estimate's files, in DIR), then the synthesis with the estimated
+// parameters, scale and threshold; the recipe holds the parameter text and estimate.json.
+void runEstimatingSynth(const SynthArgs& a, const Globals& g) {
+  EstimateArgs ea = a.est;
+  ea.seed = a.seed;  // one --seed: the synthesis' and the search's
+  const estimator::EstimateOptions eo = estimateOptionsFrom(ea);
+  synthesis::Session::Builder b = builderFromArgs(a);  // checks every option first
+  std::vector<std::string> names{"coords.exr", "structure.png", "band.png", "recipe.json", "albedo.png", "albedo.exr",
+                                 kEstimateFiles.params, kEstimateFiles.json, kEstimateFiles.structure, kEstimateFiles.comparison};
+  if (a.structure.empty()) names.push_back(kMadeStructure);
+  for (const auto& m : b.recipe().maps) names.insert(names.end(), {m.name + ".png", m.name + ".exr"});
+  std::vector<fs::path> inputs{a.exemplar};
+  if (!a.structure.empty()) inputs.push_back(a.structure);
+  for (const auto& m : b.recipe().maps) inputs.push_back(m.path);
+  io::StagedDirectory out(a.out, names, inputs);
+  fs::path structurePath = a.structure, finalStructure;
+  if (a.structure.empty()) {
+    int alpha = -1;
+    const io::Image photo = structure::readInputImage(a.exemplar, &alpha);
+    structure::checkImageShape(photo, a.exemplar, alpha);
+    const structure::Grid<float> lum = structure::luminance(photo.pixels.data(), photo.width, photo.height, photo.channels, true);
+    const auto [lo, hi] = std::minmax_element(lum.data.begin(), lum.data.end());
+    if (*lo == *hi) throw InputError(a.exemplar + ": the photo is uniform (one grey level); there is no structure to find");
+    const structure::MadeStructure made = structure::makeStructure(lum, {});
+    structurePath = out.file(kMadeStructure);
+    finalStructure = io::absolutePath(out.target() / kMadeStructure);
+    structure::writeStructure(structurePath, made.structure);
+    if (!g.quiet)
+      std::fprintf(stderr, "spt: structure of %s as `spt structure make` makes it (Otsu %.4f, foreground = the %s pixels, %.1f %%) -> %s\n",
+                   a.exemplar.c_str(), double(made.threshold), made.brightIsForeground ? "bright" : "dark",
+                   100.0 * made.foregroundFraction, (a.out + "/" + kMadeStructure).c_str());
+  }
+  const estimator::PackedImage s = loadEstimateStructure(structurePath, g.quiet);
+  vk::Context ctx(contextOptions(g));
+  const EstimateOutcome e = runEstimateJob(ctx, s, a.structure.empty() ? a.out + "/" + kMadeStructure : a.structure, a.est.db, eo, g.quiet);
+  writeEstimateFiles(ctx, out.tempPath(), s, e, kEstimateFiles);
+  b.structure(structurePath);
+  b.estimated(e.final.params.toText(), e.json.dump(), out.target() / kEstimateFiles.json);
+  b.scale(e.final.scale);
+  synthesis::Recipe recipe = b.recipe();
+  synthesis::SessionInputs in = synthesis::loadInputs(recipe, false);
+  synthesizeInto(out, recipe, std::move(in), false, g, &ctx, finalStructure);
+}
+
 void runSynth(const SynthArgs& a, const Globals& g, CLI::App* cmd) {
   if (a.out.empty()) throw InputError("--out DIR is required");
   synthesis::Recipe recipe;
@@ -125,11 +191,17 @@ void runSynth(const SynthArgs& a, const Globals& g, CLI::App* cmd) {
   const bool fromRecipe = !a.recipe.empty();
   if (fromRecipe) {
     for (const char* opt : {"--exemplar", "--map", "--structure", "--params", "--preset", "--size", "--origin", "--scale",
-                            "--threshold", "--chi", "--epsilon", "--seed", "--tile", "--passes-coarse"})
+                            "--threshold", "--chi", "--epsilon", "--seed", "--tile", "--passes-coarse", "--db", "--k",
+                            "--iterations", "--time-budget", "--query-coverage", "--reference-params"})
       if (cmd->count(opt) > 0) throw InputError(std::string("--recipe re-runs a saved run exactly; ") + opt + " cannot be combined with it");
     recipe = synthesis::Recipe::load(a.recipe);
-  } else {
+  } else if (!a.estimate) {
     recipe = builderFromArgs(a).recipe();
+  }
+  if (a.estimate) {
+    if (fromRecipe) throw InputError("--estimate cannot be combined with --recipe (the recipe holds its estimate)");
+    runEstimatingSynth(a, g);
+    return;
   }
   // The outputs, checked before any work.
   std::vector<std::string> names{"coords.exr", "structure.png", "band.png", "recipe.json", "albedo.png", "albedo.exr"};
@@ -140,6 +212,11 @@ void runSynth(const SynthArgs& a, const Globals& g, CLI::App* cmd) {
   io::StagedDirectory out(a.out, names, inputs);
 
   in = synthesis::loadInputs(recipe, fromRecipe);
+  synthesizeInto(out, recipe, std::move(in), fromRecipe, g, nullptr);
+}
+
+void synthesizeInto(io::StagedDirectory& out, synthesis::Recipe& recipe, synthesis::SessionInputs in, bool fromRecipe,
+                    const Globals& g, vk::Context* existing, const std::filesystem::path& finalStructure) {
   recipe.exemplarHash = in.exemplarHash;
   recipe.structureHash = in.structureHash;
   for (size_t i = 0; i < recipe.maps.size(); ++i) recipe.maps[i].hash = in.mapHashes[i];
@@ -157,7 +234,9 @@ void runSynth(const SynthArgs& a, const Globals& g, CLI::App* cmd) {
 
   const double t0 = nowSeconds();
   recipe.synth.levels = 0;  // automatic (the analysis decides)
-  vk::Context ctx(contextOptions(g));
+  std::optional<vk::Context> own;
+  if (!existing) own.emplace(contextOptions(g));
+  vk::Context& ctx = existing ? *existing : *own;
   synthesis::Session session(ctx, recipe, std::move(in));
   // The synthesis still runs (the user may mean it), but a gross mismatch is named.
   if (const std::string w = session.mismatchWarning(); !w.empty()) std::fprintf(stderr, "spt: warning: %s\n", w.c_str());
@@ -171,12 +250,13 @@ void runSynth(const SynthArgs& a, const Globals& g, CLI::App* cmd) {
   });
   bar.finish();
   files.finish();
+  if (!finalStructure.empty()) recipe.structure = finalStructure;  // made into DIR: where it will be
   io::writeTextFile(out.file("recipe.json"), recipe.toJson().dump(2) + "\n");
   out.commit();
   if (!g.quiet)
     std::fprintf(stderr, "spt: synthesized %dx%d (%d levels, scale %.6g) from %dx%d on %s in %.2f s; peak host memory %.0f MiB; wrote %s\n",
                  W, H, session.exemplar().levels, recipe.scale, session.exemplar().width, session.exemplar().height,
-                 ctx.deviceName().c_str(), nowSeconds() - t0, peakRssMiB(), a.out.c_str());
+                 ctx.deviceName().c_str(), nowSeconds() - t0, peakRssMiB(), out.target().c_str());
 }
 
 }  // namespace
@@ -201,6 +281,10 @@ void addSynthCommand(CLI::App& app, Globals& g) {
   cmd->add_option("--passes-coarse", a->passesCoarse,
                   "Correction passes at the coarse levels (0..16, default 2): 6 follows the structure more closely "
                   "(cells adherence 0.957 -> 0.976) at about twice the CPU time");
+  cmd->add_flag("--estimate", a->estimate,
+                "Find the PPTBF parameters, scale and threshold from the exemplar's structure (spt estimate; makes the structure "
+                "with `spt structure make`'s defaults when --structure is not given)");
+  addEstimateOptions(*cmd, a->est, false);
   cmd->add_option("--out", a->out, "Output directory");
   cmd->add_option("--recipe", a->recipe, "Re-run a saved DIR/recipe.json exactly (only --out may be given with it)");
   cmd->callback([a, &g, cmd] { runSynth(*a, g, cmd); });

@@ -74,14 +74,14 @@ std::vector<uint8_t> unpack(const estimator::PackedImage& im) {
 
 }  // namespace
 
-void addEstimateOptions(CLI::App& cmd, EstimateArgs& a) {
+void addEstimateOptions(CLI::App& cmd, EstimateArgs& a, bool withSeed) {
   cmd.add_option("--db", a.db, "Structure database (default: the shipped default database; its index DB.flann is used when present)");
   cmd.add_option("--k", a.k, "Database matches to start from (1..64)")->capture_default_str();
   cmd.add_option("--iterations", a.iterations, "Metropolis refinement steps (0..10000)")->capture_default_str();
   cmd.add_option("--time-budget", a.timeBudget,
                  "Seconds for the whole estimate (0 = no limit); the refinement stops early when it would pass it")
       ->capture_default_str();
-  cmd.add_option("--seed", a.seed, "Seed of every random choice of the search")->capture_default_str();
+  if (withSeed) cmd.add_option("--seed", a.seed, "Seed of every random choice of the search")->capture_default_str();
   cmd.add_option("--reference-params", a.referenceParams,
                  "Also score this parameter file (e.g. the authors' fit) at its natural scale (the exemplar's width = 400 world "
                  "units) and at its best scale; reported in estimate.json, never used by the search");
@@ -238,13 +238,13 @@ EstimateOutcome runEstimateJob(vk::Context& ctx, const estimator::PackedImage& s
 }
 
 void writeEstimateFiles(vk::Context& ctx, const fs::path& dir, const estimator::PackedImage& s, const EstimateOutcome& e,
-                        const std::string& structureFile) {
+                        const EstimateFileNames& names) {
   const int W = s.width, H = s.height;
-  io::writeTextFile(dir / "params.txt", e.final.params.toText());
-  io::writeTextFile(dir / "estimate.json", e.json.dump(2) + "\n");
+  io::writeTextFile(dir / names.params, e.final.params.toText());
+  io::writeTextFile(dir / names.json, e.json.dump(2) + "\n");
   std::vector<uint8_t> bin(e.final.binary.size());
   for (size_t i = 0; i < bin.size(); ++i) bin[i] = e.final.binary[i] ? 255 : 0;
-  io::writeGray8BottomUp(dir / structureFile, W, H, bin);
+  io::writeGray8BottomUp(dir / names.structure, W, H, bin);
   // comparison.png: exemplar | best database match | refined, 8 grey pixels apart.
   const estimator::Candidate& bm = e.result.bestMatch;
   const std::vector<uint8_t> match = estimator::renderOwnThreshold(ctx, bm.params, bm.scale, W, H);
@@ -258,7 +258,7 @@ void writeEstimateFiles(vk::Context& ctx, const fs::path& dir, const estimator::
       sheet[row + W + gap + x] = match[i] ? 255 : 0;
       sheet[row + 2 * (W + gap) + x] = e.final.binary[i] ? 255 : 0;
     }
-  io::writeGray8BottomUp(dir / "comparison.png", CW, H, sheet);
+  io::writeGray8BottomUp(dir / names.comparison, CW, H, sheet);
 }
 
 void addEstimateCommand(CLI::App& app, Globals& g) {

@@ -19,8 +19,8 @@ struct EstimateArgs {
   std::string k = "16", iterations = "40", timeBudget = "55", seed = "1", queryCoverage = "morph";
 };
 
-// Registers --db, --k, --iterations, --time-budget, --seed, --query-coverage on `cmd`.
-void addEstimateOptions(CLI::App& cmd, EstimateArgs& a);
+// Registers --db, --k, --iterations, --time-budget, [--seed,] --query-coverage, --reference-params on `cmd`.
+void addEstimateOptions(CLI::App& cmd, EstimateArgs& a, bool withSeed = true);
 // The options, checked (InputError, one line naming the option).
 estimator::EstimateOptions estimateOptionsFrom(const EstimateArgs& a);
 
@@ -39,9 +39,12 @@ struct EstimateOutcome {
 EstimateOutcome runEstimateJob(vk::Context& ctx, const estimator::PackedImage& structure, const std::string& structureName,
                                const std::string& dbPath, const estimator::EstimateOptions& options, bool quiet);
 
-// params.txt, estimate.json, structure.png and comparison.png into `dir` (a staging directory).
+struct EstimateFileNames {
+  std::string params = "params.txt", json = "estimate.json", structure = "structure.png", comparison = "comparison.png";
+};
+// The four files into `dir` (a staging directory).
 void writeEstimateFiles(vk::Context& ctx, const std::filesystem::path& dir, const estimator::PackedImage& structure,
-                        const EstimateOutcome& e, const std::string& structureFile = "structure.png");
+                        const EstimateOutcome& e, const EstimateFileNames& names = {});
 
 void addEstimateCommand(CLI::App& app, Globals& g);
 

@@ -131,6 +131,7 @@ json Recipe::toJson() const {
   json pptbf{{"source", paramsSource}, {"text", paramsText}, {"fnv1a64", textHash(paramsText)}};
   if (paramsSource == "preset") pptbf["name"] = paramsName;
   else pptbf["path"] = paramsName;
+  if (paramsSource == "estimate") pptbf["estimate"] = json::parse(estimateJson);
   return json{{"spt_version", SPT_VERSION},
               {"command", "synth"},
               {"exemplar", {{"path", exemplar.string()}, {"fnv1a64", exemplarHash}}},
@@ -170,6 +171,9 @@ Recipe Recipe::fromJson(const json& j, const std::string& file) {
     if (textHash(r.paramsText) != p.at("fnv1a64").get<std::string>())
       throw RecipeError(file + ": the PPTBF parameter text does not match its hash (edited recipe?)");
     r.params = pptbf::parseParams(r.paramsText, file + " (pptbf text)");
+    if (r.paramsSource == "estimate") r.estimateJson = p.at("estimate").dump();
+    else if (r.paramsSource != "preset" && r.paramsSource != "file")
+      throw RecipeError(file + ": pptbf.source = \"" + r.paramsSource + "\": must be preset, file or estimate");
     r.width = int(number(j.at("size").at(0), "size[0]", 1, 65536, true, file));
     r.height = int(number(j.at("size").at(1), "size[1]", 1, 65536, true, file));
     r.originX = int(number(j.at("origin").at(0), "origin[0]", -(1 << 28), 1 << 28, true, file));

@@ -33,7 +33,10 @@ struct Recipe {
   std::filesystem::path exemplar, structure;  // absolute
   std::string exemplarHash, structureHash;
   std::vector<RecipeMap> maps;
-  std::string paramsSource, paramsName, paramsText;  // "preset" + name | "file" + absolute path
+  // "preset" + name | "file" + absolute path | "estimate" + the absolute path of the estimate.json
+  // `spt synth --estimate` wrote beside its outputs (estimateJson: its text, kept in the recipe so
+  // that --recipe re-runs the synthesis without estimating again).
+  std::string paramsSource, paramsName, paramsText, estimateJson;
   pptbf::Params params;
   int width = 0, height = 0, originX = 0, originY = 0;
   double scale = 1.0;

@@ -126,6 +126,15 @@ Session::Builder& Session::Builder::params(const fs::path& f) {
   if (!r_.thresholdOverride) r_.threshold = r_.params.threshold;
   return *this;
 }
+Session::Builder& Session::Builder::estimated(const std::string& text, const std::string& estimateJson, const fs::path& jsonFile) {
+  r_.paramsSource = "estimate";
+  r_.paramsName = absolutePath(jsonFile).string();
+  r_.paramsText = text;
+  r_.estimateJson = estimateJson;
+  r_.params = pptbf::parseParams(text, "the estimated parameters");
+  if (!r_.thresholdOverride) r_.threshold = r_.params.threshold;
+  return *this;
+}
 Session::Builder& Session::Builder::size(int w, int h) {
   if (w < 1 || h < 1 || uint64_t(w) * uint64_t(h) > (uint64_t(1) << 30))
     throw RecipeError("--size " + std::to_string(w) + "x" + std::to_string(h) + ": 1 to 2^30 pixels (32768x32768)");

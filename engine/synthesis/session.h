@@ -59,6 +59,9 @@ class Session {
     Builder& structure(const std::filesystem::path& file);
     Builder& preset(const std::string& name);                 // a published parameter file
     Builder& params(const std::filesystem::path& file);       // a parameter file
+    // Estimated parameters (`spt synth --estimate`): their text, the estimate.json text and where
+    // that file will be.
+    Builder& estimated(const std::string& paramsText, const std::string& estimateJson, const std::filesystem::path& jsonFile);
     Builder& size(int width, int height);
     Builder& origin(int x, int y);
     Builder& scale(double worldUnitsPerPixel);                // default 400 / exemplar width
