@@ -15,6 +15,7 @@
 #include "estimator/descriptor_pass.h"
 #include "estimator/sampler.h"
 #include "estimator/structure_batch.h"
+#include "estimator/structure_distance.h"
 
 namespace spt::estimator {
 namespace {
@@ -113,13 +114,23 @@ class Evaluator {
       : index_(index),
         g_(g),
         base_(origin),
-        sb_(ctx, db.design(), std::max(ww, wh), batch, {0.5f}, false, 2, pptbf::PptbfPass::Variants::General,
+        sb_(ctx, db.design(), std::max(ww, wh), batch, {0.5f}, true, 2, pptbf::PptbfPass::Variants::General,
             std::min(int(db.header.imageSize), std::max(ww, wh))) {
     base_.width = ww;
     base_.height = wh;
     const PackedImage one[1] = {working};
     const DescriptorValue d = describeOnDevice(ctx, db.design(), int(db.header.imageSize), one)[0];
     target_ = index.vectorOf(d.bytes.data());
+    // The granulometry of windows of the candidates' size (component areas depend on the window).
+    const std::vector<Tile> tiles = tilesFor(working.width, working.height, std::max(ww, wh));
+    for (const Tile& t : tiles) {
+      std::vector<uint8_t> px(size_t(t.width) * t.height);
+      for (int y = 0; y < t.height; ++y)
+        for (int x = 0; x < t.width; ++x) px[size_t(y) * t.width + x] = working.at(t.x0 + x, t.y0 + y) ? 1 : 0;
+      const AreaDistribution a = componentAreas(packBinary(px, t.width, t.height));
+      for (int p = 0; p < 2; ++p)
+        for (int b = 0; b < kAreaOctaves; ++b) areas_[size_t(p)][size_t(b)] += a[size_t(p)][size_t(b)] / double(tiles.size());
+    }
   }
 
   int evaluations() const { return evaluations_; }
@@ -158,7 +169,9 @@ class Evaluator {
         const std::vector<float> v = index_.vectorOf(r.descriptors[i].bytes.data());
         double s = 0;
         for (size_t k = 0; k < v.size(); ++k) s += double(v[k] - target_[k]) * double(v[k] - target_[k]);
-        c.objective = valid[f + i] ? std::sqrt(s) : std::numeric_limits<double>::infinity();
+        const AreaDistribution a = componentAreas(r.binaries[i]);
+        const double gran = granulometryDistance(a[0], areas_[0]) + granulometryDistance(a[1], areas_[1]);
+        c.objective = valid[f + i] ? std::sqrt(s) + gw_ * gran : std::numeric_limits<double>::infinity();
         c.coverage = r.descriptors[i].coverage();
       }
       evaluations_ += int(r.descriptors.size());
@@ -171,6 +184,8 @@ class Evaluator {
   pptbf::Window base_;
   StructureBatch sb_;
   std::vector<float> target_;
+  AreaDistribution areas_ = {};
+  const double gw_ = kGranulometryWeight;
   int evaluations_ = 0;
 };
 
@@ -183,14 +198,12 @@ structure::Binary toGrid(const PackedImage& im) {
 
 PackedImage fromGrid(const structure::Binary& b) { return packBinary(b.data, b.width, b.height); }
 
-// Pixel (x, y) = the exemplar's pixel at the centre of its f × f block.
-PackedImage pointSample(const PackedImage& im, int f) {
-  if (f == 1) return im;
-  const int w = im.width / f, h = im.height / f;
-  std::vector<uint8_t> px(size_t(w) * h);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) px[size_t(y) * w + x] = im.at(x * f + f / 2, y * f + f / 2) ? 1 : 0;
-  return packBinary(px, w, h);
+// The origin of evaluation window w (integer world coordinates away from the origin's block).
+pptbf::Window windowOrigin(uint64_t seed, int w) {
+  pptbf::Window o;
+  o.ox = std::floor(uniform01(sampleHash(seed, uint64_t(w), kWindowStream)) * 65536.0) + 4096.0;
+  o.oy = std::floor(uniform01(sampleHash(seed, uint64_t(w), kWindowStream + 1)) * 65536.0) + 4096.0;
+  return o;
 }
 
 }  // namespace
@@ -247,20 +260,20 @@ EstimateResult estimate(vk::Context& ctx, const Database& db, const StructureInd
   if (res.matches.empty()) throw std::runtime_error("estimate: the database query returned nothing");
   res.timings.queryMs = msSince(t0);
 
-  // The working resolution: the top record's factor, but no coarser than leaves the exemplar's short
-  // side kMinWorkingSide pixels (the statistics of a smaller image are too noisy to refine on); the
-  // candidates' window is at most kWorkingSide².
-  int g = res.matches[0].factor;
-  while (g > 1 && std::min(exemplar.width, exemplar.height) / g < kMinWorkingSide) g /= 2;
+  // The working resolution g: features (the matches' median cell size, R·f exemplar pixels) about
+  // kWorkingFeature pixels across, so that the kWorkingSide² window holds a few dozen of them —
+  // but no coarser than leaves the exemplar's short side kMinWorkingSide pixels.
+  std::vector<double> cells;
+  for (const Match& m : res.matches) cells.push_back(double(m.params.p[2]) * m.factor);
+  std::nth_element(cells.begin(), cells.begin() + std::ptrdiff_t(cells.size() / 2), cells.end());
+  res.featurePixels = cells[cells.size() / 2];
+  int g = 1;
+  while (2 * g * kWorkingFeature <= res.featurePixels && std::min(exemplar.width, exemplar.height) / (2 * g) >= kMinWorkingSide) g *= 2;
   res.workingFactor = g;
-  // Point-sampled, not averaged: the candidates are point samples of the PPTBF at g× the spacing,
-  // so both sides alias fine detail (turbulent borders) alike.
-  const PackedImage working = pointSample(exemplar, g);
+  const PackedImage working = downsampleBinary(exemplar, g);  // as the query describes it
   res.workingWidth = std::min(working.width, kWorkingSide);
   res.workingHeight = std::min(working.height, kWorkingSide);
-  pptbf::Window origin;
-  origin.ox = std::floor(uniform01(sampleHash(o.seed, 0, kWindowStream)) * 65536.0) + 4096.0;
-  origin.oy = std::floor(uniform01(sampleHash(o.seed, 0, kWindowStream + 1)) * 65536.0) + 4096.0;
+  const pptbf::Window origin = windowOrigin(o.seed, 0);
   const int batch = std::max(16, std::min(64, o.chains * o.proposals));
   Evaluator ev(ctx, db, index, working, res.workingWidth, res.workingHeight, g, origin, batch);
 
@@ -343,7 +356,15 @@ EstimateResult estimate(vk::Context& ctx, const Database& db, const StructureInd
     for (size_t c = 0; c < chain.size(); ++c)
       for (int p = 0; p < o.proposals; ++p)
         props.push_back(propose(chain[c], stepScale, Rng{o.seed, (uint64_t(2) << 48) | (uint64_t(c) << 40) | (uint64_t(k) << 16) | uint64_t(p)}));
+    {
+      // Each step in the next of the kFinalWindows windows, the chains' states scored there too:
+      // the search cannot fit one window's accidents.
+      const pptbf::Window w = windowOrigin(o.seed, k % kFinalWindows);
+      ev.setOrigin(w.ox, w.oy);
+      for (const Candidate& c : chain) props.push_back(c);
+    }
     ev.evaluate(props);
+    for (size_t c = 0; c < chain.size(); ++c) chain[c].objective = props[chain.size() * size_t(o.proposals) + c].objective;
     for (size_t c = 0; c < chain.size(); ++c) {
       const auto first = props.begin() + std::ptrdiff_t(c) * o.proposals;
       const Candidate& y = *std::min_element(first, first + o.proposals, [](auto& a, auto& b) { return a.objective < b.objective; });
@@ -362,14 +383,17 @@ EstimateResult estimate(vk::Context& ctx, const Database& db, const StructureInd
   // in kFinalWindows windows (the refinement's and others); the lowest mean wins. A candidate that
   // fits one window by chance does not survive this.
   {
+    ev.setOrigin(origin.ox, origin.oy);
     std::vector<Candidate> finalists = chainBest;
     finalists.push_back(res.best);
+    finalists.insert(finalists.end(), chain.begin(), chain.end());
+    ev.evaluate(finalists);
     std::vector<double> sum(finalists.size(), 0.0);
     for (size_t i = 0; i < finalists.size(); ++i) sum[i] = finalists[i].objective;
     auto scoreElsewhere = [&](std::vector<Candidate>& cs, std::vector<double>& acc) {
       for (int w = 1; w < kFinalWindows; ++w) {
-        ev.setOrigin(std::floor(uniform01(sampleHash(o.seed, uint64_t(w), kWindowStream)) * 65536.0) + 4096.0,
-                     std::floor(uniform01(sampleHash(o.seed, uint64_t(w), kWindowStream + 1)) * 65536.0) + 4096.0);
+        const pptbf::Window ow = windowOrigin(o.seed, w);
+        ev.setOrigin(ow.ox, ow.oy);
         std::vector<Candidate> copy = cs;
         ev.evaluate(copy);
         for (size_t i = 0; i < cs.size(); ++i) acc[i] += copy[i].objective;

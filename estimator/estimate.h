@@ -38,6 +38,8 @@ namespace spt::estimator {
 
 inline constexpr int kWorkingSide = 96;    // the candidates' render window, at most (pixels)
 inline constexpr int kMinWorkingSide = 96;
+inline constexpr double kWorkingFeature = 16;  // feature size at the working resolution (pixels), about
+inline constexpr double kGranulometryWeight = 1.0;  // J = descriptor distance + this · (G_bg + G_fg)
 inline constexpr int kFinalWindows = 4;     // windows the finalists (and the reported distances) are scored in  // the exemplar's short side at the working factor, at least
 inline constexpr int kMinExemplarSide = 32;
 inline constexpr int kMaxExemplarSide = 4096;
@@ -73,6 +75,7 @@ struct EstimateResult {
   double queryCoverage = 0;      // of the image described for the query (after erosion/dilation)
   int morphRadius = 0;           // > 0 dilation, < 0 erosion (pixels), 0 none
   int workingFactor = 1;         // g
+  double featurePixels = 0;      // the matches' median cell size, exemplar pixels
   int workingWidth = 0, workingHeight = 0;
   std::vector<Match> matches;    // top K of the database
   Candidate bestMatch;           // the best database match as it is (its level's threshold, scale 1/f), J at g

@@ -18,6 +18,54 @@ uint32_t bits32(const PackedImage& im, int y, int x) {
 
 }  // namespace
 
+AreaDistribution componentAreas(const PackedImage& im) {
+  // Connected components (4-connected) of each phase: area-weighted log2-area distribution.
+  const int W = im.width, H = im.height;
+  AreaDistribution out = {};
+  std::vector<uint8_t> seen(size_t(W) * H, 0);
+  std::vector<int> stack;
+  double total[2] = {0, 0};
+  for (int y0 = 0; y0 < H; ++y0)
+    for (int x0 = 0; x0 < W; ++x0) {
+      if (seen[size_t(y0) * W + x0]) continue;
+      const int phase = im.at(x0, y0) ? 1 : 0;
+      uint64_t area = 0;
+      stack.assign(1, y0 * W + x0);
+      seen[size_t(y0) * W + x0] = 1;
+      while (!stack.empty()) {
+        const int p = stack.back();
+        stack.pop_back();
+        ++area;
+        const int x = p % W, y = p / W;
+        const int nx[4] = {x - 1, x + 1, x, x}, ny[4] = {y, y, y - 1, y + 1};
+        for (int k = 0; k < 4; ++k) {
+          if (nx[k] < 0 || nx[k] >= W || ny[k] < 0 || ny[k] >= H) continue;
+          const size_t q = size_t(ny[k]) * W + size_t(nx[k]);
+          if (seen[q] || (im.at(nx[k], ny[k]) ? 1 : 0) != phase) continue;
+          seen[q] = 1;
+          stack.push_back(int(q));
+        }
+      }
+      const int bin = std::min(int(std::bit_width(area)) - 1, kAreaOctaves - 1);
+      out[phase][size_t(bin)] += double(area);
+      total[phase] += double(area);
+    }
+  for (int p = 0; p < 2; ++p)
+    if (total[p] > 0)
+      for (double& v : out[p]) v /= total[p];
+  return out;
+}
+
+double granulometryDistance(const std::array<double, kAreaOctaves>& a, const std::array<double, kAreaOctaves>& b) {
+  double ca = 0, cb = 0, emd = 0;
+  for (int i = 0; i < kAreaOctaves; ++i) {
+    ca += a[size_t(i)];
+    cb += b[size_t(i)];
+    emd += std::fabs(ca - cb);
+  }
+  return emd / double(kAreaOctaves - 1);
+}
+
 StructureStats structureStats(const PackedImage& im) {
   StructureStats st;
   const int W = im.width, H = im.height;
@@ -47,38 +95,7 @@ StructureStats structureStats(const PackedImage& im) {
       const double var = c * (1 - c);
       st.rho.push_back(pairs && var > 0 ? float((double(n11) / double(pairs) - c * c) / var) : 0.0f);
     }
-  // Connected components (4-connected) of each phase: area-weighted log2-area distribution.
-  std::vector<uint8_t> seen(size_t(W) * H, 0);
-  std::vector<int> stack;
-  double total[2] = {0, 0};
-  for (int y0 = 0; y0 < H; ++y0)
-    for (int x0 = 0; x0 < W; ++x0) {
-      if (seen[size_t(y0) * W + x0]) continue;
-      const int phase = im.at(x0, y0) ? 1 : 0;
-      uint64_t area = 0;
-      stack.assign(1, y0 * W + x0);
-      seen[size_t(y0) * W + x0] = 1;
-      while (!stack.empty()) {
-        const int p = stack.back();
-        stack.pop_back();
-        ++area;
-        const int x = p % W, y = p / W;
-        const int nx[4] = {x - 1, x + 1, x, x}, ny[4] = {y, y, y - 1, y + 1};
-        for (int k = 0; k < 4; ++k) {
-          if (nx[k] < 0 || nx[k] >= W || ny[k] < 0 || ny[k] >= H) continue;
-          const size_t q = size_t(ny[k]) * W + size_t(nx[k]);
-          if (seen[q] || (im.at(nx[k], ny[k]) ? 1 : 0) != phase) continue;
-          seen[q] = 1;
-          stack.push_back(int(q));
-        }
-      }
-      const int bin = std::min(int(std::bit_width(area)) - 1, kAreaOctaves - 1);
-      st.areas[phase][size_t(bin)] += double(area);
-      total[phase] += double(area);
-    }
-  for (int p = 0; p < 2; ++p)
-    if (total[p] > 0)
-      for (double& v : st.areas[p]) v /= total[p];
+  st.areas = componentAreas(im);
   return st;
 }
 
@@ -87,16 +104,7 @@ double structureDistance(const StructureStats& a, const StructureStats& b) {
   const size_t n = std::min(a.rho.size(), b.rho.size());
   for (size_t i = 0; i < n; ++i) s += double(a.rho[i] - b.rho[i]) * double(a.rho[i] - b.rho[i]);
   const double rho = n ? std::sqrt(s / double(n)) : 0.0;
-  double g = 0;
-  for (int p = 0; p < 2; ++p) {
-    double ca = 0, cb = 0, emd = 0;
-    for (int i = 0; i < kAreaOctaves; ++i) {
-      ca += a.areas[p][size_t(i)];
-      cb += b.areas[p][size_t(i)];
-      emd += std::fabs(ca - cb);
-    }
-    g += emd / double(kAreaOctaves - 1);
-  }
+  const double g = granulometryDistance(a.areas[0], b.areas[0]) + granulometryDistance(a.areas[1], b.areas[1]);
   return rho + std::fabs(a.coverage - b.coverage) + 0.5 * g;
 }
 

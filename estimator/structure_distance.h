@@ -25,10 +25,15 @@ inline constexpr int kAreaOctaves = 15;  // log2 area bins 0..14 (areas up to 2^
 struct StructureStats {
   double coverage = 0;
   std::vector<float> rho;                          // per displacement of the half disc
-  std::array<double, kAreaOctaves> areas[2] = {};  // [phase][bin], each sums to 1 (or all 0)
+  std::array<std::array<double, kAreaOctaves>, 2> areas = {};  // [phase][bin], each sums to 1 (or all 0)
 };
 
 StructureStats structureStats(const PackedImage& image);
+// The granulometry part alone: [phase][bin] area-weighted log2-area distributions, and the
+// earth mover's distance of one phase's (divided by the 14-octave range).
+using AreaDistribution = std::array<std::array<double, kAreaOctaves>, 2>;
+AreaDistribution componentAreas(const PackedImage& image);
+double granulometryDistance(const std::array<double, kAreaOctaves>& a, const std::array<double, kAreaOctaves>& b);
 double structureDistance(const StructureStats& a, const StructureStats& b);
 
 }  // namespace spt::estimator

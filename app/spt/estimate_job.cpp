@@ -166,7 +166,7 @@ EstimateOutcome runEstimateJob(vk::Context& ctx, const estimator::PackedImage& s
   e.result = estimator::estimate(ctx, db, ix, s, o, [&](int d, int n, double best) { bar.update(d, n, best); });
   bar.finish();
   const auto tf = std::chrono::steady_clock::now();
-  e.final = estimator::finalStructure(ctx, e.result.best, s.width, s.height, e.result.best.coverage);
+  e.final = estimator::finalStructure(ctx, e.result.best, s.width, s.height, e.result.exemplarCoverage);
   const double finalMs = msSince(tf);
   // The independent statistic (not optimized): structure_distance.h on the full-size binaries.
   const auto tsd = std::chrono::steady_clock::now();
@@ -219,7 +219,7 @@ EstimateOutcome runEstimateJob(vk::Context& ctx, const estimator::PackedImage& s
                     {"crc32", db.fileCrc}}},
       {"query", {{"coverage", o.queryCoverage == estimator::QueryCoverage::Morph ? "morph" : "own"},
                  {"morph_radius", r.morphRadius}, {"query_coverage", r.queryCoverage}, {"k", o.k}}},
-      {"working", {{"factor", r.workingFactor}, {"width", r.workingWidth}, {"height", r.workingHeight}}},
+      {"working", {{"factor", r.workingFactor}, {"feature_pixels", r.featurePixels}, {"width", r.workingWidth}, {"height", r.workingHeight}}},
       {"refinement", {{"iterations", o.iterations}, {"steps", r.steps}, {"evaluations", r.evaluations}, {"seed", o.seed},
                       {"chains", o.chains}, {"proposals", o.proposals}, {"time_budget", o.timeBudget},
                       {"stopped_by", r.stoppedByTime ? "time budget" : "iterations"}, {"history", r.history}}},
