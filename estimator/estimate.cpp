@@ -323,7 +323,7 @@ EstimateResult estimate(vk::Context& ctx, const Database& db, const StructureInd
   // Given parameters (the authors' fit, for comparisons): at their natural scale (the exemplar's
   // width spans 400 world units) and with only the scale free (a grid of 2^(i/8), then 2^(i/32)).
   if (o.reference) {
-    Candidate nat{*o.reference, 400.0 / exemplar.width, 0, 0};
+    Candidate nat{*o.reference, o.referenceScale > 0 ? o.referenceScale : 400.0 / exemplar.width, 0, 0};
     std::vector<Candidate> grid;
     for (int i = -24; i <= 24; ++i) grid.push_back(nat), grid.back().scale = nat.scale * std::exp2(i / 8.0);
     ev.evaluate(grid);

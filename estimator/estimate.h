@@ -56,6 +56,7 @@ struct EstimateOptions {
   QueryCoverage queryCoverage = QueryCoverage::Morph;
   // Parameters to score beside the search (not used by it): EstimateResult::reference*.
   std::optional<pptbf::Params> reference;
+  double referenceScale = 0;  // its "natural" scale, world units per exemplar pixel (0: 400 / exemplar width)
 };
 
 // A PPTBF parameter set (threshold = foreground fraction) at a scale in world units per exemplar pixel.

@@ -39,7 +39,8 @@ set_tests_properties(db_slurm_test PROPERTIES TIMEOUT 600)
 
 # The long tests start first when ctest runs tests in parallel (scripts/test.sh: one per core), so
 # the short ones fill the other core instead of waiting behind them.
-foreach(name pptbf_gpu_test pptbf_reference_test synthesis_quality_test pptbf_batch_test viewer_test db_cli_test)
+foreach(name pptbf_gpu_test pptbf_reference_test synthesis_quality_test pptbf_batch_test viewer_test db_cli_test
+             estimate_cli_test)
   if(TEST ${name})
     set_tests_properties(${name} PROPERTIES COST 100)
   endif()

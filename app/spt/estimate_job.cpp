@@ -85,6 +85,9 @@ void addEstimateOptions(CLI::App& cmd, EstimateArgs& a, bool withSeed) {
   cmd.add_option("--reference-params", a.referenceParams,
                  "Also score this parameter file (e.g. the authors' fit) at its natural scale (the exemplar's width = 400 world "
                  "units) and at its best scale; reported in estimate.json, never used by the search");
+  cmd.add_option("--reference-scale", a.referenceScale,
+                 "The scale (world units per pixel) --reference-params is scored at instead of 400 / exemplar width "
+                 "(e.g. the scale a test structure was rendered at)");
   cmd.add_option("--query-coverage", a.queryCoverage,
                  "How the query meets the database's thresholds: morph (erode/dilate to the nearest level) or own")
       ->capture_default_str();
@@ -102,6 +105,10 @@ estimator::EstimateOptions estimateOptionsFrom(const EstimateArgs& a) {
   else if (a.queryCoverage == "own") o.queryCoverage = estimator::QueryCoverage::Own;
   else throw InputError("--query-coverage '" + a.queryCoverage + "': must be morph or own");
   if (!a.referenceParams.empty()) o.reference = pptbf::loadParams(a.referenceParams);
+  if (!a.referenceScale.empty()) {
+    if (a.referenceParams.empty()) throw InputError("--reference-scale needs --reference-params");
+    o.referenceScale = parseNumber(a.referenceScale, "--reference-scale", 1.0 / 512, 1024);
+  }
   return o;
 }
 

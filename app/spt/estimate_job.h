@@ -15,7 +15,7 @@
 namespace spt::cli {
 
 struct EstimateArgs {
-  std::string structure, db, out, referenceParams;
+  std::string structure, db, out, referenceParams, referenceScale;
   std::string k = "16", iterations = "40", timeBudget = "55", seed = "1", queryCoverage = "morph";
 };
 
