@@ -99,13 +99,18 @@ StructureStats structureStats(const PackedImage& im) {
   return st;
 }
 
-double structureDistance(const StructureStats& a, const StructureStats& b) {
+StructureDistanceParts structureDistanceParts(const StructureStats& a, const StructureStats& b) {
   double s = 0;
   const size_t n = std::min(a.rho.size(), b.rho.size());
   for (size_t i = 0; i < n; ++i) s += double(a.rho[i] - b.rho[i]) * double(a.rho[i] - b.rho[i]);
-  const double rho = n ? std::sqrt(s / double(n)) : 0.0;
-  const double g = granulometryDistance(a.areas[0], b.areas[0]) + granulometryDistance(a.areas[1], b.areas[1]);
-  return rho + std::fabs(a.coverage - b.coverage) + 0.5 * g;
+  StructureDistanceParts p;
+  p.rho = n ? std::sqrt(s / double(n)) : 0.0;
+  p.coverage = std::fabs(a.coverage - b.coverage);
+  p.granulometryBg = granulometryDistance(a.areas[0], b.areas[0]);
+  p.granulometryFg = granulometryDistance(a.areas[1], b.areas[1]);
+  return p;
 }
+
+double structureDistance(const StructureStats& a, const StructureStats& b) { return structureDistanceParts(a, b).total(); }
 
 }  // namespace spt::estimator

@@ -35,5 +35,11 @@ using AreaDistribution = std::array<std::array<double, kAreaOctaves>, 2>;
 AreaDistribution componentAreas(const PackedImage& image);
 double granulometryDistance(const std::array<double, kAreaOctaves>& a, const std::array<double, kAreaOctaves>& b);
 double structureDistance(const StructureStats& a, const StructureStats& b);
+// Its three terms (D = rho + coverage + ½ (G_bg + G_fg)).
+struct StructureDistanceParts {
+  double rho = 0, coverage = 0, granulometryBg = 0, granulometryFg = 0;
+  double total() const { return rho + coverage + 0.5 * (granulometryBg + granulometryFg); }
+};
+StructureDistanceParts structureDistanceParts(const StructureStats& a, const StructureStats& b);
 
 }  // namespace spt::estimator

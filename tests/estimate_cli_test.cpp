@@ -113,7 +113,7 @@ TEST(EstimateCli, RecoversAHeldOutDatabaseSample) {
   ASSERT_EQ(sample.exitCode, 0) << sample.err;
   { std::ofstream(d / "p.txt") << sample.out; }
   ASSERT_EQ(runSpt({"-q", "render", "--params", (d / "p.txt").string(), "--size", "256x256", "--origin", "100000,300000",
-                    "--stats-origin", "100000,300000", "--stats-size", "256x256", "--binary", (d / "s.png").string()})
+                    "--binary", (d / "s.png").string()})
                 .exitCode,
             0);
   const auto r = runSpt({"-q", "estimate", "--structure", (d / "s.png").string(), "--reference-params", (d / "p.txt").string(),

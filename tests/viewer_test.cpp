@@ -2,6 +2,8 @@
 // (CTest sets SPT_VALIDATION=1; the viewer exits with 3 on any validation message).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -249,6 +251,38 @@ TEST_F(ViewerTest, TexturePanIsExactAndEqualsSptSynth) {
   EXPECT_EQ(exportDiff, 0u);
 }
 
+// "Estimate from exemplar" (script verb estimate): spt estimate of the exemplar's structure runs
+// in the background while the view keeps drawing; then the document's parameters and scale are the
+// estimate's, and the texture shown is spt synth of exactly those (the copied command).
+TEST_F(ViewerTest, EstimateFromExemplarRunsInTheBackgroundAndTheViewShowsTheEstimate) {
+  const fs::path d = dir();
+  const std::string e = std::string(SPT_TEST_DATA_DIR) + "/exemplars/cells";
+  const CliResult r = view("wait-idle 120000\nestimate 1\nwait-frames 3\nwait-estimate\nwait-idle 180000\nscreenshot " +
+                               (d / "a.png").string() + "\nprint-command\nquit\n",
+                           {"--size", "160x120", "--mode", "texture", "--exemplar", e + "/exemplar.png", "--structure",
+                            e + "/structure.png", "--preset", "cells/stones_seg_scrop"});
+  std::istringstream words(r.out);
+  std::vector<std::string> args;
+  for (std::string w; words >> w;) args.push_back(w == "view_synth" ? (d / "synth").string() : w);
+  ASSERT_GE(args.size(), 3u) << r.out;
+  ASSERT_EQ(args[1], "synth");
+  const auto params = std::find(args.begin(), args.end(), "--params");
+  ASSERT_NE(params, args.end()) << r.out;
+  EXPECT_NE((params + 1)->find("estimate-"), std::string::npos) << r.out;  // the estimate's file, not the preset
+  const auto scale = std::find(args.begin(), args.end(), "--scale");
+  ASSERT_NE(scale, args.end());
+  EXPECT_NE(*(scale + 1), "0.888889") << "still the default scale 400 / 450";
+  const fs::path json = fs::path(*(params + 1)).parent_path() / "estimate.json";
+  ASSERT_TRUE(fs::exists(json));
+  const CliResult c = runSpt(std::vector<std::string>(args.begin() + 1, args.end()));
+  ASSERT_EQ(c.exitCode, 0) << r.out << c.err;
+  const Rgb a = readRgb(d / "a.png"), s = readRgb(d / "synth" / "albedo.png");
+  ASSERT_EQ(a.px.size(), s.px.size());
+  size_t diff = 0;
+  for (size_t k = 0; k < a.px.size(); ++k) diff += a.px[k] != s.px[k];
+  EXPECT_EQ(diff, 0u) << r.out;
+}
+
 TEST_F(ViewerTest, ThresholdMovesTheCoverageAsSptRenderDoes) {
   const fs::path d = dir();
   view("wait-idle 90000\nset threshold 0.3\nwait-idle 90000\nscreenshot " + (d / "t3.png").string() +
@@ -278,7 +312,7 @@ TEST_F(ViewerTest, ResizeMinimizeRestoreKeepTheView) {
   view("wait-idle 90000\nresize 200 150\nwait-frames 3\nwait-idle 90000\nscreenshot " + (d / "small.png").string() +
            "\nminimize\nwait-frames 5\nmark minimized\nset threshold 0.4\nwait-frames 5\nrestore\nwait-frames 3\n"
            "wait-idle 90000\nscreenshot " + (d / "restored.png").string() + "\nquit\n",
-       {"--size", "320x240", "--preset", "cells/stones_seg_scrop", "--stats", (d / "stats.jsonl").string()});
+       {"--size", "320x240", "--preset", "cells/stones_seg_scrop"});
   EXPECT_GE(wm.mapped(), 1);
   EXPECT_EQ(wm.iconified(), 1);
   wm.stop();

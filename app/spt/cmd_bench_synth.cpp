@@ -43,7 +43,7 @@ namespace {
 
 struct BenchSynthArgs {
   bool quality = false;
-  std::string sizes = "1024", qualitySizes = "1024,900", json, data, scoreCoords, scoreCase = "asphalt";
+  std::string sizes = "1024", qualitySizes = "1024,900", json, data, scoreCoords, scoreCase = "asphalt", scoreRecipe;
   bool scoreNormalized = false;
   int repeats = 3;
 };
@@ -185,12 +185,16 @@ void runBenchSynth(const BenchSynthArgs& a, const Globals& g) {
 
   if (!a.scoreCoords.empty()) {
     // Score another tool's coordinate map on our target, with our metrics.
-    if (a.scoreCase != "asphalt" && a.scoreCase != "cells") throw InputError("--score-case must be asphalt or cells");
+    const bool fromRecipe = !a.scoreRecipe.empty();
+    if (!fromRecipe && a.scoreCase != "asphalt" && a.scoreCase != "cells")
+      throw InputError("--score-case must be asphalt or cells (or give --score-recipe)");
     io::Image c = readCoordinateMap(a.scoreCoords);
-    synthesis::Recipe job = caseJob(dir, a.scoreCase, c.width);
+    // The target: a bundled case at the default scale, or the inputs and options of an spt synth run.
+    synthesis::Recipe job = fromRecipe ? synthesis::Recipe::load(a.scoreRecipe) : caseJob(dir, a.scoreCase, c.width);
+    job.width = c.width;
     job.height = c.height;
-    synthesis::SessionInputs in = synthesis::loadInputs(job, false);
-    job.scale = synthesis::defaultScale(in.exemplar.width);
+    synthesis::SessionInputs in = synthesis::loadInputs(job, fromRecipe);
+    if (!fromRecipe) job.scale = synthesis::defaultScale(in.exemplar.width);
     Run r;
     r.session = std::make_unique<synthesis::Session>(ctx, job, in);
     r.ex = &r.session->exemplar();
@@ -219,10 +223,10 @@ void runBenchSynth(const BenchSynthArgs& a, const Globals& g) {
     const auto q = synthesis::measureQuality(coords, albedo, c.width, c.height, tg, *r.ex);
     std::printf("score %s (%s, %dx%d): adherence %.4f  energy ratio %.3f  largest verbatim %.3f %%  colour EMD %.4f  "
                 "border %.3f %%  duplicates %.3f %%\n",
-                a.scoreCoords.c_str(), a.scoreCase.c_str(), c.width, c.height, q.structureAdherence, q.patchEnergyRatio,
+                a.scoreCoords.c_str(), (fromRecipe ? a.scoreRecipe : a.scoreCase).c_str(), c.width, c.height, q.structureAdherence, q.patchEnergyRatio,
                 100 * q.largestVerbatim, q.colourEmd, 100 * q.borderShare, 100 * q.duplicateShare);
     report["score"] = qualityJson(q);
-    report["score"]["case"] = a.scoreCase;
+    report["score"]["case"] = fromRecipe ? a.scoreRecipe : a.scoreCase;
     report["score"]["coords"] = a.scoreCoords;
     if (!a.json.empty()) writeJsonReport(a.json, report);
     return;
@@ -357,6 +361,9 @@ void addBenchSynth(CLI::App& bench, Globals& g) {
   cmd->add_option("--repeats", a->repeats, "Warm repetitions per speed case")->capture_default_str();
   cmd->add_option("--score-coords", a->scoreCoords, "Score a coordinate map (another tool's output) instead of benchmarking");
   cmd->add_option("--score-case", a->scoreCase, "Case of --score-coords: asphalt or cells")->capture_default_str();
+  cmd->add_option("--score-recipe", a->scoreRecipe,
+                  "Score --score-coords on the target of this spt synth run (DIR/recipe.json: its exemplar, structure, "
+                  "parameters and scale) instead of a bundled case");
   cmd->add_flag("--score-normalized", a->scoreNormalized, "--score-coords holds coordinates normalized to [0,1]");
   cmd->callback([a, &g] { runBenchSynth(*a, g); });
 }

@@ -65,6 +65,15 @@ nlohmann::json candidateJson(const estimator::Candidate& c) {
           {"distance", c.objective}, {"working_coverage", c.coverage}};
 }
 
+// The check statistic (structure_distance.h) of a full-size binary against the exemplar's stats.
+nlohmann::json checkStatistic(const estimator::StructureStats& ex, const std::vector<uint8_t>& binary, int w, int h) {
+  const estimator::StructureDistanceParts p =
+      estimator::structureDistanceParts(ex, estimator::structureStats(estimator::packedFrom(binary, w, h)));
+  return {{"structure_distance", p.total()},
+          {"structure_distance_parts", {{"rho", p.rho}, {"coverage", p.coverage}, {"granulometry_bg", p.granulometryBg},
+                                        {"granulometry_fg", p.granulometryFg}}}};
+}
+
 std::vector<uint8_t> unpack(const estimator::PackedImage& im) {
   std::vector<uint8_t> v(size_t(im.width) * im.height);
   for (int y = 0; y < im.height; ++y)
@@ -150,7 +159,8 @@ estimator::PackedImage loadEstimateStructure(const fs::path& file, bool quiet) {
 }
 
 EstimateOutcome runEstimateJob(vk::Context& ctx, const estimator::PackedImage& s, const std::string& structureName,
-                               const std::string& dbArg, const estimator::EstimateOptions& o, bool quiet) {
+                               const std::string& dbArg, const estimator::EstimateOptions& o, bool quiet,
+                               const estimator::EstimateProgress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   std::string dbPath = dbArg;
   if (!dbPath.empty()) {
@@ -170,7 +180,10 @@ EstimateOutcome runEstimateJob(vk::Context& ctx, const estimator::PackedImage& s
   });
   const double loadMs = msSince(t0);
   BestProgress bar(quiet);
-  e.result = estimator::estimate(ctx, db, ix, s, o, [&](int d, int n, double best) { bar.update(d, n, best); });
+  e.result = estimator::estimate(ctx, db, ix, s, o, [&](int d, int n, double best) {
+    bar.update(d, n, best);
+    if (progress) progress(d, n, best);
+  });
   bar.finish();
   const auto tf = std::chrono::steady_clock::now();
   e.final = estimator::finalStructure(ctx, e.result.best, s.width, s.height, e.result.exemplarCoverage);
@@ -178,11 +191,12 @@ EstimateOutcome runEstimateJob(vk::Context& ctx, const estimator::PackedImage& s
   // The independent statistic (not optimized): structure_distance.h on the full-size binaries.
   const auto tsd = std::chrono::steady_clock::now();
   const estimator::StructureStats ex = estimator::structureStats(s);
-  const double dFinal =
-      estimator::structureDistance(ex, estimator::structureStats(estimator::packedFrom(e.final.binary, s.width, s.height)));
+  const nlohmann::json checkFinal = checkStatistic(ex, e.final.binary, s.width, s.height);
+  const double dFinal = checkFinal["structure_distance"].get<double>();
   const estimator::Candidate& bm = e.result.bestMatch;
   const std::vector<uint8_t> matchBin = estimator::renderOwnThreshold(ctx, bm.params, bm.scale, s.width, s.height);
-  const double dMatch = estimator::structureDistance(ex, estimator::structureStats(estimator::packedFrom(matchBin, s.width, s.height)));
+  const nlohmann::json checkMatch = checkStatistic(ex, matchBin, s.width, s.height);
+  const double dMatch = checkMatch["structure_distance"].get<double>();
   nlohmann::json reference;
   if (e.result.referenceNatural) {
     for (const auto& [name, c] : {std::pair{"natural_scale", *e.result.referenceNatural}, std::pair{"best_scale", *e.result.referenceBestScale}}) {
@@ -190,8 +204,7 @@ EstimateOutcome runEstimateJob(vk::Context& ctx, const estimator::PackedImage& s
       nlohmann::json j = candidateJson(c);
       j["scale"] = f.scale;
       j["coverage"] = f.coverage;
-      j["structure_distance"] =
-          estimator::structureDistance(ex, estimator::structureStats(estimator::packedFrom(f.binary, s.width, s.height)));
+      j.update(checkStatistic(ex, f.binary, s.width, s.height));
       reference[name] = j;
     }
   }
@@ -203,7 +216,7 @@ EstimateOutcome runEstimateJob(vk::Context& ctx, const estimator::PackedImage& s
     matches.push_back({{"record", m.record}, {"sample", m.sample}, {"level", m.levelFraction}, {"descriptor_distance", m.distance},
                        {"downsampling", m.factor}, {"scale", m.scale}, {"params", m.params.toText()}});
   nlohmann::json best = candidateJson(bm);
-  best["structure_distance"] = dMatch;
+  best.update(checkMatch);
   e.json = {
       {"command", "estimate"},
       {"spt_version", SPT_VERSION},
@@ -219,6 +232,8 @@ EstimateOutcome runEstimateJob(vk::Context& ctx, const estimator::PackedImage& s
       {"objective", "L2 distance in the database descriptor's index space (coverage x 4 included), working resolution"},
       {"final_coverage", e.final.coverage},
       {"structure_distance", dFinal},
+      {"structure_distance_parts", checkFinal["structure_distance_parts"]},
+      {"check_statistic", "structure distance D (estimator/structure_distance.h) at full resolution, never computed by the search"},
       {"best_match", best},
       {"reference", reference},
       {"matches", matches},

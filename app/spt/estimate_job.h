@@ -37,7 +37,8 @@ struct EstimateOutcome {
 
 // Everything after the inputs were checked: database, estimate, final render, the JSON.
 EstimateOutcome runEstimateJob(vk::Context& ctx, const estimator::PackedImage& structure, const std::string& structureName,
-                               const std::string& dbPath, const estimator::EstimateOptions& options, bool quiet);
+                               const std::string& dbPath, const estimator::EstimateOptions& options, bool quiet,
+                               const estimator::EstimateProgress& progress = {});
 
 struct EstimateFileNames {
   std::string params = "params.txt", json = "estimate.json", structure = "structure.png", comparison = "comparison.png";

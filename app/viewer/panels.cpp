@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "app/viewer/estimate_runner.h"
 #include "app/viewer/exporter.h"
 #include "app/viewer/param_ui.h"
 #include "app/viewer/preset_browser.h"
@@ -163,6 +164,14 @@ void Panels::texturePanel() {
                            structurePath_, sizeof structurePath_);
   ImGui::SameLine();
   if (ImGui::Button("load##s")) app_.setStructure(structurePath_);
+  EstimateRunner& est = app_.estimator();
+  if (est.busy()) {
+    ImGui::Text("estimating: step %d/%d, best distance %.4f", est.step(), est.steps(), est.best());
+  } else if (ImGui::Button("estimate from exemplar")) {
+    app_.startEstimate();
+  }
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("spt estimate of the structure: PPTBF parameters, scale and threshold (about 30 s, in the background)");
   TextureTiles* tex = app_.textureTiles();
   if (tex && tex->configured())
     ImGui::Text("%s, scale %.5g", tex->building() ? "analysing the exemplar..." : tex->ready() ? "ready" : "-", tex->scale());

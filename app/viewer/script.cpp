@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "app/viewer/estimate_runner.h"
 #include "app/viewer/exporter.h"
 #include "app/viewer/viewer_app.h"
 
@@ -22,7 +23,7 @@ const std::map<std::string, Arity>& verbs() {
       {"drag-for", {3, 3}},  {"zoom", {3, 3}},        {"set", {2, 64}},        {"screenshot", {1, 1}}, {"screenshot-window", {1, 1}},
       {"resize", {2, 2}},    {"minimize", {0, 0}},    {"restore", {0, 0}},     {"panels", {1, 1}},
       {"drop", {1, 64}},     {"export", {3, 4}},      {"wait-export", {0, 0}}, {"print-command", {0, 0}},
-      {"quit", {0, 0}}, {"mark", {1, 1}}};
+      {"quit", {0, 0}}, {"mark", {1, 1}},      {"estimate", {0, 1}},    {"wait-estimate", {0, 0}}};
   return v;
 }
 
@@ -73,7 +74,7 @@ Script Script::parse(const std::string& text, const std::string& name) {
     // Numbers are checked now, so that a bad script fails before the window opens.
     const std::string& v = a.verb;
     if (v == "wait-idle" || v == "wait-frames" || v == "sleep" || v == "drag" || v == "drag-for" || v == "zoom" ||
-        v == "resize")
+        v == "resize" || v == "estimate")
       for (size_t i = 0; i < a.args.size(); ++i) number(a, i, name);
     if (v == "export")
       for (size_t i = 1; i < a.args.size(); ++i) number(a, i, name);
@@ -201,6 +202,16 @@ void Script::step(ViewerApp& app) {
       app.startExport(a.args[0], int(number(a, 1, name_)), int(number(a, 2, name_)), scale);
       finish();
       return;
+    }
+    if (v == "estimate") {
+      app.startEstimate(a.args.empty() ? -1 : int(number(a, 0, name_)));
+      finish();
+      return;
+    }
+    if (v == "wait-estimate") {
+      if (app.estimator().busy()) return;
+      finish();
+      return;  // its result is adopted at the next frame
     }
     if (v == "wait-export") {
       if (app.exporter().busy()) return;

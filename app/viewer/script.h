@@ -17,6 +17,8 @@
 //   drop PATH...             as if files were dropped on the window
 //   export PATH W H [SCALE]  the current view's window at W×H (and world units per pixel SCALE)
 //   wait-export              until the export finished
+//   estimate [ITERATIONS]    "estimate from exemplar" (spt estimate in the background)
+//   wait-estimate            until it finished (its parameters and scale are the document's next frame)
 //   print-command            prints the `spt render` / `spt synth` command of the view
 //   mark NAME                a {"mark": NAME, "frame"} line in --stats (benchmark phases)
 //   quit

@@ -30,7 +30,8 @@ void TextureTiles::drain() {
 void TextureTiles::setInputs(const TextureInputs& in) {
   if (in == inputs_) return;
   const bool rebuild = in.exemplar != inputs_.exemplar || in.structure != inputs_.structure ||
-                       in.paramsSource != inputs_.paramsSource || in.paramsName != inputs_.paramsName || !session_;
+                       in.paramsSource != inputs_.paramsSource || in.paramsName != inputs_.paramsName ||
+                       in.scale != inputs_.scale || !session_;
   inputs_ = in;
   ++generation_;
   if (!configured()) return;
@@ -38,7 +39,8 @@ void TextureTiles::setInputs(const TextureInputs& in) {
     applySettings();
     return;
   }
-  if (in.exemplarWidth > 0) scale_ = synthesis::defaultScale(in.exemplarWidth);
+  if (in.scale) scale_ = *in.scale;
+  else if (in.exemplarWidth > 0) scale_ = synthesis::defaultScale(in.exemplarWidth);
   buildGeneration_ = generation_;
   // Started by the next poll (after a frame is shown); one build at a time: a newer request waits
   // for the running one, whose result is then dropped.
@@ -57,6 +59,7 @@ void TextureTiles::startBuild() {
     if (in.paramsSource == "preset") builder.preset(in.paramsName);
     else builder.params(in.paramsName);
     if (in.threshold) builder.threshold(*in.threshold);
+    if (in.scale) builder.scale(*in.scale);
     builder.chi(in.chi).epsilon(in.epsilon).seed(in.seed);
     b.session = builder.build(ctx_);
     // The preview's colours: the exemplar's mean over its foreground and its background.

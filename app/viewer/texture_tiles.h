@@ -33,6 +33,7 @@ struct TextureInputs {
   double chi = 1.0, epsilon = 0.02;
   uint32_t seed = 1;
   int exemplarWidth = 0;                 // gives the scale before the session is built
+  std::optional<double> scale;           // world units per output pixel (an estimate's); default 400 / width
   bool operator==(const TextureInputs&) const = default;
 };
 

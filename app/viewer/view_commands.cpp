@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/viewer/estimate_runner.h"
 #include "app/viewer/exporter.h"
 #include "app/viewer/structure_tiles.h"
 #include "app/viewer/texture_tiles.h"
@@ -76,6 +77,20 @@ bool ViewerApp::saveRecipe(const std::string& path) {
     reportError(e.what());
     return false;
   }
+}
+
+bool ViewerApp::startEstimate(int iterations) {
+  estimator::EstimateOptions o;
+  if (iterations >= 0) o.iterations = iterations;
+  o.timeBudget = 55;
+  o.seed = doc_.seed;
+  std::string error;
+  if (!estimator_->start(doc_.structure, o, error)) {
+    reportError(error);
+    return false;
+  }
+  reportInfo("estimating the parameters of " + doc_.structure + " in the background");
+  return true;
 }
 
 bool ViewerApp::startExport(const std::string& path, int width, int height, double scale) {

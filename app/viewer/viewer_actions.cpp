@@ -94,6 +94,7 @@ void ViewerApp::updateTexture() {
   in.chi = doc_.chi;
   in.epsilon = doc_.epsilon;
   in.seed = doc_.seed;
+  in.scale = doc_.scale;
   texture_->setInputs(in);
 }
 
@@ -125,6 +126,7 @@ bool ViewerApp::setPreset(const std::string& name) {
     doc_.paramsSource = "preset";
     doc_.paramsName = e->name;
     doc_.threshold.reset();
+    doc_.scale.reset();  // an estimate's scale belongs to its parameters
     structure_->resetThreshold();
     applyParams(p, false);
     markEvent("preset", true);
@@ -141,6 +143,7 @@ bool ViewerApp::setParamsFile(const std::string& path) {
     doc_.paramsSource = "file";
     doc_.paramsName = fs::absolute(path).lexically_normal().string();
     doc_.threshold.reset();
+    doc_.scale.reset();  // an estimate's scale belongs to its parameters (set again after loading one)
     structure_->resetThreshold();
     applyParams(p, false);
     markEvent("params", true);

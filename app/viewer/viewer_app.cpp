@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "app/viewer/compositor.h"
+#include "app/viewer/estimate_runner.h"
 #include "app/viewer/exporter.h"
 #include "app/viewer/glfw_window.h"
 #include "app/viewer/imgui_layer.h"
@@ -98,6 +99,7 @@ ViewerApp::ViewerApp(const ViewerOptions& o) : options_(o), start_(std::chrono::
   phase("tiles");
   texture_ = std::make_unique<TextureTiles>(*ctx_, *cache_);
   exporter_ = std::make_unique<Exporter>(o.context);
+  estimator_ = std::make_unique<EstimateRunner>(o.context);
   warmer_ = std::make_unique<VariantWarmer>(*ctx_, o.context);
   panels_ = std::make_unique<Panels>(*this);
   panelsVisible_ = !o.hidePanels;
@@ -125,6 +127,7 @@ ViewerApp::~ViewerApp() {
   if (ctx_) ctx_->waitIdle();
   panels_.reset();
   exporter_.reset();
+  estimator_.reset();
   texture_.reset();
   structure_.reset();
   cache_.reset();
@@ -142,7 +145,7 @@ double ViewerApp::nowMs() const {
 
 bool ViewerApp::idle() const {
   return viewComplete_ && structure_->inFlight() == 0 && texture_->inFlight() == 0 && !texture_->building() &&
-         !texture_->busy() && !exporter_->busy() && screenshotPaths_.empty() && windowShotPaths_.empty();
+         !texture_->busy() && !exporter_->busy() && !estimator_->busy() && screenshotPaths_.empty() && windowShotPaths_.empty();
 }
 
 double ViewerApp::budgetMs() const {
@@ -291,6 +294,19 @@ void ViewerApp::frame() {
   {
     bool failed = false;
     if (auto r = exporter_->takeResult(failed)) failed ? reportError(*r) : reportInfo(*r);
+  }
+  if (auto e = estimator_->take()) {
+    if (e->failed) {
+      reportError(e->message);
+    } else if (setParamsFile(e->paramsFile)) {
+      doc_.scale = e->scale;
+      updateTexture();
+      if (mode_ == ViewMode::Texture) {
+        camera_.scale = e->scale;  // one screen pixel = one texture pixel, as setMode does
+        camera_.snap();
+      }
+      reportInfo(e->message);
+    }
   }
 
   PlanInputs in;

@@ -37,6 +37,7 @@ class Script;
 class StatsLog;
 class Panels;
 class Exporter;
+class EstimateRunner;
 class VariantWarmer;
 struct ViewPlan;
 
@@ -71,6 +72,7 @@ struct ViewerDocument {
   uint32_t seed = 1;
   std::string exemplar, structure;
   int exemplarWidth = 0;
+  std::optional<double> scale;          // the texture's scale when estimated (else 400 / exemplar width)
 };
 
 class ViewerApp {
@@ -111,6 +113,9 @@ class ViewerApp {
   // The `spt render` / `spt synth` / `spt structure render` command that makes the current view.
   std::string copyCommand(const std::string& outName = "");
   bool startExport(const std::string& path, int width, int height, double scale);
+  // "Estimate from exemplar": spt estimate of the exemplar's structure in the background; when it
+  // finishes, its parameter file and scale become the document's (iterations < 0: the default).
+  bool startEstimate(int iterations = -1);
   void reportError(const std::string& message);
   void reportInfo(const std::string& message);
 
@@ -132,6 +137,7 @@ class ViewerApp {
   TextureTiles* textureTiles() { return texture_.get(); }
   TileCache& cache() { return *cache_; }
   Exporter& exporter() { return *exporter_; }
+  EstimateRunner& estimator() { return *estimator_; }
   struct Message {
     std::string text;
     bool error;
@@ -173,6 +179,7 @@ class ViewerApp {
   std::unique_ptr<StatsLog> stats_;
   std::unique_ptr<Panels> panels_;
   std::unique_ptr<Exporter> exporter_;
+  std::unique_ptr<EstimateRunner> estimator_;
   std::unique_ptr<VariantWarmer> warmer_;
   ViewCamera camera_;
   ViewMode mode_ = ViewMode::Binary;
