@@ -260,7 +260,7 @@ EstimateResult estimate(vk::Context& ctx, const Database& db, const StructureInd
   if (res.matches.empty()) throw std::runtime_error("estimate: the database query returned nothing");
   res.timings.queryMs = msSince(t0);
 
-  // The working resolution g: features (the matches' median cell size, R·f exemplar pixels) about
+  // 2. The working resolution g: features (the matches' median cell size, R·f exemplar pixels) about
   // kWorkingFeature pixels across, so that the kWorkingSide² window holds a few dozen of them —
   // but no coarser than leaves the exemplar's short side kMinWorkingSide pixels.
   std::vector<double> cells;
@@ -277,7 +277,7 @@ EstimateResult estimate(vk::Context& ctx, const Database& db, const StructureInd
   const int batch = std::max(16, std::min(64, o.chains * o.proposals));
   Evaluator ev(ctx, db, index, working, res.workingWidth, res.workingHeight, g, origin, batch);
 
-  // 2. Monte Carlo around the matches: as they are, at the exemplar's coverage at three scales, and perturbed.
+  // 3. Monte Carlo around the matches: as they are, at the exemplar's coverage at three scales, and perturbed.
   const auto t1 = Clock::now();
   const float cE = float(res.exemplarCoverage);
   std::vector<Candidate> asIs, pool;
@@ -300,6 +300,41 @@ EstimateResult estimate(vk::Context& ctx, const Database& db, const StructureInd
   }
   ev.evaluate(asIs);
   ev.evaluate(pool);
+  // The integer switches the refinement keeps: for the best kSweepRecords records, every other
+  // tiling (the scale corrected by the sampler's cell factors, so features keep their size) and
+  // every other window shape the mixture allows.
+  {
+    std::vector<size_t> byJ(pool.size());
+    for (size_t i = 0; i < byJ.size(); ++i) byJ[i] = i;
+    std::stable_sort(byJ.begin(), byJ.end(), [&](size_t a, size_t b) { return pool[a].objective < pool[b].objective; });
+    std::vector<int> seen;
+    std::vector<Candidate> sweep;
+    std::vector<int> sweepLineage;
+    for (size_t i : byJ) {
+      if (int(seen.size()) >= kSweepRecords) break;
+      if (std::find(seen.begin(), seen.end(), lineage[i]) != seen.end() || !std::isfinite(pool[i].objective)) continue;
+      seen.push_back(lineage[i]);
+      const Candidate& c = pool[i];
+      for (int t = 0; t < kTilings; ++t) {
+        if (t == c.params.tilingType()) continue;
+        Candidate s = c;
+        s.params.p[0] = float(t);
+        s.scale = c.scale * tilingResolutionFactor(c.params.tilingType()) / tilingResolutionFactor(t);
+        sweep.push_back(s);
+        sweepLineage.push_back(lineage[i]);
+      }
+      for (int w : allowedShapes(c.params.featureMixture())) {
+        if (w == c.params.windowShape()) continue;
+        Candidate s = c;
+        s.params.p[8] = float(w);
+        sweep.push_back(s);
+        sweepLineage.push_back(lineage[i]);
+      }
+    }
+    ev.evaluate(sweep);
+    pool.insert(pool.end(), sweep.begin(), sweep.end());
+    lineage.insert(lineage.end(), sweepLineage.begin(), sweepLineage.end());
+  }
   res.bestMatch = *std::min_element(asIs.begin(), asIs.end(), [](auto& a, auto& b) { return a.objective < b.objective; });
   std::vector<size_t> order(pool.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -337,7 +372,7 @@ EstimateResult estimate(vk::Context& ctx, const Database& db, const StructureInd
     res.referenceBestScale = *std::min_element(fine.begin(), fine.end(), [](auto& a, auto& b) { return a.objective < b.objective; });
   }
 
-  // 3. Metropolis refinement.
+  // 4. Metropolis refinement.
   const auto t2 = Clock::now();
   const int N = o.iterations;
   const double j0 = std::max(res.best.objective, 1e-3);
@@ -379,8 +414,8 @@ EstimateResult estimate(vk::Context& ctx, const Database& db, const StructureInd
     lastStepMs = msSince(ts);
     if (progress) progress(k + 1, N, res.best.objective);
   }
-  // 4. The final choice, on more of the plane: the best of each chain and the overall best, scored
-  // in kFinalWindows windows (the refinement's and others); the lowest mean wins. A candidate that
+  // 5. The final choice, on more of the plane: the best of each chain, the overall best and the
+  // chains' states, scored in all kFinalWindows windows; the lowest mean wins. A candidate that
   // fits one window by chance does not survive this.
   {
     ev.setOrigin(origin.ox, origin.oy);

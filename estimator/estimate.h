@@ -1,22 +1,24 @@
 #pragma once
-// By-example estimation (paper §4; docs/estimator.md, "Estimation"): the PPTBF parameters, scale
-// and threshold of a binary structure.
+// By-example estimation (paper §4; docs/estimator.md §9): the PPTBF parameters, scale and
+// threshold of a binary structure.
 //   1. Query: the exemplar, brought to the database's nearest foreground fraction by
 //      morphological erosion or dilation (or at its own coverage), is described and the FLANN
 //      index gives the top K records (each at a downsampling factor f: scale 1/f world units per
 //      exemplar pixel).
-//   2. Monte Carlo: each record is evaluated at the exemplar's coverage, at three scales and with
-//      random perturbations of its continuous parameters.
-//   3. Metropolis refinement: `chains` chains from the best distinct starting points; each step
-//      proposes `proposals` moves per chain (one device batch for all), the chain moves to its best
-//      proposal with the Metropolis rule at an annealed temperature; the step sizes shrink.
-// The objective J is the L2 distance, in the index space of the database's descriptor
-// (coverage × 4 included), between the exemplar and the candidate's binary, both at the working
-// factor g (the top record's f): the exemplar downsampled by g, the candidate rendered on the
-// device at scale·g world units per pixel in a window of at most kWorkingSide² pixels at a fixed
-// place of the plane, thresholded at its own foreground fraction. Every random choice is a hash of
-// (seed, stage, chain, step, proposal, parameter): a fixed seed and iteration count give the same
-// estimate on any run.
+//   2. Working resolution g: the matches' median cell size about kWorkingFeature pixels.
+//   3. Monte Carlo: each record at the exemplar's coverage at three scales, and perturbed.
+//   4. Metropolis refinement: `chains` chains from the best distinct starting points; each step
+//      proposes `proposals` moves per chain (one device batch for all) in the next of
+//      kFinalWindows windows of the plane; a chain moves to its best proposal with the Metropolis
+//      rule at an annealed temperature; the step sizes shrink.
+//   5. Final choice: the chains' best and current states scored in all kFinalWindows windows.
+// The objective J: the L2 distance, in the index space of the database's descriptor (coverage × 4
+// included), between the exemplar (majority-downsampled by g) and the candidate's binary
+// (rendered on the device at scale·g world units per pixel in a window of at most kWorkingSide²,
+// thresholded at its own foreground fraction), plus kGranulometryWeight × the earth mover's
+// distances of their component-area distributions (both phases; structure_distance.h). Every
+// random choice is a hash of (seed, stage, chain, step, proposal, parameter): a fixed seed and
+// iteration count give the same estimate on any run.
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -39,6 +41,7 @@ namespace spt::estimator {
 inline constexpr int kWorkingSide = 96;    // the candidates' render window, at most (pixels)
 inline constexpr int kMinWorkingSide = 96;
 inline constexpr double kWorkingFeature = 16;  // feature size at the working resolution (pixels), about
+inline constexpr int kSweepRecords = 3;        // records whose tiling and window shape are swept
 inline constexpr double kGranulometryWeight = 1.0;  // J = descriptor distance + this · (G_bg + G_fg)
 inline constexpr int kFinalWindows = 4;     // windows the finalists (and the reported distances) are scored in  // the exemplar's short side at the working factor, at least
 inline constexpr int kMinExemplarSide = 32;

@@ -191,6 +191,8 @@ const std::vector<std::pair<std::string, Canon>>& publishedCanon() {
 
 }  // namespace
 
+double tilingResolutionFactor(int tiling) { return resolutionFactor(tiling); }
+
 uint64_t sampleHash(uint64_t seed, uint64_t index, uint32_t stream, uint32_t attempt) {
   uint64_t h = mix64(seed ^ 0x5b1e5a3d9c2f7e11ull);
   h = mix64(h ^ (index * 0x9e3779b97f4a7c15ull));

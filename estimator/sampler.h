@@ -65,6 +65,10 @@ std::optional<std::string> nearPublished(const pptbf::Params& params);
 double publishedDistance(const pptbf::Params& params, std::string* nearestName = nullptr);
 inline constexpr double kPublishedMargin = 0.1;
 
+// The sampler's cell size factor of a tiling (sub-divided tessellations have smaller features for
+// the same resolution): the estimator keeps the feature size when it changes a record's tiling.
+double tilingResolutionFactor(int tiling);
+
 // Hash helpers (exposed for tests): a 64-bit mix of the inputs, and a uniform double in [0, 1)
 // on the 2^-24 grid.
 uint64_t sampleHash(uint64_t seed, uint64_t index, uint32_t stream, uint32_t attempt = 0);
