@@ -379,7 +379,7 @@ EstimateResult estimate(vk::Context& ctx, const Database& db, const StructureInd
   std::vector<Candidate> chainBest = chain;
   double lastStepMs = 0;
   for (int k = 0; k < N; ++k) {
-    if (o.timeBudget > 0 && (msSince(t0) + 1.5 * lastStepMs) / 1000.0 > o.timeBudget) {
+    if (o.timeBudget > 0 && (msSince(o.budgetStart.value_or(t0)) + 1.5 * lastStepMs) / 1000.0 > o.timeBudget) {
       res.stoppedByTime = true;
       break;
     }

@@ -19,6 +19,7 @@
 // distances of their component-area distributions (both phases; structure_distance.h). Every
 // random choice is a hash of (seed, stage, chain, step, proposal, parameter): a fixed seed and
 // iteration count give the same estimate on any run.
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -53,6 +54,9 @@ struct EstimateOptions {
   int k = 16;
   int iterations = 40;        // Metropolis steps
   double timeBudget = 0;      // seconds for the whole estimate (0 = none); checked between steps
+  // Where the budget counts from (default: the call of estimate()); the CLI gives its own start,
+  // so that loading the database counts too.
+  std::optional<std::chrono::steady_clock::time_point> budgetStart;
   uint64_t seed = 1;
   int chains = 4, proposals = 6;
   int monteCarlo = 3;         // random perturbations per database match

@@ -159,9 +159,11 @@ estimator::PackedImage loadEstimateStructure(const fs::path& file, bool quiet) {
 }
 
 EstimateOutcome runEstimateJob(vk::Context& ctx, const estimator::PackedImage& s, const std::string& structureName,
-                               const std::string& dbArg, const estimator::EstimateOptions& o, bool quiet,
+                               const std::string& dbArg, const estimator::EstimateOptions& options, bool quiet,
                                const estimator::EstimateProgress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
+  estimator::EstimateOptions o = options;
+  if (!o.budgetStart) o.budgetStart = t0;  // the database's loading counts too
   std::string dbPath = dbArg;
   if (!dbPath.empty()) {
     std::error_code ec;
@@ -295,7 +297,8 @@ void addEstimateCommand(CLI::App& app, Globals& g) {
   addEstimateOptions(*cmd, a->e);
   cmd->add_option("--out", a->e.out, "Output directory: params.txt, estimate.json, structure.png, comparison.png")->required();
   cmd->callback([a, &g] {
-    const estimator::EstimateOptions o = estimateOptionsFrom(a->e);
+    estimator::EstimateOptions o = estimateOptionsFrom(a->e);
+    o.budgetStart = std::chrono::steady_clock::now();  // the budget covers the whole command
     io::StagedDirectory out(a->e.out, {"params.txt", "estimate.json", "structure.png", "comparison.png"}, {a->e.structure});
     const estimator::PackedImage s = loadEstimateStructure(a->e.structure, g.quiet);
     vk::Context ctx(contextOptions(g));

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "app/viewer/compositor.h"
+#include "app/viewer/estimate_runner.h"
 #include "app/viewer/exporter.h"
 #include "app/viewer/glfw_window.h"
 #include "app/viewer/imgui_layer.h"
@@ -62,12 +63,7 @@ std::pair<std::string, std::string> ViewerApp::paramsForCommands() {
   // The edited set, saved once per content (its threshold line is the file's own: an override
   // travels as --threshold).
   const std::string text = doc_.params.toText();
-  const char* xdg = std::getenv("XDG_CACHE_HOME");
-  const char* home = std::getenv("HOME");
-  fs::path dir = xdg && *xdg ? fs::path(xdg) / "spt" / "view" : home && *home ? fs::path(home) / ".cache" / "spt" / "view"
-                                                                            : fs::temp_directory_path() / "spt-view";
-  std::error_code ec;
-  fs::create_directories(dir, ec);
+  const fs::path dir = viewerCacheDirectory();
   const fs::path file = dir / ("params-" + synthesis::textHash(text) + ".txt");
   if (!fs::exists(file)) {
     try {
