@@ -159,6 +159,11 @@ TEST(EstimateCli, SynthEstimateRefusesHandGivenParameters) {
     expectInputError(args, "--estimate");
     EXPECT_FALSE(fs::exists(o));
   }
+  // The estimate's options without --estimate are refused, not ignored.
+  expectInputError({"synth", "--exemplar", kData + "asphalt/exemplar.png", "--structure", kData + "asphalt/structure.png",
+                    "--params", kData + "asphalt/pptbf_params.txt", "--size", "64x64", "--iterations", "3", "--out", o.string()},
+                   "--iterations is an option of --estimate");
+  EXPECT_FALSE(fs::exists(o));
 }
 
 TEST(EstimateCli, BadInputsGiveOneLineAndWriteNothing) {

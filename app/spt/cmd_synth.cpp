@@ -189,6 +189,9 @@ void runSynth(const SynthArgs& a, const Globals& g, CLI::App* cmd) {
   synthesis::Recipe recipe;
   synthesis::SessionInputs in;
   const bool fromRecipe = !a.recipe.empty();
+  if (!a.estimate && !fromRecipe)
+    for (const char* opt : {"--db", "--k", "--iterations", "--time-budget", "--query-coverage", "--reference-params", "--reference-scale"})
+      if (cmd->count(opt) > 0) throw InputError(std::string(opt) + " is an option of --estimate (give --estimate, or leave it out)");
   if (fromRecipe) {
     for (const char* opt : {"--exemplar", "--map", "--structure", "--params", "--preset", "--size", "--origin", "--scale",
                             "--threshold", "--chi", "--epsilon", "--seed", "--tile", "--passes-coarse", "--db", "--k",
