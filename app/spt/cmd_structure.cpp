@@ -236,6 +236,27 @@ void runAnalyze(const AnalyzeArgs& a, const Globals& g) {
 }
 
 // ---- structure make ----------------------------------------------------------------------------
+}  // namespace
+
+structure::MadeStructure makeCheckedStructure(const std::string& photoFile, const structure::MakeOptions& o) {
+  int alpha = -1;
+  const io::Image photo = structure::readInputImage(photoFile, &alpha);
+  structure::checkImageShape(photo, photoFile, alpha);
+  checkMemoryBudget(uint64_t(photo.width) * photo.height * 40, "a " + std::to_string(photo.width) + "x" +
+                                                                  std::to_string(photo.height) + " photo");
+  const Grid<float> lum = structure::luminance(photo.pixels.data(), photo.width, photo.height, photo.channels, true);
+  const auto [lo, hi] = std::minmax_element(lum.data.begin(), lum.data.end());
+  if (*lo == *hi) throw InputError(photoFile + ": the photo is uniform (one grey level); there is no structure to find");
+  structure::MadeStructure made = structure::makeStructure(lum, o);
+  std::size_t fg = 0;
+  for (uint8_t v : made.structure.data) fg += v;
+  if (fg == 0 || fg == made.structure.size())
+    throw InputError(photoFile + ": the structure came out " + (fg ? "all white" : "all black") +
+                     " (try a smaller --clean or another --method)");
+  return made;
+}
+
+namespace {
 
 struct MakeArgs {
   std::string exemplar, out, method = "otsu", foreground = "minority";
@@ -256,21 +277,7 @@ void runMake(const MakeArgs& a, const Globals& g) {
   o.cleanRadius = a.clean;
   o.invert = a.invert;
   io::checkWritable(a.out, {a.exemplar});
-
-  int alpha = -1;
-  const io::Image photo = structure::readInputImage(a.exemplar, &alpha);
-  structure::checkImageShape(photo, a.exemplar, alpha);
-  checkMemoryBudget(uint64_t(photo.width) * photo.height * 40, "a " + std::to_string(photo.width) + "x" +
-                                                                  std::to_string(photo.height) + " photo");
-  const Grid<float> lum = structure::luminance(photo.pixels.data(), photo.width, photo.height, photo.channels, true);
-  const auto [lo, hi] = std::minmax_element(lum.data.begin(), lum.data.end());
-  if (*lo == *hi) throw InputError(a.exemplar + ": the photo is uniform (one grey level); there is no structure to find");
-  const structure::MadeStructure made = structure::makeStructure(lum, o);
-  std::size_t fg = 0;
-  for (uint8_t v : made.structure.data) fg += v;
-  if (fg == 0 || fg == made.structure.size())
-    throw InputError(a.exemplar + ": the structure came out " + (fg ? "all white" : "all black") +
-                     " (try a smaller --clean or another --method)");
+  const structure::MadeStructure made = makeCheckedStructure(a.exemplar, o);
   structure::writeStructure(a.out, made.structure);
   if (!g.quiet)
     std::fprintf(stderr, "spt: structure %dx%d from %s: luminance threshold %.4f, foreground = %s pixels, %.1f %% -> %s\n",

@@ -157,13 +157,7 @@ void runEstimatingSynth(const SynthArgs& a, const Globals& g) {
   io::StagedDirectory out(a.out, names, inputs);
   fs::path structurePath = a.structure, finalStructure;
   if (a.structure.empty()) {
-    int alpha = -1;
-    const io::Image photo = structure::readInputImage(a.exemplar, &alpha);
-    structure::checkImageShape(photo, a.exemplar, alpha);
-    const structure::Grid<float> lum = structure::luminance(photo.pixels.data(), photo.width, photo.height, photo.channels, true);
-    const auto [lo, hi] = std::minmax_element(lum.data.begin(), lum.data.end());
-    if (*lo == *hi) throw InputError(a.exemplar + ": the photo is uniform (one grey level); there is no structure to find");
-    const structure::MadeStructure made = structure::makeStructure(lum, {});
+    const structure::MadeStructure made = makeCheckedStructure(a.exemplar, {});
     structurePath = out.file(kMadeStructure);
     finalStructure = io::absolutePath(out.target() / kMadeStructure);
     structure::writeStructure(structurePath, made.structure);

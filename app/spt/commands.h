@@ -5,6 +5,7 @@
 #include <string>
 
 #include "app/spt/cli_common.h"
+#include "engine/structure/structure_make.h"
 
 namespace spt::cli {
 
@@ -20,5 +21,9 @@ void addDbCommand(CLI::App& app, Globals& globals);
 void addEstimateCommand(CLI::App& app, Globals& globals);
 
 std::string unknownPresetMessage(const std::string& name);
+
+// `spt structure make`'s job with its checks (one-line InputError: unreadable, uniform, one-colour
+// result), without writing: also `spt synth --estimate`'s structure when none is given.
+structure::MadeStructure makeCheckedStructure(const std::string& photo, const structure::MakeOptions& options);
 
 }  // namespace spt::cli
