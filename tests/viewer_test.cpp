@@ -312,7 +312,7 @@ TEST_F(ViewerTest, ResizeMinimizeRestoreKeepTheView) {
   view("wait-idle 90000\nresize 200 150\nwait-frames 3\nwait-idle 90000\nscreenshot " + (d / "small.png").string() +
            "\nminimize\nwait-frames 5\nmark minimized\nset threshold 0.4\nwait-frames 5\nrestore\nwait-frames 3\n"
            "wait-idle 90000\nscreenshot " + (d / "restored.png").string() + "\nquit\n",
-       {"--size", "320x240", "--preset", "cells/stones_seg_scrop"});
+       {"--size", "320x240", "--preset", "cells/stones_seg_scrop", "--stats", (d / "stats.jsonl").string()});
   EXPECT_GE(wm.mapped(), 1);
   EXPECT_EQ(wm.iconified(), 1);
   wm.stop();
