@@ -9,8 +9,8 @@
 
 #include "engine/pptbf/field_renderer.h"
 #include "engine/pptbf/normalize.h"
+#include "engine/structure/edt_reference.h"
 #include "engine/structure/grid.h"
-#include "engine/structure/structure_make.h"
 #include "engine/structure/structure_pipeline.h"
 #include "estimator/descriptor_pass.h"
 #include "estimator/sampler.h"
@@ -222,22 +222,32 @@ PackedImage morphToNearestLevel(const PackedImage& exemplar, const Database& db,
   double level = db.header.levelFractions[0];
   for (uint32_t l = 0; l < db.header.levels; ++l)
     if (std::fabs(db.header.levelFractions[l] - c) < std::fabs(level - c)) level = db.header.levelFractions[l];
+  // One exact squared EDT serves every radius (structure_make.h's dilateDisk / erodeDisk with a
+  // disc of radius r keep the pixels with d² ≤ r², resp. foreground with d² > r², of that EDT).
+  const bool grow = c < level;
   const structure::Binary grid = toGrid(exemplar);
-  PackedImage best = exemplar;
+  structure::Binary seeds = grid;
+  if (!grow)
+    for (uint8_t& v : seeds.data) v = v ? 0 : 1;
+  const structure::Grid<int64_t> d2 = structure::squaredEdt(seeds);
+  auto kept = [&](size_t k, int r) { return grow ? d2.data[k] <= int64_t(r) * r : grid.data[k] && d2.data[k] > int64_t(r) * r; };
+  const double n = double(grid.size());
   double bestGap = std::fabs(c - level);
   int bestR = 0;
-  const bool grow = c < level;
   for (int r = 1; r <= 32; ++r) {
-    const structure::Binary m = grow ? structure::dilateDisk(grid, r) : structure::erodeDisk(grid, r);
-    const PackedImage p = fromGrid(m);
-    const double cm = coverageOf(p);
+    size_t count = 0;
+    for (size_t k = 0; k < grid.size(); ++k) count += kept(k, r) ? 1 : 0;
+    const double cm = double(count) / n;
     const double gap = std::fabs(cm - level);
-    if (gap < bestGap) best = p, bestGap = gap, bestR = grow ? r : -r;
+    if (gap < bestGap) bestGap = gap, bestR = r;
     if (grow ? cm >= level : cm <= level) break;
     if (cm <= 0.0 || cm >= 1.0) break;
   }
-  if (radius) *radius = bestR;
-  return best;
+  if (radius) *radius = grow ? bestR : -bestR;
+  if (bestR == 0) return exemplar;
+  structure::Binary out(grid.width, grid.height);
+  for (size_t k = 0; k < grid.size(); ++k) out.data[k] = kept(k, bestR) ? 1 : 0;
+  return fromGrid(out);
 }
 
 EstimateResult estimate(vk::Context& ctx, const Database& db, const StructureIndex& index, const PackedImage& exemplar,

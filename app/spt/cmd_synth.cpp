@@ -169,7 +169,7 @@ void runEstimatingSynth(const SynthArgs& a, const Globals& g) {
   const estimator::PackedImage s = loadEstimateStructure(structurePath, g.quiet);
   vk::Context ctx(contextOptions(g));
   const EstimateOutcome e = runEstimateJob(ctx, s, a.structure.empty() ? a.out + "/" + kMadeStructure : a.structure, a.est.db, eo, g.quiet);
-  writeEstimateFiles(ctx, out.tempPath(), s, e, kEstimateFiles);
+  writeEstimateFiles(out.tempPath(), s, e, kEstimateFiles);
   b.structure(structurePath);
   b.estimated(e.final.params.toText(), e.json.dump(), out.target() / kEstimateFiles.json);
   b.scale(e.final.scale);

@@ -140,11 +140,8 @@ estimator::PackedImage loadEstimateStructure(const fs::path& file, bool quiet) {
       throw InputError(name + ": the structure is all one colour (all " +
                        std::string(what.find("no foreground") != std::string::npos ? "black" : "white") +
                        "): there is no structure to estimate");
-    // Not a binary image: binarize it as `spt structure make` does by default.
-    const structure::Grid<float> lum = structure::luminance(im.pixels.data(), im.width, im.height, im.channels, true);
-    const auto [lo, hi] = std::minmax_element(lum.data.begin(), lum.data.end());
-    if (*lo == *hi) throw InputError(name + ": the image is uniform (one grey level); there is no structure to estimate");
-    const structure::MadeStructure made = structure::makeStructure(lum, {});
+    // Not a binary image: binarize it as `spt structure make` does by default (its checks too).
+    const structure::MadeStructure made = makeCheckedStructure(name, {});
     b = made.structure;
     if (!quiet)
       std::fprintf(stderr, "spt: %s is not a binary structure: binarized as `spt structure make` does (Otsu threshold %.4f, "
@@ -196,8 +193,8 @@ EstimateOutcome runEstimateJob(vk::Context& ctx, const estimator::PackedImage& s
   const nlohmann::json checkFinal = checkStatistic(ex, e.final.binary, s.width, s.height);
   const double dFinal = checkFinal["structure_distance"].get<double>();
   const estimator::Candidate& bm = e.result.bestMatch;
-  const std::vector<uint8_t> matchBin = estimator::renderOwnThreshold(ctx, bm.params, bm.scale, s.width, s.height);
-  const nlohmann::json checkMatch = checkStatistic(ex, matchBin, s.width, s.height);
+  e.matchBinary = estimator::renderOwnThreshold(ctx, bm.params, bm.scale, s.width, s.height);
+  const nlohmann::json checkMatch = checkStatistic(ex, e.matchBinary, s.width, s.height);
   const double dMatch = checkMatch["structure_distance"].get<double>();
   nlohmann::json reference;
   if (e.result.referenceNatural) {
@@ -261,7 +258,7 @@ EstimateOutcome runEstimateJob(vk::Context& ctx, const estimator::PackedImage& s
   return e;
 }
 
-void writeEstimateFiles(vk::Context& ctx, const fs::path& dir, const estimator::PackedImage& s, const EstimateOutcome& e,
+void writeEstimateFiles(const fs::path& dir, const estimator::PackedImage& s, const EstimateOutcome& e,
                         const EstimateFileNames& names) {
   const int W = s.width, H = s.height;
   io::writeTextFile(dir / names.params, e.final.params.toText());
@@ -270,8 +267,7 @@ void writeEstimateFiles(vk::Context& ctx, const fs::path& dir, const estimator::
   for (size_t i = 0; i < bin.size(); ++i) bin[i] = e.final.binary[i] ? 255 : 0;
   io::writeGray8BottomUp(dir / names.structure, W, H, bin);
   // comparison.png: exemplar | best database match | refined, 8 grey pixels apart.
-  const estimator::Candidate& bm = e.result.bestMatch;
-  const std::vector<uint8_t> match = estimator::renderOwnThreshold(ctx, bm.params, bm.scale, W, H);
+  const std::vector<uint8_t>& match = e.matchBinary;
   const std::vector<uint8_t> ex = unpack(s);
   const int gap = 8, CW = 3 * W + 2 * gap;
   std::vector<uint8_t> sheet(size_t(CW) * H, 128);
@@ -303,7 +299,7 @@ void addEstimateCommand(CLI::App& app, Globals& g) {
     const estimator::PackedImage s = loadEstimateStructure(a->e.structure, g.quiet);
     vk::Context ctx(contextOptions(g));
     const EstimateOutcome e = runEstimateJob(ctx, s, a->e.structure, a->e.db, o, g.quiet);
-    writeEstimateFiles(ctx, out.tempPath(), s, e);
+    writeEstimateFiles(out.tempPath(), s, e);
     out.commit();
     if (!g.quiet) std::fprintf(stderr, "spt: wrote %s/{params.txt,estimate.json,structure.png,comparison.png}\n", a->e.out.c_str());
   });

@@ -32,6 +32,7 @@ estimator::PackedImage loadEstimateStructure(const std::filesystem::path& file, 
 struct EstimateOutcome {
   estimator::EstimateResult result;
   estimator::FinalStructure final;
+  std::vector<uint8_t> matchBinary;  // the best database match at the exemplar's size (its own threshold)
   nlohmann::json json;  // estimate.json
 };
 
@@ -44,7 +45,7 @@ struct EstimateFileNames {
   std::string params = "params.txt", json = "estimate.json", structure = "structure.png", comparison = "comparison.png";
 };
 // The four files into `dir` (a staging directory).
-void writeEstimateFiles(vk::Context& ctx, const std::filesystem::path& dir, const estimator::PackedImage& structure,
+void writeEstimateFiles(const std::filesystem::path& dir, const estimator::PackedImage& structure,
                         const EstimateOutcome& e, const EstimateFileNames& names = {});
 
 void addEstimateCommand(CLI::App& app, Globals& g);
