@@ -143,10 +143,12 @@ double ViewerApp::nowMs() const {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count();
 }
 
-bool ViewerApp::idle() const {
+bool ViewerApp::viewSettled() const {
   return viewComplete_ && structure_->inFlight() == 0 && texture_->inFlight() == 0 && !texture_->building() &&
-         !texture_->busy() && !exporter_->busy() && !estimator_->busy() && screenshotPaths_.empty() && windowShotPaths_.empty();
+         !texture_->busy() && !exporter_->busy() && screenshotPaths_.empty() && windowShotPaths_.empty();
 }
+
+bool ViewerApp::idle() const { return viewSettled() && !estimator_->busy(); }
 
 double ViewerApp::budgetMs() const {
   if (options_.budgetMs > 0) return options_.budgetMs;
@@ -381,8 +383,9 @@ void ViewerApp::frame() {
     stats_->frame(f);
   }
   ++frame_;
-  // Nothing to do and nobody waiting: sleep until an event instead of spinning.
-  if (idle() && !script_ && !interacting_) glfwWaitEventsTimeout(0.25);
+  // Nothing to do and nobody waiting: sleep until an event instead of spinning (also while an
+  // estimate runs on its thread: the frames would only take CPU from it; its progress shows at 4 Hz).
+  if (viewSettled() && !script_ && !interacting_) glfwWaitEventsTimeout(0.25);
 }
 
 }  // namespace spt::viewer

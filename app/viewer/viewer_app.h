@@ -125,7 +125,7 @@ class ViewerApp {
   ViewMode mode() const { return mode_; }
   const ViewerDocument& document() const { return doc_; }
   bool viewComplete() const { return viewComplete_; }
-  bool idle() const;  // the view is complete and nothing is in flight
+  bool idle() const;  // the view is complete and nothing is in flight (an estimate included)
   bool panelsVisible() const { return panelsVisible_; }
   void togglePanels() { panelsVisible_ = !panelsVisible_; }
   double nowMs() const;
@@ -152,6 +152,7 @@ class ViewerApp {
 
  private:
   void frame();
+  bool viewSettled() const;  // idle() but for a running estimate
   void handleInput();
   void handleResize();
   void schedule(ViewPlan& plan);
