@@ -3,6 +3,7 @@
 // Comments cite docs/pptbf-spec.md sections. The GLSL port (shaders/include/pptbf_*.glsl) mirrors
 // these functions one by one, with the same names.
 #include "engine/pptbf/reference.h"
+#include "engine/pptbf/transition.h"
 
 #include <algorithm>
 #include <cmath>
@@ -623,10 +624,15 @@ float cellularWindow(const Model& m, const Points& pts, int k, float x, float y,
     return std::clamp(cv, 0.0f, 1.0f);
 }
 
-// §5.2 overlapping window g: clamped exponential / triangle / rectangle profile of the p-norm radius.
-float overlappingWindow(const Model& m, float ddx, float ddy) {
+// §5.2 the p-norm radius rp of the overlapping window (the ordered distance D_r of a transition).
+float windowRadius(const Model& m, float ddx, float ddy) {
     float rp = pnorm(ddx, ddy, m.wnorm);
     if (m.wnorm > 2.0f) rp = ((m.wnorm - 2.0f) * std::max(std::fabs(ddx), std::fabs(ddy))) + ((1.0f - (m.wnorm - 2.0f)) * rp);
+    return rp;
+}
+
+// §5.2 overlapping window profile g: clamped exponential / triangle / rectangle of the radius rp.
+float windowProfile(const Model& m, float rp) {
     const float F = m.footprint;
     float g;
     if (m.shape == 0 || m.shape == 1)
@@ -637,6 +643,9 @@ float overlappingWindow(const Model& m, float ddx, float ddy) {
         g = 1.0f - rp / F;
     return std::clamp(g, 0.0f, 1.0f);
 }
+
+// §5.2 overlapping window g.
+float overlappingWindow(const Model& m, float ddx, float ddy) { return windowProfile(m, windowRadius(m, ddx, ddy)); }
 
 // §6.2 stringedGabor: one kernel at offset (δx, δy) in cell units, angle a, decay σ.
 // Returns ff (stripe profile) and G = exp(−dist), dwin = max(0, 1 − dist).
@@ -944,6 +953,181 @@ std::vector<float> renderField(const Params& params, const Window& window, std::
         for (int t = 0; t < nthreads; ++t) pool.emplace_back(work, t);
         for (auto& th : pool) th.join();
     }
+    return field;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Transitions (transition.h; docs/transitions.md): the interpolated PPTBF of (A, B) at t.
+// shaders/include/pptbf_transition.glsl mirrors this section function by function.
+namespace {
+
+float transitionMix(float a, float b, float t) { return (a * (1.0f - t)) + (b * t); }
+float lerpKept(float a, float b, float t) { return a == b ? a : transitionMix(a, b, t); }
+float derivedKept(float pa, float pb, float da, float db, float t, float computed) {
+    if (pa == pb || t == 0.0f) return da;
+    if (t == 1.0f) return db;
+    return computed;
+}
+
+struct RawParams {  // the parameters behind derived constants
+    float aniso, phase, thickness;
+};
+RawParams rawParams(const Params& p) { return {p.featureAniso(), p.featurePhaseRadians(), p.featureThickness()}; }
+
+// Side s's model at t: its integer switches and coordinate constants, the floats interpolated.
+Model transitionModel(const Model& s, const Model& a, const Model& b, RawParams ra, RawParams rb, float t) {
+    Model r = s;
+    r.jitter = lerpKept(a.jitter, b.jitter, t);
+    r.larp = lerpKept(a.larp, b.larp, t);
+    r.wnorm = lerpKept(a.wnorm, b.wnorm, t);
+    r.wsmooth = lerpKept(a.wsmooth, b.wsmooth, t);
+    r.wblend = lerpKept(a.wblend, b.wblend, t);
+    r.sigwcell = lerpKept(a.sigwcell, b.sigwcell, t);
+    r.expSig = derivedKept(a.sigwcell, b.sigwcell, a.expSig, b.expSig, t, std::exp(-1.0f * r.sigwcell));
+    r.fnorm = lerpKept(a.fnorm, b.fnorm, t);
+    r.correl = lerpKept(a.correl, b.correl, t);
+    r.sigcos = lerpKept(a.sigcos, b.sigcos, t);
+    r.sigcosvar = lerpKept(a.sigcosvar, b.sigcosvar, t);
+    r.curvature = lerpKept(a.curvature, b.curvature, t);
+    r.orientation = lerpKept(a.orientation, b.orientation, t);
+    const float aniso = lerpKept(ra.aniso, rb.aniso, t);
+    r.pow2aniso = derivedKept(ra.aniso, rb.aniso, a.pow2aniso, b.pow2aniso, t, std::exp2(aniso));
+    const float phase = lerpKept(ra.phase, rb.phase, t);
+    r.cosPhase = derivedKept(ra.phase, rb.phase, a.cosPhase, b.cosPhase, t, std::cos(phase));
+    r.sinPhase = derivedKept(ra.phase, rb.phase, a.sinPhase, b.sinPhase, t, std::sin(phase));
+    const float thick = lerpKept(ra.thickness, rb.thickness, t);
+    r.thickExp = derivedKept(ra.thickness, rb.thickness, a.thickExp, b.thickExp, t, 1.0f / (0.0001f + thick));
+    return r;
+}
+
+// One side's geometry: its ranked points (in rank order), label, cellular value, radii, J.
+struct SideGeometry {
+    float x = 0, y = 0;
+    int npp = 0;
+    float label = 0.0f, cv = 0.0f;
+    float rp[kMaxNeighbours];
+    int J[kMaxNeighbours];
+    Points ranked;
+};
+
+void sideGeometry(const Model& m, float x, float y, SideGeometry& g) {
+    g.x = x;
+    g.y = y;
+    Points pts;
+    distribute(m, x, y, pts);
+    if (pts.n == 0) return;
+    int mink[kMaxNeighbours];
+    g.npp = rankNeighbours(m, pts, x, y, mink);
+    Prng pr;
+    const int k0 = mink[0];
+    pr.seed(seedKey(pts.px[k0] * 12.0f + 7.0f, m.negativeKeys), seedKey(pts.py[k0] * 12.0f + 1.0f, m.negativeKeys), 0);
+    g.label = std::max(0.5f * pr.next() + 0.5f, 0.0f);
+    g.ranked.n = g.npp;
+    for (int r = 0; r < g.npp; ++r) {
+        const int k = mink[r];
+        pr.seed(seedKey(pts.px[k] * 12.0f + 7.0f, m.negativeKeys), seedKey(pts.py[k] * 12.0f + 1.0f, m.negativeKeys), 0);
+        const float alpha0 = m.dalpha * (pr.next() * 0.5f + 0.5f);
+        g.J[r] = m.jmin + static_cast<int>(static_cast<float>(m.jmax - m.jmin) * (0.5f * pr.next() + 0.5f));
+        if (r == 0 && m.wblend != 0.0f) g.cv = cellularWindow(m, pts, k, x, y, alpha0);
+        g.rp[r] = windowRadius(m, x - pts.px[k], y - pts.py[k]);
+        g.ranked.px[r] = pts.px[k];
+        g.ranked.py[r] = pts.py[k];
+        g.ranked.cx[r] = pts.cx[k];
+        g.ranked.cy[r] = pts.cy[k];
+        g.ranked.dx[r] = pts.dx[k];
+        g.ranked.dy[r] = pts.dy[k];
+    }
+}
+
+// The shared window weights W_r: interpolated radius and cellular value, each side's profile.
+int sharedWindows(const Model& ma, const Model& mb, const SideGeometry& A, const SideGeometry& B, float t, float* W) {
+    const int n = std::max(A.npp, B.npp);
+    float c1 = 0.0f;
+    if (ma.wblend != 0.0f) {
+        const float cv = transitionMix(A.cv, B.cv, t);
+        c1 = (ma.wblend * (std::exp((cv - 1.0f) * ma.sigwcell) - ma.expSig)) / (1.0f - ma.expSig);
+    }
+    for (int r = 0; r < n; ++r) {
+        const bool inA = r < A.npp, inB = r < B.npp;
+        const float rp = inA && inB ? transitionMix(A.rp[r], B.rp[r], t) : (inA ? A.rp[r] : B.rp[r]);
+        const float ga = inA ? windowProfile(ma, rp) : 0.0f;
+        const float gb = inB ? windowProfile(mb, rp) : 0.0f;
+        const float g = transitionMix(ga, gb, t);
+        W[r] = (r == 0 ? c1 : 0.0f) + (1.0f - ma.wblend) * g;
+    }
+    return n;
+}
+
+// §6, §5.5 one side's value under the shared windows.
+float sideValue(const Model& m, const SideGeometry& g, const float* W) {
+    if (g.npp == 0) return 0.0f;
+    MixtureState st;
+    float winsum = 0.0f;
+    const bool selecting = m.mixture == 3 || m.mixture == 4;
+    for (int r = 0; r < g.npp; ++r) {
+        winsum = winsum + W[r];
+        if (!selecting && W[r] == 0.0f) continue;
+        const float feat = mixture(m, g.ranked, r, g.J[r], g.x, g.y, st);
+        if (!selecting) st.vv = st.vv + W[r] * feat;
+    }
+    float vv = st.vv;
+    if (!selecting && m.shape == 0 && winsum > 0.0f) vv = vv / winsum;
+    return std::max(vv, 0.0f);
+}
+
+struct TransitionModels {
+    Model a, b;
+    RawParams ra, rb;
+};
+
+PixelValue transitionPixel(const TransitionModels& tm, const PlaneBlocks& pa, const PlaneBlocks& pb, int i, int j, float t) {
+    const Model ma = transitionModel(tm.a, tm.a, tm.b, tm.ra, tm.rb, t);
+    const Model mb = transitionModel(tm.b, tm.a, tm.b, tm.ra, tm.rb, t);
+    float xa, ya, xb, yb;
+    modelCoordinates(ma, pa, i, j, xa, ya);
+    modelCoordinates(mb, pb, i, j, xb, yb);
+    SideGeometry A, B;
+    sideGeometry(ma, xa, ya, A);
+    sideGeometry(mb, xb, yb, B);
+    float W[kMaxNeighbours];
+    sharedWindows(ma, mb, A, B, t, W);
+    const float va = sideValue(ma, A, W);
+    const float vb = sideValue(mb, B, W);
+    return {transitionMix(va, vb, t), t < 0.5f ? A.label : B.label};
+}
+
+}  // namespace
+
+PixelValue evaluateTransitionPixel(const Params& a, const PlaneBlocks& blocksA, const Params& b,
+                                   const PlaneBlocks& blocksB, int i, int j, float t, const ReferenceOptions& options) {
+    const TransitionModels tm{makeModel(a, options), makeModel(b, options), rawParams(a), rawParams(b)};
+    return transitionPixel(tm, blocksA, blocksB, i, j, t);
+}
+
+std::vector<float> renderTransitionField(const Params& a, const Params& b, const Window& window,
+                                         const std::vector<float>& t, std::vector<float>* labels,
+                                         const RenderOptions& options) {
+    const PlaneBlocks pa = makePlaneBlocks(a, window), pb = makePlaneBlocks(b, window);
+    const TransitionModels tm{makeModel(a, options.reference), makeModel(b, options.reference), rawParams(a), rawParams(b)};
+    const int W = window.width, H = window.height;
+    if (t.size() != size_t(W) * size_t(H)) throw std::invalid_argument("renderTransitionField: t has the wrong size");
+    std::vector<float> field(size_t(W) * size_t(H));
+    if (labels) labels->assign(field.size(), 0.0f);
+    int nthreads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
+    nthreads = std::clamp(nthreads, 1, std::max(1, H));
+    auto work = [&](int th) {
+        for (int j = th; j < H; j += nthreads)
+            for (int i = 0; i < W; ++i) {
+                const size_t idx = size_t(i) + size_t(j) * size_t(W);
+                const PixelValue pv = transitionPixel(tm, pa, pb, i, j, t[idx]);
+                field[idx] = pv.value;
+                if (labels) (*labels)[idx] = pv.label;
+            }
+    };
+    std::vector<std::thread> pool;
+    for (int th = 1; th < nthreads; ++th) pool.emplace_back(work, th);
+    work(0);
+    for (auto& p : pool) p.join();
     return field;
 }
 

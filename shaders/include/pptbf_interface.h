@@ -154,4 +154,25 @@ SPT_CONST(int, kThresholdBatchBindingBinary, 2)  // storage: uint[] one slice pe
     F(int, points)   /* borderPoints: cached points per slot */ \
     F(int, sectors)  /* borderSectors: cached sectors per point */
 
+
+// ---- pptbf_transition.comp: the PPTBF of the pair (A, B) at a per-pixel t (transition_pass.h) ----
+// Bindings: kPptbfBindingUniforms (storage, PptbfUniformsT[2]: A, B), kPptbfBindingTables,
+// kPptbfBindingBlocks (A's block table then B's), kPptbfBindingField, kPptbfBindingLabel, and:
+SPT_CONST(int, kTransitionBindingT, 5)      // storage: float t[width·height] (read)
+SPT_CONST(int, kTransitionBindingSides, 6)  // storage: PPTBF_TRANSITION_SIDE_FIELDS[2]
+SPT_CONST(int, kTransitionBindingCount, 7)
+// One side's plane constants (plane.h PlaneBlocks) and the parameters behind derived constants.
+#define PPTBF_TRANSITION_SIDE_FIELDS(F) \
+    F(float, oxl) F(float, oyl) F(float, scale) \
+    F(int, columns) F(int, rows)      /* first column / row entry of its block table */ \
+    F(float, periodX) F(float, periodY) \
+    F(float, aniso)                   /* η (p18): pow2aniso = 2^η */ \
+    F(float, phase)                   /* φ0 in radians: cosPhase, sinPhase */ \
+    F(float, thickness)               /* τ (p25): thickExp = 1/(τ + 1e−4) */ \
+    F(int, pad0) F(int, pad1)
+#define PPTBF_TRANSITION_PUSH_FIELDS(F) \
+    F(int, width) F(int, height) F(int, tileX) F(int, tileY) F(int, tileW) F(int, tileH) \
+    F(int, blendEverywhere)           /* 1: no plain-side shortcut where t is 0 or 1 (tests) */ \
+    F(int, pad)
+
 #endif

@@ -132,10 +132,15 @@ float cellularWindow(int k, float x, float y, float alpha0) {
     return clamp(cv, 0.0, 1.0);
 }
 
-// §5.2 overlapping window g.
-float overlappingWindow(float ddx, float ddy) {
+// §5.2 the p-norm radius rp of the overlapping window (the ordered distance D_r of a transition).
+float windowRadius(float ddx, float ddy) {
     precise float rp = pnorm(ddx, ddy, PPTBF_WNORM);
     if (PPTBF_WNORM > 2.0) rp = ((PPTBF_WNORM - 2.0) * max(abs(ddx), abs(ddy))) + ((1.0 - (PPTBF_WNORM - 2.0)) * rp);
+    return rp;
+}
+
+// §5.2 overlapping window profile g of the radius rp.
+float windowProfile(float rp) {
     float F = u.footprint;
     precise float g;
     if (PPTBF_SHAPE == 0 || PPTBF_SHAPE == 1) g = (exp(-2.0 * rp) - u.expFoot) / (1.0 - u.expFoot);
@@ -143,5 +148,8 @@ float overlappingWindow(float ddx, float ddy) {
     else g = 1.0 - rp / F;
     return clamp(g, 0.0, 1.0);
 }
+
+// §5.2 overlapping window g.
+float overlappingWindow(float ddx, float ddy) { return windowProfile(windowRadius(ddx, ddy)); }
 
 #endif

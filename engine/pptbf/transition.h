@@ -1,0 +1,62 @@
+#pragma once
+// Transitions between two PPTBFs A and B (paper §5.2; docs/transitions.md):
+//   TransitionMap  t(X, Y) over the plane in world units, from `--transition SPEC` or `--t T`;
+//   transitionField  t of every pixel of a window (host, f64 positions: windows stay seamless);
+//   the C++ reference of the interpolated PPTBF (shaders/include/pptbf_transition.glsl mirrors it;
+//   TransitionPass, transition_pass.h, is the device side).
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "engine/pptbf/params.h"
+#include "engine/pptbf/plane.h"
+#include "engine/pptbf/reference.h"
+
+namespace spt::pptbf {
+
+// One line naming the option, the field and the allowed range.
+class TransitionError : public std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct TransitionMap {
+  enum class Kind { Constant, Linear, Radial, Image };
+  Kind kind = Kind::Constant;
+  double t = 0.0;                      // Constant
+  double x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // Linear: the two points; Radial: centre (x0, y0), r0 = x1, r1 = y1
+  // Image: grey values in [0, 1], bottom-up rows, stretched over the world rectangle
+  // [x0, x0 + x1) × [y0, y0 + y1) (x1, y1 = width, height); t = 0 outside.
+  int imageWidth = 0, imageHeight = 0;
+  std::vector<float> image;
+  std::string imageFile;
+  std::string spec;  // the text it was parsed from ("0.5" for a constant)
+
+  // t at world position (X, Y), in [0, 1].
+  double at(double X, double Y) const;
+  bool isConstant() const { return kind == Kind::Constant; }
+};
+
+// `--t T`: T in [0, 1].
+TransitionMap constantTransition(double t, const std::string& option = "--t");
+// `--transition SPEC`: linear:X0,Y0,X1,Y1 | radial:CX,CY,R0,R1 | image:FILE:X0,Y0,W,H.
+// Throws TransitionError (one line) for a malformed spec, a band of width 0 (equal points,
+// R1 ≤ R0, W or H ≤ 0), non-finite numbers, or an image that cannot be read.
+TransitionMap parseTransition(const std::string& spec, const std::string& option = "--transition");
+// A constant t (as its text) or a SPEC: what the recipe stores.
+TransitionMap transitionFromText(const std::string& text);
+
+// t of every pixel (i + j·W, j = 0 bottom) of `window`: X = ox + i·scale, Y = oy + j·scale.
+std::vector<float> transitionField(const TransitionMap& map, const Window& window);
+
+// The interpolated PPTBF of (A, B) at t of one pixel of a window (A's and B's plane blocks of
+// that window, makePlaneBlocks), always through the interpolation (no plain shortcut at t = 0 or
+// 1: it reduces to A, B exactly there, which tests check).
+PixelValue evaluateTransitionPixel(const Params& a, const PlaneBlocks& blocksA, const Params& b,
+                                   const PlaneBlocks& blocksB, int i, int j, float t,
+                                   const ReferenceOptions& options = {});
+// Whole window; `t` = transitionField(map, window). `labels` (optional) receives ℓ.
+std::vector<float> renderTransitionField(const Params& a, const Params& b, const Window& window,
+                                         const std::vector<float>& t, std::vector<float>* labels = nullptr,
+                                         const RenderOptions& options = {});
+
+}  // namespace spt::pptbf

@@ -1,0 +1,152 @@
+#include "engine/pptbf/transition_pass.h"
+
+#include <algorithm>
+#include <stdexcept>
+#include <vector>
+
+#include "engine/pptbf/gpu_layout.h"
+#include "engine/vk/pipeline.h"
+
+namespace spt::pptbf {
+namespace {
+using namespace gpu;
+
+struct Side {
+  PPTBF_TRANSITION_SIDE_FIELDS(SPT_FIELD)
+};
+static_assert(sizeof(Side) == 48);
+struct TransitionPush {
+  PPTBF_TRANSITION_PUSH_FIELDS(SPT_FIELD)
+};
+static_assert(sizeof(TransitionPush) == 32);
+
+constexpr VkDescriptorType kTB = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+constexpr VkDescriptorType kSB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+constexpr int kTileW = 256, kTileH = 64;  // pixels per dispatch (both sides run per pixel)
+
+}  // namespace
+
+struct TransitionPass::Impl {
+  Impl(vk::Context& c, int w, int h)
+      : ctx(c), maxW(w), maxH(h),
+        uniforms(c, 2 * sizeof(Uniforms)),
+        tables(c, sizeof(Tables), vk::MemoryUse::Device, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT),
+        blocks(c, 2 * size_t(w + h + 4) * sizeof(BlockEntry), vk::MemoryUse::Device,
+               VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT),
+        sides(c, 2 * sizeof(Side)),
+        t(c, size_t(w) * h * sizeof(float)),
+        field(c, size_t(w) * h * sizeof(float)),
+        label(c, size_t(w) * h * sizeof(float)),
+        pipe(c, "pptbf_transition",
+             vk::named({{kPptbfBindingUniforms, kSB}, {kPptbfBindingTables, kTB}, {kPptbfBindingBlocks, kTB},
+                        {kPptbfBindingField, kSB}, {kPptbfBindingLabel, kSB}, {kTransitionBindingT, kSB},
+                        {kTransitionBindingSides, kSB}}),
+             uint32_t(sizeof(TransitionPush))) {
+    const Tables tb = makeTables();
+    vk::upload(c, tables, &tb, sizeof tb);
+    makeSet();
+  }
+  void makeSet() {
+    set = pipe.makeSet(vk::named({{kPptbfBindingUniforms, &uniforms}, {kPptbfBindingTables, &tables},
+                                  {kPptbfBindingBlocks, &blocks}, {kPptbfBindingField, &field},
+                                  {kPptbfBindingLabel, &label}, {kTransitionBindingT, &t},
+                                  {kTransitionBindingSides, &sides}}));
+  }
+  vk::Context& ctx;
+  int maxW, maxH;
+  vk::Buffer uniforms, tables, blocks, sides, t, field, label;
+  vk::ComputePipeline pipe;
+  VkDescriptorSet set = VK_NULL_HANDLE;
+  Params a, b;
+  NegativeKeys keys = NegativeKeys::Periodic;
+  bool haveParams = false, blendEverywhere = false;
+};
+
+TransitionPass::TransitionPass(vk::Context& ctx, int maxWidth, int maxHeight) {
+  if (maxWidth < 1 || maxHeight < 1) throw std::invalid_argument("TransitionPass: empty size");
+  impl_ = std::make_unique<Impl>(ctx, maxWidth, maxHeight);
+}
+
+TransitionPass::~TransitionPass() {
+  vk::Context& ctx = impl_->ctx;
+  ctx.retire(std::move(impl_));  // a pending sequence may still use its buffers and set
+}
+
+void TransitionPass::setParams(const Params& a, const Params& b, NegativeKeys keys) {
+  impl_->a = a;
+  impl_->b = b;
+  impl_->keys = keys;
+  impl_->haveParams = true;
+}
+
+void TransitionPass::setBlendEverywhere(bool on) { impl_->blendEverywhere = on; }
+
+void TransitionPass::record(VkCommandBuffer cmd, const Window& window, std::span<const float> t, int rowBegin,
+                            int rowEnd) {
+  Impl& m = *impl_;
+  if (!m.haveParams) throw std::logic_error("TransitionPass::record before setParams");
+  if (window.width > m.maxW || window.height > m.maxH)
+    throw std::invalid_argument("TransitionPass: window larger than the pass was created for");
+  if (t.size() != size_t(window.width) * window.height)
+    throw std::invalid_argument("TransitionPass: t does not cover the window");
+  if (rowEnd < 0 || rowEnd > window.height) rowEnd = window.height;
+  rowBegin = std::max(rowBegin, 0);
+  if (rowBegin >= rowEnd) return;
+
+  const Uniforms u[2] = {makeUniforms(m.a, m.keys), makeUniforms(m.b, m.keys)};
+  const PlaneBlocks pb[2] = {makePlaneBlocks(m.a, window), makePlaneBlocks(m.b, window)};
+  const Params* ps[2] = {&m.a, &m.b};
+  std::vector<BlockEntry> table;
+  Side sides[2]{};
+  for (int s = 0; s < 2; ++s) {
+    sides[s].oxl = pb[s].oxl;
+    sides[s].oyl = pb[s].oyl;
+    sides[s].scale = pb[s].scale;
+    sides[s].columns = int32_t(table.size());
+    table.insert(table.end(), pb[s].columns.begin(), pb[s].columns.end());
+    sides[s].rows = int32_t(table.size());
+    table.insert(table.end(), pb[s].rows.begin(), pb[s].rows.end());
+    sides[s].periodX = pb[s].periodX;
+    sides[s].periodY = pb[s].periodY;
+    sides[s].aniso = ps[s]->featureAniso();
+    sides[s].phase = ps[s]->featurePhaseRadians();
+    sides[s].thickness = ps[s]->featureThickness();
+  }
+  const size_t tableBytes = table.size() * sizeof(BlockEntry);
+  vk::beforeTransferWrite(cmd);  // earlier readers of the buffers
+  if (tableBytes > m.blocks.size()) {  // zoomed far out: more blocks than w + h + 4
+    if (tableBytes * 2 / 4 > m.ctx.limits().maxTexelBufferElements)
+      throw std::invalid_argument("TransitionPass: window too far zoomed out");
+    m.ctx.retire(std::move(m.blocks));
+    m.blocks = vk::Buffer(m.ctx, tableBytes * 2, vk::MemoryUse::Device, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
+    m.makeSet();
+  }
+  vk::recordUpdate(cmd, m.uniforms, u, sizeof u);
+  vk::recordUpdate(cmd, m.sides, sides, sizeof sides);
+  vk::recordUpdate(cmd, m.blocks, table.data(), tableBytes);
+  const size_t W = size_t(window.width);
+  vk::recordUpdate(cmd, m.t, t.data() + size_t(rowBegin) * W, size_t(rowEnd - rowBegin) * W * sizeof(float),
+                   size_t(rowBegin) * W * sizeof(float));
+  for (int y = rowBegin; y < rowEnd; y += kTileH)
+    for (int x = 0; x < window.width; x += kTileW) {
+      TransitionPush push{};
+      push.width = window.width;
+      push.height = window.height;
+      push.tileX = x;
+      push.tileY = y;
+      push.tileW = std::min(kTileW, window.width - x);
+      push.tileH = std::min(kTileH, rowEnd - y);
+      push.blendEverywhere = m.blendEverywhere ? 1 : 0;
+      m.pipe.dispatch(cmd, m.set, &push, vk::groupsFor(uint32_t(push.tileW), kPptbfWorkgroupSize),
+                      vk::groupsFor(uint32_t(push.tileH), kPptbfWorkgroupSize));
+    }
+  vk::computeBarrier(cmd);
+}
+
+const vk::Buffer& TransitionPass::field() const { return impl_->field; }
+const vk::Buffer& TransitionPass::label() const { return impl_->label; }
+const vk::Buffer& TransitionPass::transition() const { return impl_->t; }
+int TransitionPass::maxWidth() const { return impl_->maxW; }
+int TransitionPass::maxHeight() const { return impl_->maxH; }
+
+}  // namespace spt::pptbf

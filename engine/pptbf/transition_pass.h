@@ -1,0 +1,45 @@
+#pragma once
+// TransitionPass: the PPTBF of the pair (A, B) at a per-pixel t on the GPU
+// (shaders/pptbf_transition.comp; the rules: docs/transitions.md). Created once for a maximum
+// window size; owns its pipeline, the two parameter sets, their block tables, the t buffer and
+// the output buffers. Like PptbfPass, the parameters, window and t travel inside the command
+// buffer, and every record() starts with a barrier against earlier work on the buffers, so
+// sequences may be in flight together (each must consume the outputs before the next overwrites).
+#include <memory>
+#include <span>
+
+#include "engine/pptbf/params.h"
+#include "engine/pptbf/plane.h"
+#include "engine/pptbf/reference.h"
+#include "engine/vk/buffer.h"
+#include "engine/vk/context.h"
+
+namespace spt::pptbf {
+
+class TransitionPass {
+ public:
+  TransitionPass(vk::Context& ctx, int maxWidth, int maxHeight);
+  ~TransitionPass();
+  TransitionPass(const TransitionPass&) = delete;
+  TransitionPass& operator=(const TransitionPass&) = delete;
+
+  void setParams(const Params& a, const Params& b, NegativeKeys keys = NegativeKeys::Periodic);
+  // Tests: evaluate the interpolation even where t is exactly 0 or 1 (default: the plain PPTBF of
+  // A or B there, the same pixels, at the cost of one side).
+  void setBlendEverywhere(bool on);
+  // Fills field(), label() and transition() for `window`; t holds width·height values in [0, 1]
+  // (transitionField), index i + j·width. Rows [rowBegin, rowEnd) only (rowEnd < 0: to the top).
+  void record(VkCommandBuffer cmd, const Window& window, std::span<const float> t, int rowBegin = 0, int rowEnd = -1);
+
+  const vk::Buffer& field() const;       // f32 PPTBF value
+  const vk::Buffer& label() const;       // f32 ℓ
+  const vk::Buffer& transition() const;  // f32 t (as given; the structure passes read it)
+  int maxWidth() const;
+  int maxHeight() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace spt::pptbf

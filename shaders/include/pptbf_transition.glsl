@@ -1,0 +1,156 @@
+// Interpolation of two PPTBFs A and B at t ∈ [0, 1] (paper §5.2; docs/transitions.md), mirroring
+// the transition section of engine/pptbf/reference.cpp. Needs the PPTBF_BATCH form of the
+// inputs (a global `u` the caller sets) and the shared math (pptbf_*.glsl).
+//   floats      interpolated linearly, then used by both sides (a value A and B share is kept
+//               exactly); the constants derived from them (exp(−σ), 2^η, cos/sin of the phase,
+//               1/(τ + 1e−4)) are the host's at t = 0 and t = 1, recomputed in between
+//   tiling      each side runs its own point process at its own model coordinates; the ordered
+//               distances rp_r of rank r and the cellular value cv are interpolated
+//   shape       each side's profile of the interpolated radius; the two window values interpolated
+//   mixture, J  each side's features with its own kernels (J_A, J_B) under the shared windows W_r;
+//               the two sums interpolated = the kernels' amplitudes interpolated, the surplus
+//               kernels of the larger J faded linearly to 0
+//   label       the nearer side's: ℓ_A for t < 0.5, else ℓ_B
+#ifndef PPTBF_TRANSITION_GLSL
+#define PPTBF_TRANSITION_GLSL
+
+// (a·(1 − t)) + (b·t): exactly a at t = 0 and exactly b at t = 1 (finite a, b).
+float transitionMix(float a, float b, float t) {
+    precise float r = (a * (1.0 - t)) + (b * t);
+    return r;
+}
+float transitionLerpKept(float a, float b, float t) { return a == b ? a : transitionMix(a, b, t); }
+// A constant derived on the host from a parameter: the host's at the ends (and where A and B
+// share the parameter), `computed` (from the interpolated parameter) in between.
+float transitionDerived(float pa, float pb, float da, float db, float t, float computed) {
+    if (pa == pb || t == 0.0) return da;
+    if (t == 1.0) return db;
+    return computed;
+}
+
+// The uniforms side s (its own integer switches and coordinate constants) uses at t.
+// raw.xyz: the parameters behind derived constants: aniso η, phase φ0 (radians), thickness τ.
+PptbfUniformsT transitionUniforms(PptbfUniformsT s, PptbfUniformsT a, PptbfUniformsT b, vec4 rawA, vec4 rawB,
+                                  float t) {
+    PptbfUniformsT r = s;
+    r.jitter = transitionLerpKept(a.jitter, b.jitter, t);
+    r.larp = transitionLerpKept(a.larp, b.larp, t);
+    r.wnorm = transitionLerpKept(a.wnorm, b.wnorm, t);
+    r.wsmooth = transitionLerpKept(a.wsmooth, b.wsmooth, t);
+    r.wblend = transitionLerpKept(a.wblend, b.wblend, t);
+    r.sigwcell = transitionLerpKept(a.sigwcell, b.sigwcell, t);
+    r.expSig = transitionDerived(a.sigwcell, b.sigwcell, a.expSig, b.expSig, t, exp(-1.0 * r.sigwcell));
+    r.fnorm = transitionLerpKept(a.fnorm, b.fnorm, t);
+    r.correl = transitionLerpKept(a.correl, b.correl, t);
+    r.sigcos = transitionLerpKept(a.sigcos, b.sigcos, t);
+    r.sigcosvar = transitionLerpKept(a.sigcosvar, b.sigcosvar, t);
+    r.curvature = transitionLerpKept(a.curvature, b.curvature, t);
+    r.orientation = transitionLerpKept(a.orientation, b.orientation, t);
+    float aniso = transitionLerpKept(rawA.x, rawB.x, t);
+    r.pow2aniso = transitionDerived(rawA.x, rawB.x, a.pow2aniso, b.pow2aniso, t, exp2(aniso));
+    float phase = transitionLerpKept(rawA.y, rawB.y, t);
+    r.cosPhase = transitionDerived(rawA.y, rawB.y, a.cosPhase, b.cosPhase, t, cos(phase));
+    r.sinPhase = transitionDerived(rawA.y, rawB.y, a.sinPhase, b.sinPhase, t, sin(phase));
+    precise float thick = transitionLerpKept(rawA.z, rawB.z, t);
+    precise float thickExp = 1.0 / (0.0001 + thick);
+    r.thickExp = transitionDerived(rawA.z, rawB.z, a.thickExp, b.thickExp, t, thickExp);
+    return r;
+}
+
+// Per side (0 = A, 1 = B): model coordinates, neighbour count, label, cellular value, and per
+// rank r its window radius, kernel count and point (position, sub-cell centre and half-size).
+vec2 tQ[2];
+int tNpp[2];
+float tLabel[2], tCv[2];
+float tRp[2][PPTBF_MAX_NEIGHBOURS];
+int tJ[2][PPTBF_MAX_NEIGHBOURS];
+float tPx[PPTBF_MAX_NEIGHBOURS], tPy[PPTBF_MAX_NEIGHBOURS], tCx[PPTBF_MAX_NEIGHBOURS], tCy[PPTBF_MAX_NEIGHBOURS],
+    tDx[PPTBF_MAX_NEIGHBOURS], tDy[PPTBF_MAX_NEIGHBOURS];  // side A's, kept while B runs
+
+// §4–§5.3 the geometry of side s at model coordinates q (u = that side's uniforms). Leaves the
+// side's point set in pP*/mink.
+void transitionGeometry(int s, vec2 q) {
+    tQ[s] = q;
+    tNpp[s] = 0;
+    tLabel[s] = 0.0;
+    tCv[s] = 0.0;
+    distribute(q.x, q.y);
+    if (pN == 0) return;
+    int npp = rankNeighbours(q.x, q.y);
+    tNpp[s] = npp;
+    int k0 = mink[0];
+    seedPointDraws(k0);
+    precise float label = 0.5 * prngNext() + 0.5;
+    tLabel[s] = max(label, 0.0);
+    if (PPTBF_CELLULAR && u.wblend != 0.0) tCv[s] = cellularWindow(k0, q.x, q.y, pointSectorRotation(k0));
+    for (int r = 0; r < npp; ++r) {
+        int k = mink[r];
+        pointSectorRotation(k);
+        tJ[s][r] = u.jmin + int(float(u.jmax - u.jmin) * (0.5 * prngNext() + 0.5));
+        tRp[s][r] = windowRadius(q.x - pPx[k], q.y - pPy[k]);
+    }
+}
+
+// Side A's ranked points, kept (after its geometry) and put back (before its features) at
+// index r, so that mixture(r, …) reads them.
+void transitionKeepPoints() {
+    for (int r = 0; r < tNpp[0]; ++r) {
+        int k = mink[r];
+        tPx[r] = pPx[k]; tPy[r] = pPy[k]; tCx[r] = pCx[k]; tCy[r] = pCy[k]; tDx[r] = pDx[k]; tDy[r] = pDy[k];
+    }
+}
+void transitionRestorePoints() {
+    for (int r = 0; r < tNpp[0]; ++r) {
+        pPx[r] = tPx[r]; pPy[r] = tPy[r]; pCx[r] = tCx[r]; pCy[r] = tCy[r]; pDx[r] = tDx[r]; pDy[r] = tDy[r];
+        mink[r] = r;
+    }
+}
+
+// The shared window weights W_r (§5.2–5.4 with interpolated ordered distances and cv).
+float tW[PPTBF_MAX_NEIGHBOURS];
+int transitionWindows(PptbfUniformsT ua, PptbfUniformsT ub, float t) {
+    int n = max(tNpp[0], tNpp[1]);
+    // ω, σ, exp(−σ) are shared floats: the same in ua and ub.
+    precise float c1 = 0.0;
+    if (ua.wblend != 0.0) {
+        precise float cv = transitionMix(tCv[0], tCv[1], t);
+        c1 = (ua.wblend * (exp((cv - 1.0) * ua.sigwcell) - ua.expSig)) / (1.0 - ua.expSig);
+    }
+    for (int r = 0; r < n; ++r) {
+        bool inA = r < tNpp[0], inB = r < tNpp[1];
+        float rp = inA && inB ? transitionMix(tRp[0][r], tRp[1][r], t) : (inA ? tRp[0][r] : tRp[1][r]);
+        u = ua;
+        float ga = inA ? windowProfile(rp) : 0.0;
+        u = ub;
+        float gb = inB ? windowProfile(rp) : 0.0;
+        precise float g = transitionMix(ga, gb, t);
+        precise float cr = r == 0 ? c1 : 0.0;
+        precise float c2 = (1.0 - ua.wblend) * g;
+        tW[r] = cr + c2;
+    }
+    return n;
+}
+
+// §6, §5.5 side s's value under the shared windows (u = its uniforms, its points at mink).
+float transitionValue(int s) {
+    int npp = tNpp[s];
+    if (npp == 0) return 0.0;
+    vec2 q = tQ[s];
+    mVv = 0.0;
+    mPmax = -1.0;
+    mClosest = -100.0;
+    precise float winsum = 0.0;
+    bool selecting = PPTBF_MIXTURE == 3 || PPTBF_MIXTURE == 4;
+    for (int r = 0; r < npp; ++r) {
+        precise float W = tW[r];
+        winsum = winsum + W;
+        if (!selecting && W == 0.0) continue;
+        precise float feat = mixture(mink[r], tJ[s][r], q.x, q.y);
+        if (!selecting) mVv = mVv + W * feat;
+    }
+    precise float vv = mVv;
+    if (!selecting && PPTBF_SHAPE == 0 && winsum > 0.0) vv = vv / winsum;
+    return max(vv, 0.0);
+}
+
+#endif

@@ -1,0 +1,85 @@
+#version 460
+// The PPTBF of the pair (A, B) at a per-pixel t (engine/pptbf/transition_pass.h; the rules:
+// shaders/include/pptbf_transition.glsl, docs/transitions.md). Where t is exactly 0 (1) it runs
+// the plain evaluation of A (B), the pixels pptbf.comp gives; elsewhere both sides. In place (no
+// per-key caches), general (the switches come from the uniforms: they differ between the sides).
+#extension GL_GOOGLE_include_directive : require
+
+#include "pptbf_interface.h"
+
+layout(local_size_x = kPptbfWorkgroupSize, local_size_y = kPptbfWorkgroupSize, local_size_z = 1) in;
+
+#define PPTBF_BATCH
+#include "pptbf_inputs.glsl"
+
+struct TransitionSide { PPTBF_TRANSITION_SIDE_FIELDS(SPT_FIELD) };
+layout(std430, set = 0, binding = kTransitionBindingSides) readonly buffer Sides { TransitionSide sides[2]; };
+layout(std430, set = 0, binding = kTransitionBindingT) readonly buffer TransitionT { float transitionT[]; };
+layout(set = 0, binding = kPptbfBindingBlocks) uniform usamplerBuffer pptbfBlockWords;
+layout(std430, set = 0, binding = kPptbfBindingField) writeonly buffer FieldOut { float fieldOut[]; };
+layout(std430, set = 0, binding = kPptbfBindingLabel) writeonly buffer LabelOut { float labelOut[]; };
+layout(push_constant) uniform TransitionPush { PPTBF_TRANSITION_PUSH_FIELDS(SPT_FIELD) } pc;
+
+TransitionSide gSide;
+#define PPTBF_PLANE_OXL gSide.oxl
+#define PPTBF_PLANE_OYL gSide.oyl
+#define PPTBF_PLANE_SCALE gSide.scale
+#define PPTBF_PLANE_COLUMNS gSide.columns
+#define PPTBF_PLANE_ROWS gSide.rows
+#define PPTBF_PLANE_PERIOD_X gSide.periodX
+#define PPTBF_PLANE_PERIOD_Y gSide.periodY
+
+vec4 pptbfBlock(int e, int part) {
+    int w = 8 * e + 4 * part;
+    return uintBitsToFloat(uvec4(texelFetch(pptbfBlockWords, w).x, texelFetch(pptbfBlockWords, w + 1).x,
+                                 texelFetch(pptbfBlockWords, w + 2).x, texelFetch(pptbfBlockWords, w + 3).x));
+}
+
+#include "pptbf_prng.glsl"
+#include "pptbf_point_process.glsl"
+#include "pptbf_window.glsl"
+#include "pptbf_feature.glsl"
+#include "pptbf_eval.glsl"
+#include "pptbf_transition.glsl"
+
+void main() {
+    ivec2 g = ivec2(gl_GlobalInvocationID.xy);
+    if (g.x >= pc.tileW || g.y >= pc.tileH) return;
+    int i = pc.tileX + g.x, j = pc.tileY + g.y;
+    if (i >= pc.width || j >= pc.height) return;
+    uint idx = uint(i) + uint(j) * uint(pc.width);
+    float t = transitionT[idx];
+    int block;
+    if (pc.blendEverywhere == 0 && (t == 0.0 || t == 1.0)) {
+        int s = t == 0.0 ? 0 : 1;
+        gSide = sides[s];
+        u = pptbfBatchUniforms[s];
+        vec2 q = modelCoordinates(i, j, block);
+        vec2 r = pptbf(q.x, q.y);
+        fieldOut[idx] = r.x;
+        labelOut[idx] = r.y;
+        return;
+    }
+    PptbfUniformsT a = pptbfBatchUniforms[0], b = pptbfBatchUniforms[1];
+    vec4 rawA = vec4(sides[0].aniso, sides[0].phase, sides[0].thickness, 0.0);
+    vec4 rawB = vec4(sides[1].aniso, sides[1].phase, sides[1].thickness, 0.0);
+    PptbfUniformsT ua = transitionUniforms(a, a, b, rawA, rawB, t);
+    PptbfUniformsT ub = transitionUniforms(b, a, b, rawA, rawB, t);
+    // A's geometry (its points kept), then B's (its points stay), the shared windows, B's value,
+    // A's points back, A's value.
+    gSide = sides[0];
+    u = ua;
+    transitionGeometry(0, modelCoordinates(i, j, block));
+    transitionKeepPoints();
+    gSide = sides[1];
+    u = ub;
+    transitionGeometry(1, modelCoordinates(i, j, block));
+    transitionWindows(ua, ub, t);
+    u = ub;
+    float vb = transitionValue(1);
+    transitionRestorePoints();
+    u = ua;
+    float va = transitionValue(0);
+    fieldOut[idx] = transitionMix(va, vb, t);
+    labelOut[idx] = t < 0.5 ? tLabel[0] : tLabel[1];
+}
