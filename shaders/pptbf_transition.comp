@@ -65,8 +65,7 @@ void main() {
     vec4 rawB = vec4(sides[1].aniso, sides[1].phase, sides[1].thickness, 0.0);
     PptbfUniformsT ua = transitionUniforms(a, a, b, rawA, rawB, t);
     PptbfUniformsT ub = transitionUniforms(b, a, b, rawA, rawB, t);
-    // A's geometry (its points kept), then B's (its points stay), the shared windows, B's value,
-    // A's points back, A's value.
+    // A's geometry (its points kept), B's (its points stay), B's value, A's points back, A's value.
     gSide = sides[0];
     u = ua;
     transitionGeometry(0, modelCoordinates(i, j, block));
@@ -74,12 +73,13 @@ void main() {
     gSide = sides[1];
     u = ub;
     transitionGeometry(1, modelCoordinates(i, j, block));
-    transitionWindows(ua, ub, t);
-    u = ub;
+    precise float d0 = transitionLerpKept(tD0[0], tD0[1], t);
+    transitionWindows(1, d0 - tD0[1]);
     float vb = transitionValue(1);
     transitionRestorePoints();
     u = ua;
+    transitionWindows(0, d0 - tD0[0]);
     float va = transitionValue(0);
-    fieldOut[idx] = transitionMix(va, vb, t);
+    fieldOut[idx] = transitionLerpKept(va, vb, t);
     labelOut[idx] = t < 0.5 ? tLabel[0] : tLabel[1];
 }

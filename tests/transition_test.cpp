@@ -99,3 +99,178 @@ TEST(Transition, AtZeroAndOneItEqualsThePlainRendersBitForBit) {
   }
   test::expectNoValidationErrors();
 }
+
+// Between the ends the device follows the C++ reference: exactly where A and B share the
+// parameters behind the host-derived constants, else within the device's exp/cos/sin rounding
+// (|Δ| ≤ 1e-4·max(1, |ref|) on at least 99.5 % of the pixels: a rank or cell decision at an
+// isolated pixel may go the other way).
+TEST(Transition, DeviceFollowsTheReferenceAcrossALinearMap) {
+  vk::Context& ctx = test::gpu();
+  for (const Pair& pr : kPairs) {
+    const Params a = preset(pr.a), b = preset(pr.b);
+    const Window w{100.0, -60.0, 1.5, 56, 40};
+    TransitionMap map = parseTransition("linear:100,0,184,0");
+    const std::vector<float> t = transitionField(map, w);
+    TransitionPass pass(ctx, w.width, w.height);
+    pass.setParams(a, b);
+    const GpuOut g = renderGpu(pass, w, t);
+    std::vector<float> rl;
+    const std::vector<float> r = renderTransitionField(a, b, w, t, &rl);
+    size_t off = 0, labelsOff = 0, mid = 0;
+    for (size_t i = 0; i < r.size(); ++i) {
+      off += !(std::fabs(g.value[i] - r[i]) <= 1e-4f * std::max(1.0f, std::fabs(r[i])));
+      labelsOff += !(g.label[i] == rl[i]);
+      mid += t[i] > 0.0f && t[i] < 1.0f;
+    }
+    EXPECT_GT(mid, r.size() / 2) << "the map must put most pixels inside the band";
+    EXPECT_LE(off, r.size() / 200) << pr.a << " → " << pr.b;
+    EXPECT_LE(labelsOff, r.size() / 200) << pr.a << " → " << pr.b;
+  }
+  test::expectNoValidationErrors();
+}
+
+namespace {
+
+// |f(t + δ) − f(t)| per pixel for a uniform t, and the field's range at t.
+std::vector<double> changes(TransitionPass& pass, const Window& w, float t, float dt, double* range) {
+  const size_t n = size_t(w.width) * w.height;
+  const GpuOut g0 = renderGpu(pass, w, std::vector<float>(n, t));
+  const GpuOut g1 = renderGpu(pass, w, std::vector<float>(n, t + dt));
+  float lo = g0.value[0], hi = g0.value[0];
+  for (float v : g0.value) lo = std::min(lo, v), hi = std::max(hi, v);
+  *range = hi - lo;
+  std::vector<double> d(n);
+  for (size_t i = 0; i < n; ++i) d[i] = std::fabs(double(g1.value[i]) - g0.value[i]);
+  return d;
+}
+double mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x / double(v.size());
+  return s;
+}
+
+}  // namespace
+
+// Continuity in t (docs/transitions.md states the bound): a step of δ = 1/256 moves the field by
+// a mean that shrinks with δ (a quarter of the step: at most 0.45× the mean change of δ = 1/64,
+// linear is 0.25×; a jump in t would keep it near 1×), and at most 1 % of the pixels jump (move
+// by over 5 % of the range within the small step, as much as over the large one). The pairs change the tiling (the interpolated nearest distance), the window shape and
+// the cellular window, and every float but the jitter: the published PPTBF itself jumps as its
+// jitter passes some values (whiteash: at 0.1125 a whole cell at once), which a transition through
+// that jitter inherits (documented there).
+TEST(Transition, SmallStepsOfTMakeSmallChanges) {
+  vk::Context& ctx = test::gpu();
+  const Params stones = preset("cells/stones_seg_scrop"), ash = preset("grains/whiteash_seg_scrop");
+  Params ashTiled = ash, stonesShaped = stones, ashFloats = ash;
+  ashTiled.p[0] = 4;                               // another tiling
+  stonesShaped.p[0] = 6, stonesShaped.p[8] = 2;    // another tiling and window shape
+  stonesShaped.p[13] = 0.3f;                       // and a weaker cellular window
+  for (int k : {10, 12, 14, 17, 21, 22, 24, 25, 26, 27}) ashFloats.p[k] = stones.p[k];  // floats of stones
+  ashFloats.p[11] = 2.6f, ashFloats.p[16] = 1.5f;  // and non-L2 norms
+  const std::pair<Params, Params> pairs[] = {{ash, ashTiled}, {stones, stonesShaped}, {ash, ashFloats}};
+  for (const auto& [a, b] : pairs) {
+    const Window w{20.0, 30.0, 1.0, 64, 48};
+    TransitionPass pass(ctx, w.width, w.height);
+    pass.setParams(a, b);
+    for (float t : {0.0f, 0.3f, 0.5f, 0.9f}) {
+      double range = 0;
+      const std::vector<double> big = changes(pass, w, t, 1.0f / 64, &range), small = changes(pass, w, t, 1.0f / 256, &range);
+      // A jump inside [t, t + δ/4] moves a pixel as much over δ/4 as over δ; a smooth change 4×
+      // less. Jumps: over 5 % of the range within δ/4 and more than 0.8× the change over δ.
+      size_t jumps = 0;
+      for (size_t i = 0; i < big.size(); ++i) jumps += small[i] > 0.05 * range && small[i] > 0.8 * big[i];
+      EXPECT_GT(mean(big), 0.0) << " t " << t;
+      EXPECT_LE(mean(small), 0.45 * mean(big)) << &a - &pairs[0].first << " t " << t;
+      EXPECT_LE(jumps, big.size() / 100) << &a - &pairs[0].first << " t " << t;
+    }
+  }
+  test::expectNoValidationErrors();
+}
+
+// The integer rules. J and the mixture only change how the kernels' amplitudes are made: with
+// everything else shared the windows are the same on both sides, so the interpolated field is
+// exactly (1 − t)·A + t·B (the surplus kernels fade linearly). A tiling change interpolates the
+// ordered distances instead: the field then is neither side nor their cross-fade.
+TEST(Transition, KernelCountAndMixtureChangesFadeAmplitudesLinearly) {
+  vk::Context& ctx = test::gpu();
+  const Params a = preset("grains/whiteash_seg_scrop");
+  Params moreKernels = a, otherMixture = a;
+  moreKernels.p[19] = 2, moreKernels.p[20] = 9;   // J from 0..12 → 2..9
+  otherMixture.p[15] = a.p[15] == 2 ? 1 : 2;      // Gabor sum ↔ random Gabor
+  const Window w{-300.0, 500.0, 1.0, 40, 32};
+  const size_t n = size_t(w.width) * w.height;
+  for (const Params& b : {moreKernels, otherMixture}) {
+    const std::vector<float> fa = renderField(a, w), fb = renderField(b, w);
+    const std::vector<float> ga = plainGpu(a, w), gb = plainGpu(b, w);  // the device's own plain fields
+    TransitionPass pass(ctx, w.width, w.height);
+    pass.setParams(a, b);
+    for (float t : {0.25f, 0.5f, 0.8f}) {
+      const std::vector<float> r = renderTransitionField(a, b, w, std::vector<float>(n, t));
+      const GpuOut g = renderGpu(pass, w, std::vector<float>(n, t));
+      size_t off = 0, offGpu = 0, differs = 0;
+      for (size_t i = 0; i < n; ++i) {
+        const float fade = fa[i] == fb[i] ? fa[i] : (fa[i] * (1.0f - t)) + (fb[i] * t);
+        off += !(r[i] == fade);
+        const float fadeGpu = ga[i] == gb[i] ? ga[i] : (ga[i] * (1.0f - t)) + (gb[i] * t);
+        offGpu += !(g.value[i] == fadeGpu);
+        differs += fa[i] != fb[i];
+      }
+      EXPECT_GT(differs, n / 4) << "A and B must differ";
+      EXPECT_EQ(off, 0u) << "t " << t;
+      EXPECT_EQ(offGpu, 0u) << "t " << t;
+    }
+  }
+  Params otherTiling = a;
+  otherTiling.p[0] = 4;  // → a regular tiling with a row shift
+  const std::vector<float> fa = renderField(a, w), fb = renderField(otherTiling, w);
+  const std::vector<float> r = renderTransitionField(a, otherTiling, w, std::vector<float>(n, 0.5f));
+  size_t notFade = 0;
+  for (size_t i = 0; i < n; ++i) notFade += std::fabs(r[i] - 0.5f * (fa[i] + fb[i])) > 1e-3f;
+  EXPECT_GT(notFade, n / 4);
+  test::expectNoValidationErrors();
+}
+
+// A window with a transition rendered alone equals the same window cut from a larger render,
+// near the origin and 3.7e6 world units away (the map is evaluated at f64 positions).
+TEST(Transition, WindowsWithATransitionAreSeamless) {
+  vk::Context& ctx = test::gpu();
+  const Params a = preset(kPairs[0].a), b = preset(kPairs[0].b);
+  for (double far : {0.0, 3.7e6}) {
+    const TransitionMap map = parseTransition("radial:" + std::to_string(far + 40.0) + ",60,10,70");
+    const Window big{far, 0.0, 1.0, 96, 80};
+    const Window part{far + 32.0, 24.0, 1.0, 40, 36};
+    TransitionPass pass(ctx, big.width, big.height);
+    pass.setParams(a, b);
+    const GpuOut gb = renderGpu(pass, big, transitionField(map, big));
+    const GpuOut gp = renderGpu(pass, part, transitionField(map, part));
+    size_t off = 0, mid = 0;
+    const std::vector<float> tp = transitionField(map, part);
+    for (int j = 0; j < part.height; ++j)
+      for (int i = 0; i < part.width; ++i) {
+        const size_t k = size_t(j) * part.width + i, kb = size_t(j + 24) * big.width + (i + 32);
+        off += !(gp.value[k] == gb.value[kb]) || !(gp.label[k] == gb.label[kb]);
+        mid += tp[k] > 0.0f && tp[k] < 1.0f;
+      }
+    EXPECT_GT(mid, tp.size() / 3);
+    EXPECT_EQ(off, 0u) << "origin " << far;
+  }
+  test::expectNoValidationErrors();
+}
+
+TEST(TransitionMap, SpecsAndTheirValues) {
+  const TransitionMap lin = parseTransition("linear:0,0,100,0");
+  EXPECT_EQ(lin.at(-5, 3), 0.0);
+  EXPECT_DOUBLE_EQ(lin.at(25, 40), 0.25);
+  EXPECT_EQ(lin.at(150, 0), 1.0);
+  const TransitionMap rad = parseTransition("radial:10,10,5,15");
+  EXPECT_EQ(rad.at(12, 10), 0.0);
+  EXPECT_DOUBLE_EQ(rad.at(20, 10), 0.5);
+  EXPECT_EQ(rad.at(40, 10), 1.0);
+  EXPECT_DOUBLE_EQ(constantTransition(0.75).at(1e9, -3), 0.75);
+  for (const char* bad : {"linear:0,0,0,0", "radial:0,0,5,5", "radial:0,0,-1,5", "linear:1,2,3", "linear:a,1,2,3",
+                          "spiral:1,2,3,4", "image:/nonexistent.png:0,0,10,10", "linear:0,0,inf,1"})
+    EXPECT_THROW(parseTransition(bad), TransitionError) << bad;
+  EXPECT_THROW(constantTransition(1.5), TransitionError);
+  EXPECT_THROW(constantTransition(-0.1), TransitionError);
+  EXPECT_THROW(constantTransition(std::nan("")), TransitionError);
+}

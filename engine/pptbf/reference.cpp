@@ -1004,7 +1004,7 @@ Model transitionModel(const Model& s, const Model& a, const Model& b, RawParams 
 struct SideGeometry {
     float x = 0, y = 0;
     int npp = 0;
-    float label = 0.0f, cv = 0.0f;
+    float label = 0.0f, cv = 0.0f, d0 = 0.0f;  // d0 = D_0, the nearest radius
     float rp[kMaxNeighbours];
     int J[kMaxNeighbours];
     Points ranked;
@@ -1030,6 +1030,7 @@ void sideGeometry(const Model& m, float x, float y, SideGeometry& g) {
         g.J[r] = m.jmin + static_cast<int>(static_cast<float>(m.jmax - m.jmin) * (0.5f * pr.next() + 0.5f));
         if (r == 0 && m.wblend != 0.0f) g.cv = cellularWindow(m, pts, k, x, y, alpha0);
         g.rp[r] = windowRadius(m, x - pts.px[k], y - pts.py[k]);
+        g.d0 = r == 0 ? g.rp[r] : std::min(g.d0, g.rp[r]);
         g.ranked.px[r] = pts.px[k];
         g.ranked.py[r] = pts.py[k];
         g.ranked.cx[r] = pts.cx[k];
@@ -1039,26 +1040,18 @@ void sideGeometry(const Model& m, float x, float y, SideGeometry& g) {
     }
 }
 
-// The shared window weights W_r: interpolated radius and cellular value, each side's profile.
-int sharedWindows(const Model& ma, const Model& mb, const SideGeometry& A, const SideGeometry& B, float t, float* W) {
-    const int n = std::max(A.npp, B.npp);
+// Side s's window weights W_r: its own cellular value (0 on its own cell borders: continuous), its
+// radii moved with the interpolated nearest ordered distance (rp_r + shift).
+void sideWindows(const Model& m, const SideGeometry& g, float shift, float* W) {
     float c1 = 0.0f;
-    if (ma.wblend != 0.0f) {
-        const float cv = transitionMix(A.cv, B.cv, t);
-        c1 = (ma.wblend * (std::exp((cv - 1.0f) * ma.sigwcell) - ma.expSig)) / (1.0f - ma.expSig);
+    if (m.wblend != 0.0f) c1 = (m.wblend * (std::exp((g.cv - 1.0f) * m.sigwcell) - m.expSig)) / (1.0f - m.expSig);
+    for (int r = 0; r < g.npp; ++r) {
+        const float gw = windowProfile(m, g.rp[r] + shift);
+        W[r] = (r == 0 ? c1 : 0.0f) + (1.0f - m.wblend) * gw;
     }
-    for (int r = 0; r < n; ++r) {
-        const bool inA = r < A.npp, inB = r < B.npp;
-        const float rp = inA && inB ? transitionMix(A.rp[r], B.rp[r], t) : (inA ? A.rp[r] : B.rp[r]);
-        const float ga = inA ? windowProfile(ma, rp) : 0.0f;
-        const float gb = inB ? windowProfile(mb, rp) : 0.0f;
-        const float g = transitionMix(ga, gb, t);
-        W[r] = (r == 0 ? c1 : 0.0f) + (1.0f - ma.wblend) * g;
-    }
-    return n;
 }
 
-// §6, §5.5 one side's value under the shared windows.
+// §6, §5.5 one side's value under its windows W.
 float sideValue(const Model& m, const SideGeometry& g, const float* W) {
     if (g.npp == 0) return 0.0f;
     MixtureState st;
@@ -1089,11 +1082,13 @@ PixelValue transitionPixel(const TransitionModels& tm, const PlaneBlocks& pa, co
     SideGeometry A, B;
     sideGeometry(ma, xa, ya, A);
     sideGeometry(mb, xb, yb, B);
-    float W[kMaxNeighbours];
-    sharedWindows(ma, mb, A, B, t, W);
-    const float va = sideValue(ma, A, W);
-    const float vb = sideValue(mb, B, W);
-    return {transitionMix(va, vb, t), t < 0.5f ? A.label : B.label};
+    const float d0 = lerpKept(A.d0, B.d0, t);
+    float WA[kMaxNeighbours], WB[kMaxNeighbours];
+    sideWindows(ma, A, d0 - A.d0, WA);
+    sideWindows(mb, B, d0 - B.d0, WB);
+    const float va = sideValue(ma, A, WA);
+    const float vb = sideValue(mb, B, WB);
+    return {lerpKept(va, vb, t), t < 0.5f ? A.label : B.label};
 }
 
 }  // namespace

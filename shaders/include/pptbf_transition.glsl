@@ -4,12 +4,14 @@
 //   floats      interpolated linearly, then used by both sides (a value A and B share is kept
 //               exactly); the constants derived from them (exp(−σ), 2^η, cos/sin of the phase,
 //               1/(τ + 1e−4)) are the host's at t = 0 and t = 1, recomputed in between
-//   tiling      each side runs its own point process at its own model coordinates; the ordered
-//               distances rp_r of rank r and the cellular value cv are interpolated
-//   shape       each side's profile of the interpolated radius; the two window values interpolated
-//   mixture, J  each side's features with its own kernels (J_A, J_B) under the shared windows W_r;
-//               the two sums interpolated = the kernels' amplitudes interpolated, the surplus
-//               kernels of the larger J faded linearly to 0
+//   tiling      each side runs its own point process at its own model coordinates; the nearest
+//               ordered distance D_0 = min_r rp_r is interpolated, D_0(t) = (1 − t)·D_0^A + t·D_0^B,
+//               and every radius of a side moves with it (rp_r + D_0(t) − D_0^side), so the ranks
+//               keep their gaps and two ranks that swap change nothing (continuous)
+//   shape       each side's own profile and cellular value
+//   mixture, J  each side's features with its own kernels (J_A, J_B); the two values interpolated
+//               = the kernels' amplitudes interpolated, the surplus kernels of the larger J faded
+//               linearly to 0
 //   label       the nearer side's: ℓ_A for t < 0.5, else ℓ_B
 #ifndef PPTBF_TRANSITION_GLSL
 #define PPTBF_TRANSITION_GLSL
@@ -57,11 +59,11 @@ PptbfUniformsT transitionUniforms(PptbfUniformsT s, PptbfUniformsT a, PptbfUnifo
     return r;
 }
 
-// Per side (0 = A, 1 = B): model coordinates, neighbour count, label, cellular value, and per
-// rank r its window radius, kernel count and point (position, sub-cell centre and half-size).
+// Per side (0 = A, 1 = B): model coordinates, neighbour count, label, cellular value, nearest
+// radius D_0, and per rank r its window radius, kernel count and (side A) point.
 vec2 tQ[2];
 int tNpp[2];
-float tLabel[2], tCv[2];
+float tLabel[2], tCv[2], tD0[2];
 float tRp[2][PPTBF_MAX_NEIGHBOURS];
 int tJ[2][PPTBF_MAX_NEIGHBOURS];
 float tPx[PPTBF_MAX_NEIGHBOURS], tPy[PPTBF_MAX_NEIGHBOURS], tCx[PPTBF_MAX_NEIGHBOURS], tCy[PPTBF_MAX_NEIGHBOURS],
@@ -74,6 +76,7 @@ void transitionGeometry(int s, vec2 q) {
     tNpp[s] = 0;
     tLabel[s] = 0.0;
     tCv[s] = 0.0;
+    tD0[s] = 0.0;
     distribute(q.x, q.y);
     if (pN == 0) return;
     int npp = rankNeighbours(q.x, q.y);
@@ -88,6 +91,7 @@ void transitionGeometry(int s, vec2 q) {
         pointSectorRotation(k);
         tJ[s][r] = u.jmin + int(float(u.jmax - u.jmin) * (0.5 * prngNext() + 0.5));
         tRp[s][r] = windowRadius(q.x - pPx[k], q.y - pPy[k]);
+        tD0[s] = r == 0 ? tRp[s][r] : min(tD0[s], tRp[s][r]);
     }
 }
 
@@ -106,32 +110,24 @@ void transitionRestorePoints() {
     }
 }
 
-// The shared window weights W_r (§5.2–5.4 with interpolated ordered distances and cv).
+// Side s's window weights W_r (§5.2–5.4, u = its uniforms): its own cellular value (0 on its own
+// cell borders, so the feature that changes there is unweighted: continuous), and its radii moved
+// with the interpolated nearest ordered distance: rp_r + shift, shift = D_0(t) − D_0 of the side.
 float tW[PPTBF_MAX_NEIGHBOURS];
-int transitionWindows(PptbfUniformsT ua, PptbfUniformsT ub, float t) {
-    int n = max(tNpp[0], tNpp[1]);
-    // ω, σ, exp(−σ) are shared floats: the same in ua and ub.
+void transitionWindows(int s, float shift) {
     precise float c1 = 0.0;
-    if (ua.wblend != 0.0) {
-        precise float cv = transitionMix(tCv[0], tCv[1], t);
-        c1 = (ua.wblend * (exp((cv - 1.0) * ua.sigwcell) - ua.expSig)) / (1.0 - ua.expSig);
-    }
-    for (int r = 0; r < n; ++r) {
-        bool inA = r < tNpp[0], inB = r < tNpp[1];
-        float rp = inA && inB ? transitionMix(tRp[0][r], tRp[1][r], t) : (inA ? tRp[0][r] : tRp[1][r]);
-        u = ua;
-        float ga = inA ? windowProfile(rp) : 0.0;
-        u = ub;
-        float gb = inB ? windowProfile(rp) : 0.0;
-        precise float g = transitionMix(ga, gb, t);
+    if (PPTBF_CELLULAR && u.wblend != 0.0)
+        c1 = (u.wblend * (exp((tCv[s] - 1.0) * u.sigwcell) - u.expSig)) / (1.0 - u.expSig);
+    for (int r = 0; r < tNpp[s]; ++r) {
+        precise float rp = tRp[s][r] + shift;
+        precise float gw = windowProfile(rp);
         precise float cr = r == 0 ? c1 : 0.0;
-        precise float c2 = (1.0 - ua.wblend) * g;
+        precise float c2 = (1.0 - u.wblend) * gw;
         tW[r] = cr + c2;
     }
-    return n;
 }
 
-// §6, §5.5 side s's value under the shared windows (u = its uniforms, its points at mink).
+// §6, §5.5 side s's value under its windows tW (u = its uniforms, its points at mink).
 float transitionValue(int s) {
     int npp = tNpp[s];
     if (npp == 0) return 0.0;
