@@ -17,12 +17,13 @@ layout(std430, set = 0, binding = kGuidanceBindingField) readonly buffer Field {
 layout(std430, set = 0, binding = kGuidanceBindingEll) readonly buffer Ell { float ell[]; };
 layout(std430, set = 0, binding = kGuidanceBindingDistance) readonly buffer Distance { float distance[]; };
 layout(std430, set = 0, binding = kGuidanceBindingOut) writeonly buffer GuidanceOut { Guidance guidance[]; };
+layout(std430, set = 0, binding = kGuidanceBindingT) readonly buffer TransitionT { float transitionT[]; };
 layout(push_constant) uniform Push { GUIDANCE_PUSH_FIELDS(SPT_FIELD) } pc;
 
-Guidance guidancePixel(float f, float l, float sd) {
+Guidance guidancePixel(float f, float l, float sd, float lo, float hi) {
   Guidance g;
   g.code = unitDistanceCode(sd, pc.codeRange, pc.codePower);
-  g.chi = guidanceChi(f, pc.bandLo, pc.bandHi, pc.chi);
+  g.chi = guidanceChi(f, lo, hi, pc.chi);
   g.label = guidanceLabel(sd > 0.0, l, pc.nLabels);
   g.reserved = 0u;
   return g;
@@ -32,5 +33,11 @@ void main() {
   uvec2 p = gl_GlobalInvocationID.xy;
   if (p.x >= pc.width || p.y >= pc.height) return;
   uint k = p.x + p.y * pc.width;
-  guidance[k] = guidancePixel(field[k], ell[k], distance[k]);
+  float lo = pc.bandLo, hi = pc.bandHi;
+  if (pc.useT != 0u) {
+    float t = transitionT[k];
+    lo = transitionValue(pc.bandLo, pc.bandLoB, t);
+    hi = transitionValue(pc.bandHi, pc.bandHiB, t);
+  }
+  guidance[k] = guidancePixel(field[k], ell[k], distance[k], lo, hi);
 }

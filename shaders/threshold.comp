@@ -10,11 +10,13 @@
 layout(local_size_x = kStructureGroup, local_size_y = kStructureGroup) in;
 layout(std430, set = 0, binding = kThresholdBindingField) readonly buffer Field { float field[]; };
 layout(std430, set = 0, binding = kThresholdBindingBinary) writeonly buffer BinaryOut { uint binary[]; };
+layout(std430, set = 0, binding = kThresholdBindingT) readonly buffer TransitionT { float transitionT[]; };
 layout(push_constant) uniform Push { THRESHOLD_PUSH_FIELDS(SPT_FIELD) } pc;
 
 void main() {
   uvec2 p = gl_GlobalInvocationID.xy;
   if (p.x >= pc.width || p.y >= pc.height) return;
   uint k = p.x + p.y * pc.width;
-  binary[k] = thresholdBinary(field[k], pc.threshold);
+  float threshold = pc.useT != 0u ? transitionValue(pc.threshold, pc.thresholdB, transitionT[k]) : pc.threshold;
+  binary[k] = thresholdBinary(field[k], threshold);
 }

@@ -7,7 +7,7 @@
 namespace spt::structure {
 
 GuidancePass::GuidancePass(vk::Context& ctx, const vk::Buffer& field, const vk::Buffer& ell,
-                           const vk::Buffer& distance, int width, int height)
+                           const vk::Buffer& distance, int width, int height, const vk::Buffer* transition)
     : width_(width),
       height_(height),
       guidance_(ctx, VkDeviceSize(width) * VkDeviceSize(height) * sizeof(GuidancePixel)),
@@ -15,20 +15,25 @@ GuidancePass::GuidancePass(vk::Context& ctx, const vk::Buffer& field, const vk::
                 vk::named({{gpu::kGuidanceBindingField, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
                            {gpu::kGuidanceBindingEll, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
                            {gpu::kGuidanceBindingDistance, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
-                           {gpu::kGuidanceBindingOut, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER}}),
+                           {gpu::kGuidanceBindingOut, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                           {gpu::kGuidanceBindingT, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER}}),
                 sizeof(gpu::GuidancePush)) {
   if (width <= 0 || height <= 0) throw std::invalid_argument("GuidancePass: empty size");
   const VkDeviceSize floats = VkDeviceSize(width) * VkDeviceSize(height) * 4;
   if (field.size() < floats || ell.size() < floats || distance.size() < floats)
     throw std::invalid_argument("GuidancePass: input buffer too small");
   set_ = pipeline_.makeSet(vk::named({{gpu::kGuidanceBindingField, &field}, {gpu::kGuidanceBindingEll, &ell},
-                                      {gpu::kGuidanceBindingDistance, &distance}, {gpu::kGuidanceBindingOut, &guidance_}}));
+                                      {gpu::kGuidanceBindingDistance, &distance}, {gpu::kGuidanceBindingOut, &guidance_},
+                                      {gpu::kGuidanceBindingT, transition ? transition : &field}}));
+  hasT_ = transition != nullptr;
 }
 
-void GuidancePass::record(VkCommandBuffer cmd, const GuidanceParams& p) const {
+void GuidancePass::record(VkCommandBuffer cmd, const GuidanceParams& p, const Band* bandB) const {
   if (p.nLabels < 1) throw std::invalid_argument("GuidancePass: nLabels < 1");
-  const gpu::GuidancePush push{uint32_t(width_), uint32_t(height_), p.nLabels, p.chi,
-                               p.band.lo,         p.band.hi,          p.codeRange, p.codePower};
+  if (bandB && !hasT_) throw std::logic_error("GuidancePass: a band B without a t buffer");
+  const Band b = bandB ? *bandB : p.band;
+  const gpu::GuidancePush push{uint32_t(width_), uint32_t(height_), p.nLabels, p.chi,     p.band.lo,
+                               p.band.hi,        p.codeRange,        p.codePower, b.lo, b.hi, bandB ? 1u : 0u};
   pipeline_.dispatch(cmd, set_, &push, vk::groupsFor(width_, gpu::kStructureGroup),
                      vk::groupsFor(height_, gpu::kStructureGroup));
   vk::computeBarrier(cmd);

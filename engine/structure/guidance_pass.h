@@ -14,10 +14,12 @@ class GuidancePass {
  public:
   // field: raw PPTBF values, ell: the PPTBF's ℓ, distance: JumpFloodPass::distance(); each
   // width·height floats.
+  // `transition` (optional): t per pixel; then record(params, &bandB) gives pixel k the band
+  // transitionValue(params.band, bandB, t[k]).
   GuidancePass(vk::Context& ctx, const vk::Buffer& field, const vk::Buffer& ell,
-               const vk::Buffer& distance, int width, int height);
+               const vk::Buffer& distance, int width, int height, const vk::Buffer* transition = nullptr);
 
-  void record(VkCommandBuffer cmd, const GuidanceParams& params) const;
+  void record(VkCommandBuffer cmd, const GuidanceParams& params, const Band* bandB = nullptr) const;
 
   const vk::Buffer& guidance() const { return guidance_; }
   int width() const { return width_; }
@@ -25,6 +27,7 @@ class GuidancePass {
 
  private:
   int width_, height_;
+  bool hasT_ = false;
   vk::Buffer guidance_;
   vk::ComputePipeline pipeline_;
   VkDescriptorSet set_;

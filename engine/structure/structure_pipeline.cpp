@@ -46,6 +46,15 @@ StructureSettings makeSettings(const StructureThreshold& threshold, double epsil
   return s;
 }
 
+StructureSettings makeTransitionSettings(const StructureThreshold& a, const StructureThreshold& b, double epsilon,
+                                         float chi, int nLabels) {
+  StructureSettings s = makeSettings(a, epsilon, chi, nLabels);
+  s.transition = true;
+  s.thresholdB = b.value();
+  s.bandB = b.band(epsilon);
+  return s;
+}
+
 namespace {
 int paddedSize(int n, int pad, const char* what) {
   if (n <= 0) throw std::invalid_argument(std::string("StructurePipeline: ") + what + " must be > 0");
@@ -57,14 +66,15 @@ int paddedSize(int n, int pad, const char* what) {
 }  // namespace
 
 StructurePipeline::StructurePipeline(vk::Context& ctx, const vk::Buffer& field, const vk::Buffer& label,
-                                     int width, int height, const JfaConfig& config)
+                                     int width, int height, const JfaConfig& config, const vk::Buffer* transition)
     : width_(width),
       height_(height),
       pad_(jfaPadding(config)),
       config_(config),
-      threshold_(ctx, field, paddedSize(width, pad_, "width"), paddedSize(height, pad_, "height")),
+      hasTransition_(transition != nullptr),
+      threshold_(ctx, field, paddedSize(width, pad_, "width"), paddedSize(height, pad_, "height"), transition),
       jfa_(ctx, threshold_.binary(), width + 2 * pad_, height + 2 * pad_, config),
-      guidance_(ctx, field, label, jfa_.distance(), width + 2 * pad_, height + 2 * pad_) {}
+      guidance_(ctx, field, label, jfa_.distance(), width + 2 * pad_, height + 2 * pad_, transition) {}
 
 GuidanceParams StructurePipeline::guidanceParams(const StructureSettings& s) const {
   GuidanceParams p;
@@ -80,14 +90,19 @@ unsigned StructurePipeline::pending(const StructureSettings& s) const {
   const StructureSettings* last = state_.assumed();
   if (!last) return kAll;
   if (s.threshold != last->threshold && !(std::isnan(s.threshold) && std::isnan(last->threshold))) return kAll;
+  if (s.transition != last->transition || (s.transition && s.thresholdB != last->thresholdB)) return kAll;
   return s == *last ? kNone : kGuidance;
 }
 
 unsigned StructurePipeline::record(vk::Sequence& seq, const StructureSettings& s) {
   if (s.nLabels < 1) throw std::invalid_argument("StructurePipeline: nLabels < 1");
+  if (s.transition && !hasTransition_) throw std::invalid_argument("StructurePipeline: transition settings without a t buffer");
   const unsigned stages = pending(s);
   if (stages & kThreshold) {
-    threshold_.record(seq, s.threshold);
+    if (s.transition)
+      threshold_.recordTransition(seq, s.threshold, s.thresholdB);
+    else
+      threshold_.record(seq, s.threshold);
     ++thresholdRecords_;
   }
   if (stages & kJumpFlood) {
@@ -95,7 +110,7 @@ unsigned StructurePipeline::record(vk::Sequence& seq, const StructureSettings& s
     ++jumpFloodRecords_;
   }
   if (stages & kGuidance) {
-    guidance_.record(seq, guidanceParams(s));
+    guidance_.record(seq, guidanceParams(s), s.transition ? &s.bandB : nullptr);
     ++guidanceRecords_;
   }
   state_.recorded(seq, s, stages != kAll);

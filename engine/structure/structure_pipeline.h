@@ -98,12 +98,21 @@ struct StructureSettings {
   float chi = 1.0f;         // the user's χ, in [0, 1]
   int nLabels = 1;          // N ≥ 1
   float codePower = 0.1f;   // FEATPOWER
+  // A transition (a pipeline made with a t buffer; docs/transitions.md): side B's threshold and
+  // band; pixel k uses transitionValue(A's, B's, t[k]) (guidance_reference.h).
+  bool transition = false;
+  float thresholdB = 0.0f;
+  Band bandB{};
   bool operator==(const StructureSettings& o) const {
     return threshold == o.threshold && band.lo == o.band.lo && band.hi == o.band.hi && chi == o.chi &&
-           nLabels == o.nLabels && codePower == o.codePower;
+           nLabels == o.nLabels && codePower == o.codePower && transition == o.transition &&
+           thresholdB == o.thresholdB && bandB.lo == o.bandB.lo && bandB.hi == o.bandB.hi;
   }
 };
 StructureSettings makeSettings(const StructureThreshold& threshold, double epsilon, float chi, int nLabels);
+// The settings of a transition from A's threshold to B's.
+StructureSettings makeTransitionSettings(const StructureThreshold& a, const StructureThreshold& b, double epsilon,
+                                         float chi, int nLabels);
 
 // The core of the pipeline's outputs, on the host.
 struct StructureMaps {
@@ -117,8 +126,9 @@ class StructurePipeline {
   enum Stage : unsigned { kNone = 0, kThreshold = 1, kJumpFlood = 2, kGuidance = 4, kAll = 7 };
 
   // field, label: (W + 2·pad) × (H + 2·pad) floats each (the padded window's PPTBF value and ℓ).
+  // transition (optional): t per padded pixel (TransitionPass::transition()).
   StructurePipeline(vk::Context& ctx, const vk::Buffer& field, const vk::Buffer& label, int width,
-                    int height, const JfaConfig& config = {});
+                    int height, const JfaConfig& config = {}, const vk::Buffer* transition = nullptr);
 
   // Records the passes that changed (see above); returns the Stage bits recorded.
   unsigned record(vk::Sequence& seq, const StructureSettings& settings);
@@ -153,6 +163,7 @@ class StructurePipeline {
  private:
   int width_, height_, pad_;
   JfaConfig config_;
+  bool hasTransition_ = false;
   ThresholdPass threshold_;
   JumpFloodPass jfa_;
   GuidancePass guidance_;

@@ -14,10 +14,14 @@ namespace spt::structure {
 class ThresholdPass {
  public:
   // `field`: width·height floats (row-major, j = 0 bottom), e.g. the PPTBF pass's output.
-  ThresholdPass(vk::Context& ctx, const vk::Buffer& field, int width, int height);
+  // `transition` (optional): width·height floats t of a transition (TransitionPass::transition()).
+  ThresholdPass(vk::Context& ctx, const vk::Buffer& field, int width, int height,
+                const vk::Buffer* transition = nullptr);
 
   // The raw threshold value: thresholdValue() of guidance_reference.h, or rawThreshold() for REF.
   void record(VkCommandBuffer cmd, float threshold) const;
+  // A transition: pixel k's threshold is transitionValue(thresholdA, thresholdB, t[k]).
+  void recordTransition(VkCommandBuffer cmd, float thresholdA, float thresholdB) const;
 
   const vk::Buffer& binary() const { return binary_; }
   int width() const { return width_; }
@@ -25,6 +29,7 @@ class ThresholdPass {
 
  private:
   int width_, height_;
+  bool hasT_ = false;
   vk::Buffer binary_;
   vk::ComputePipeline pipeline_;
   VkDescriptorSet set_;
