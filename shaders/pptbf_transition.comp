@@ -10,6 +10,7 @@
 layout(local_size_x = kPptbfWorkgroupSize, local_size_y = kPptbfWorkgroupSize, local_size_z = 1) in;
 
 #define PPTBF_BATCH
+#define PPTBF_SEED_POSITIONS
 #include "pptbf_inputs.glsl"
 
 struct TransitionSide { PPTBF_TRANSITION_SIDE_FIELDS(SPT_FIELD) };

@@ -2,11 +2,13 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <memory>
 
 #include "app/spt/cli_common.h"
 #include "app/spt/commands.h"
 #include "app/spt/params_source.h"
+#include "app/spt/transition_options.h"
 #include "engine/io/atomic_file.h"
 #include "engine/io/image_io.h"
 #include "engine/pptbf/field_renderer.h"
@@ -20,6 +22,7 @@ namespace {
 
 struct RenderArgs {
   ParamsSource source;
+  TransitionOptions transition;
   std::string size = "400x400", origin = "0,0", scale = "1";
   std::string statsOrigin = "0,0", statsSize = "400x400", statsScale = "1";
   std::string threshold, percentile = "reference", negativeKeys = "periodic";
@@ -38,11 +41,66 @@ bool isExr(const std::string& path) {
   return ext == ".exr";
 }
 
+void writeOutputs(const RenderArgs& a, int W, int H, const std::vector<float>& value, const std::vector<float>& label,
+                  const std::function<bool(size_t)>& binaryAt, const std::function<uint8_t(size_t)>& fieldByte) {
+  const uint64_t pixels = uint64_t(W) * uint64_t(H);
+  if (!a.binary.empty()) {
+    std::vector<uint8_t> bytes(pixels);
+    for (uint64_t k = 0; k < pixels; ++k) bytes[k] = binaryAt(k) ? 255 : 0;
+    io::writeGray8BottomUp(a.binary, W, H, bytes);
+  }
+  if (!a.field.empty()) {
+    if (isExr(a.field)) {
+      io::writeFloatBottomUp(a.field, W, H, 1, value);
+    } else {
+      std::vector<uint8_t> bytes(pixels);
+      for (uint64_t k = 0; k < pixels; ++k) bytes[k] = fieldByte(k);
+      io::writeGray8BottomUp(a.field, W, H, bytes);
+    }
+  }
+  if (!a.labels.empty()) {
+    // 8-bit, label k of N stored as round(k·255/(N−1)) (lossless for N ≤ 256, visible).
+    std::vector<uint8_t> bytes(pixels);
+    const int n = a.labelsCount;
+    for (uint64_t k = 0; k < pixels; ++k) {
+      const int idx = pptbf::labelIndex(label[k], n);
+      bytes[k] = n > 1 ? uint8_t(std::lround(idx * 255.0 / (n - 1))) : 0;
+    }
+    io::writeGray8BottomUp(a.labels, W, H, bytes);
+  }
+}
+
+// --to: the interpolated PPTBF of (A, B) over the transition map (docs/transitions.md).
+void runTransitionRender(const RenderArgs& a, const Globals& g, const pptbf::Params& from, const pptbf::Params& to,
+                         const pptbf::TransitionMap& map, const pptbf::Window& window, const pptbf::Window& stats,
+                         pptbf::PercentileMode mode) {
+  vk::Context ctx(contextOptions(g));
+  const uint64_t pixels = uint64_t(window.width) * uint64_t(window.height);
+  Progress bar("render", pixels, g.quiet || pixels < 512 * 512);
+  const TransitionWindow w = renderTransitionWindow(ctx, from, to, map, window, stats, mode, !a.labels.empty(),
+                                                    [&](uint64_t done, uint64_t) { bar.set(done); });
+  bar.finish();
+  writeOutputs(a, window.width, window.height, w.image.value, w.image.label,
+               [&](size_t k) { return transitionBinaryAt(w, k); }, [&](size_t k) { return transitionFieldByte(w, k); });
+  if (!g.quiet)
+    std::fprintf(stderr, "spt: rendered %dx%d, %s → %s (%s), on %s (%.1f ms)\n", window.width, window.height,
+                 a.source.describe().c_str(), a.transition.describeTo().c_str(), map.spec.c_str(),
+                 ctx.deviceName().c_str(), w.deviceMs);
+}
+
 void runRender(const RenderArgs& a, const Globals& g) {
   // Everything the user typed is checked before any GPU work.
   pptbf::Params params = a.source.load();
   if (!a.threshold.empty())
     params.threshold = float(parseNumber(a.threshold, "--threshold", 0.0, 1.0));
+  a.transition.check();
+  pptbf::Params to;
+  pptbf::TransitionMap map;
+  if (a.transition.active()) {
+    to = a.transition.loadTo();
+    map = a.transition.map();
+    if (!a.threshold.empty()) to.threshold = params.threshold;  // --threshold sets both ends
+  }
   const Size2 size = parseSize(a.size, "--size");
   const Vec2d origin = parsePair(a.origin, "--origin");
   const double scale = parseNumber(a.scale, "--scale", 1e-6, 1e6);
@@ -60,7 +118,8 @@ void runRender(const RenderArgs& a, const Globals& g) {
   if (!a.labels.empty() && (a.labelsCount < 1 || a.labelsCount > 256))
     throw InputError("--labels-count " + std::to_string(a.labelsCount) +
                      ": --labels needs --labels-count N with N in 1..256");
-  const std::vector<fs::path> inputs = a.source.inputFiles();
+  std::vector<fs::path> inputs = a.source.inputFiles();
+  for (const fs::path& f : a.transition.inputFiles()) inputs.push_back(f);
   for (const std::string& out : {a.binary, a.field, a.labels})
     if (!out.empty()) io::checkWritable(out, inputs);
 
@@ -71,6 +130,11 @@ void runRender(const RenderArgs& a, const Globals& g) {
   checkMemoryBudget(pixels * (4 + 4 + 3 + 8) + uint64_t(statsSize.width) * statsSize.height * 4,
                     "a " + a.size + " render");
   pptbf::makePlaneBlocks(params, window);  // validates the window (throws invalid_argument)
+  if (a.transition.active()) {
+    if (keys != pptbf::NegativeKeys::Periodic) throw InputError("--to: transitions use --negative-keys periodic");
+    pptbf::makePlaneBlocks(to, window);
+    return runTransitionRender(a, g, params, to, map, window, stats, mode);
+  }
 
   vk::Context ctx(contextOptions(g));
   pptbf::FieldRenderer renderer(ctx);
@@ -90,30 +154,8 @@ void runRender(const RenderArgs& a, const Globals& g) {
   }
 
   const int W = size.width, H = size.height;
-  if (!a.binary.empty()) {
-    std::vector<uint8_t> bytes(pixels);
-    for (uint64_t k = 0; k < pixels; ++k) bytes[k] = pptbf::binaryAt(img.value[k], st) ? 255 : 0;
-    io::writeGray8BottomUp(a.binary, W, H, bytes);
-  }
-  if (!a.field.empty()) {
-    if (isExr(a.field)) {
-      io::writeFloatBottomUp(a.field, W, H, 1, img.value);
-    } else {
-      std::vector<uint8_t> bytes(pixels);
-      for (uint64_t k = 0; k < pixels; ++k) bytes[k] = pptbf::fieldByte(img.value[k], st);
-      io::writeGray8BottomUp(a.field, W, H, bytes);
-    }
-  }
-  if (!a.labels.empty()) {
-    // 8-bit, label k of N stored as round(k·255/(N−1)) (lossless for N ≤ 256, visible).
-    std::vector<uint8_t> bytes(pixels);
-    const int n = a.labelsCount;
-    for (uint64_t k = 0; k < pixels; ++k) {
-      const int idx = pptbf::labelIndex(img.label[k], n);
-      bytes[k] = n > 1 ? uint8_t(std::lround(idx * 255.0 / (n - 1))) : 0;
-    }
-    io::writeGray8BottomUp(a.labels, W, H, bytes);
-  }
+  writeOutputs(a, W, H, img.value, img.label, [&](size_t k) { return pptbf::binaryAt(img.value[k], st); },
+               [&](size_t k) { return pptbf::fieldByte(img.value[k], st); });
   if (!g.quiet)
     std::fprintf(stderr, "spt: rendered %dx%d on %s (%.1f ms on the device)\n", W, H,
                  ctx.deviceName().c_str(), deviceMs);
@@ -125,6 +167,7 @@ void addRenderCommand(CLI::App& app, Globals& g) {
   auto a = std::make_shared<RenderArgs>();
   auto* cmd = app.add_subcommand("render", "Render the PPTBF field, binary structure and labels of a window of the plane");
   a->source.addOptions(*cmd);
+  a->transition.addOptions(*cmd);
   cmd->add_option("--size", a->size, "Output size WxH in pixels")->capture_default_str();
   cmd->add_option("--origin", a->origin,
                   "World position X,Y of the bottom-left pixel (world unit = a pixel of the reference 400x400 frame; y up)")

@@ -33,6 +33,7 @@ struct Model {
     int nrelax;      // §4.8 iterations
     float randx, randy;  // §4.2 boundary randomness
     float jitter;
+    float seedJitter;    // the jitter of the positions that key the draws (a transition side's own)
     float zoom;          // §2.1 f32(400)/f32(R)
     float cosA, sinA;    // §2.5 cos(−α), sin(−α)
     float rescalex;
@@ -77,6 +78,7 @@ Model makeModel(const Params& p, const ReferenceOptions& opt) {
     m.randx = (m.base == Base::Irregular || m.base == Base::IrregularX) ? 0.8f : 0.0f;
     m.randy = m.base == Base::Irregular ? 0.8f : 0.0f;
     m.jitter = p.jitter();
+    m.seedJitter = m.jitter;
     m.zoom = kRefImageSize / static_cast<float>(p.resolution());
     const float alpha = p.rotationRadians();
     m.cosA = std::cos(-alpha);
@@ -169,6 +171,7 @@ struct Cells {  // 9 rectangles: centre (cx, cy), half-size (dx, dy)
 struct Points {  // feature points: position p, sub-cell centre c, sub-cell half-size d
     int n = 0;
     float px[kMaxPoints], py[kMaxPoints], cx[kMaxPoints], cy[kMaxPoints], dx[kMaxPoints], dy[kMaxPoints];
+    float sx[kMaxPoints], sy[kMaxPoints];  // seed positions: the points at Model::seedJitter (= px, py when plain)
 };
 
 // §4.2 pave: REGULAR / IRREGULAR / IRREGULARX (rows shifted by (trunc(Y) mod D)/D).
@@ -461,8 +464,10 @@ void distribute(const Model& m, float x, float y, Points& pts) {
             }
         }
     }
-    const float jit = m.jitter;
+    const float jit = m.jitter, sj = m.seedJitter;
     for (int k = 0; k < pts.n; ++k) {
+        pts.sx[k] = (pts.px[k] * sj) + (pts.cx[k] * (1.0f - sj));
+        pts.sy[k] = (pts.py[k] * sj) + (pts.cy[k] * (1.0f - sj));
         pts.px[k] = (pts.px[k] * jit) + (pts.cx[k] * (1.0f - jit));
         pts.py[k] = (pts.py[k] * jit) + (pts.cy[k] * (1.0f - jit));
     }
@@ -678,7 +683,7 @@ struct MixtureState {
 float mixture(const Model& m, const Points& pts, int k, int J, float x, float y, MixtureState& st) {
     const float px = pts.px[k], py = pts.py[k], cx = pts.cx[k], cy = pts.cy[k], dx = pts.dx[k], dy = pts.dy[k];
     Prng g;
-    g.seed(seedKey(px * 15.0f + 2.0f, m.negativeKeys), seedKey(py * 15.0f + 5.0f, m.negativeKeys), 0);
+    g.seed(seedKey(pts.sx[k] * 15.0f + 2.0f, m.negativeKeys), seedKey(pts.sy[k] * 15.0f + 5.0f, m.negativeKeys), 0);
     if (m.mixture == 0) return 1.0f;  // constant feature, no phase (the draws affect nothing else)
     float feat = m.mixture >= 5 ? 1.0f : 0.0f;
     for (int i = 0; i < J && m.mixture < 5; ++i) {
@@ -781,7 +786,7 @@ PixelValue pptbf(const Model& m, float x, float y, PointCache& cache) {
     Prng g;
     // §7.1 label: first draw after the window seed of the nearest point.
     const int k0 = mink[0];
-    g.seed(seedKey(pts.px[k0] * 12.0f + 7.0f, m.negativeKeys), seedKey(pts.py[k0] * 12.0f + 1.0f, m.negativeKeys), 0);
+    g.seed(seedKey(pts.sx[k0] * 12.0f + 7.0f, m.negativeKeys), seedKey(pts.sy[k0] * 12.0f + 1.0f, m.negativeKeys), 0);
     const float label = 0.5f * g.next() + 0.5f;
 
     MixtureState st;
@@ -790,7 +795,7 @@ PixelValue pptbf(const Model& m, float x, float y, PointCache& cache) {
     for (int r = 0; r < npp; ++r) {
         const int k = mink[r];
         // §5.1 window seed: α0, then the kernel count J.
-        g.seed(seedKey(pts.px[k] * 12.0f + 7.0f, m.negativeKeys), seedKey(pts.py[k] * 12.0f + 1.0f, m.negativeKeys), 0);
+        g.seed(seedKey(pts.sx[k] * 12.0f + 7.0f, m.negativeKeys), seedKey(pts.sy[k] * 12.0f + 1.0f, m.negativeKeys), 0);
         const float alpha0 = m.dalpha * (g.next() * 0.5f + 0.5f);
         const int J = m.jmin + static_cast<int>(static_cast<float>(m.jmax - m.jmin) * (0.5f * g.next() + 0.5f));
         // §5.2 overlapping window.
@@ -978,6 +983,7 @@ RawParams rawParams(const Params& p) { return {p.featureAniso(), p.featurePhaseR
 Model transitionModel(const Model& s, const Model& a, const Model& b, RawParams ra, RawParams rb, float t) {
     Model r = s;
     r.jitter = lerpKept(a.jitter, b.jitter, t);
+    r.seedJitter = s.jitter;  // the draws stay keyed by the side's own points
     r.larp = lerpKept(a.larp, b.larp, t);
     r.wnorm = lerpKept(a.wnorm, b.wnorm, t);
     r.wsmooth = lerpKept(a.wsmooth, b.wsmooth, t);
@@ -1020,12 +1026,12 @@ void sideGeometry(const Model& m, float x, float y, SideGeometry& g) {
     g.npp = rankNeighbours(m, pts, x, y, mink);
     Prng pr;
     const int k0 = mink[0];
-    pr.seed(seedKey(pts.px[k0] * 12.0f + 7.0f, m.negativeKeys), seedKey(pts.py[k0] * 12.0f + 1.0f, m.negativeKeys), 0);
+    pr.seed(seedKey(pts.sx[k0] * 12.0f + 7.0f, m.negativeKeys), seedKey(pts.sy[k0] * 12.0f + 1.0f, m.negativeKeys), 0);
     g.label = std::max(0.5f * pr.next() + 0.5f, 0.0f);
     g.ranked.n = g.npp;
     for (int r = 0; r < g.npp; ++r) {
         const int k = mink[r];
-        pr.seed(seedKey(pts.px[k] * 12.0f + 7.0f, m.negativeKeys), seedKey(pts.py[k] * 12.0f + 1.0f, m.negativeKeys), 0);
+        pr.seed(seedKey(pts.sx[k] * 12.0f + 7.0f, m.negativeKeys), seedKey(pts.sy[k] * 12.0f + 1.0f, m.negativeKeys), 0);
         const float alpha0 = m.dalpha * (pr.next() * 0.5f + 0.5f);
         g.J[r] = m.jmin + static_cast<int>(static_cast<float>(m.jmax - m.jmin) * (0.5f * pr.next() + 0.5f));
         if (r == 0 && m.wblend != 0.0f) g.cv = cellularWindow(m, pts, k, x, y, alpha0);
@@ -1037,6 +1043,8 @@ void sideGeometry(const Model& m, float x, float y, SideGeometry& g) {
         g.ranked.cy[r] = pts.cy[k];
         g.ranked.dx[r] = pts.dx[k];
         g.ranked.dy[r] = pts.dy[k];
+        g.ranked.sx[r] = pts.sx[k];
+        g.ranked.sy[r] = pts.sy[k];
     }
 }
 
@@ -1174,6 +1182,7 @@ Uniforms makeUniforms(const Params& params, NegativeKeys negativeKeys) {
     u.curvature = m.curvature;
     u.orientation = m.orientation;
     u.negativeKeys = negativeKeys == NegativeKeys::Reference ? 1 : 0;
+    u.seedJitter = m.seedJitter;
     return u;
 }
 

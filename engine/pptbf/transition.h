@@ -15,8 +15,8 @@
 namespace spt::pptbf {
 
 // One line naming the option, the field and the allowed range.
-class TransitionError : public std::runtime_error {
-  using std::runtime_error::runtime_error;
+class TransitionError : public std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
 };
 
 struct TransitionMap {

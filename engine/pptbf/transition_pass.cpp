@@ -6,6 +6,7 @@
 
 #include "engine/pptbf/gpu_layout.h"
 #include "engine/vk/pipeline.h"
+#include "engine/vk/sequence.h"
 
 namespace spt::pptbf {
 namespace {
@@ -141,6 +142,38 @@ void TransitionPass::record(VkCommandBuffer cmd, const Window& window, std::span
                       vk::groupsFor(uint32_t(push.tileH), kPptbfWorkgroupSize));
     }
   vk::computeBarrier(cmd);
+}
+
+FieldImage renderTransition(vk::Context& ctx, TransitionPass& pass, const Window& window, std::span<const float> t,
+                            bool withLabels, const Progress& progress) {
+  const int W = window.width, H = window.height;
+  const size_t n = size_t(W) * size_t(H), bytes = n * sizeof(float);
+  vk::Buffer readField(ctx, bytes, vk::MemoryUse::Readback);
+  vk::Buffer readLabel(ctx, withLabels ? bytes : 4, vk::MemoryUse::Readback);
+  const int band = std::max(1, int((1 << 19) / std::max(1, W)));  // both sides run: half of PptbfPass's band
+  for (int r0 = 0; r0 < H; r0 += band) {
+    const int r1 = std::min(H, r0 + band);
+    vk::Sequence seq(ctx);
+    pass.record(seq, window, t, r0, r1);
+    if (r1 == H) {
+      vk::recordCopy(seq, pass.field(), readField, bytes);
+      if (withLabels) vk::recordCopy(seq, pass.label(), readLabel, bytes);
+      vk::transferBarrier(seq);
+    }
+    seq.submit();
+    seq.wait();
+    if (progress) progress(uint64_t(r1) * W, uint64_t(n));
+  }
+  FieldImage img;
+  img.width = W;
+  img.height = H;
+  const float* f = static_cast<const float*>(readField.mapped());
+  img.value.assign(f, f + n);
+  if (withLabels) {
+    const float* l = static_cast<const float*>(readLabel.mapped());
+    img.label.assign(l, l + n);
+  }
+  return img;
 }
 
 const vk::Buffer& TransitionPass::field() const { return impl_->field; }

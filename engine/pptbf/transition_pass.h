@@ -8,6 +8,7 @@
 #include <memory>
 #include <span>
 
+#include "engine/pptbf/field_renderer.h"
 #include "engine/pptbf/params.h"
 #include "engine/pptbf/plane.h"
 #include "engine/pptbf/reference.h"
@@ -41,5 +42,10 @@ class TransitionPass {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// Renders `window` through `pass` (its parameters set) in row bands of about 2^20 pixels, one
+// submission each (as evaluateInBands), and reads the field (and ℓ) back.
+FieldImage renderTransition(vk::Context& ctx, TransitionPass& pass, const Window& window, std::span<const float> t,
+                            bool withLabels, const Progress& progress = {});
 
 }  // namespace spt::pptbf

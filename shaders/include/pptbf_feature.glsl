@@ -26,7 +26,7 @@ float mVv, mPmax, mClosest;
 // §6.1–6.3 mixture: feature of point k with J kernels (draws, kernels, mixture, phase).
 float mixture(int k, int J, float x, float y) {
     float px = pPx[k], py = pPy[k], cx = pCx[k], cy = pCy[k], dx = pDx[k], dy = pDy[k];
-    prngSeed(seedKey(px * 15.0 + 2.0, u.negativeKeys), seedKey(py * 15.0 + 5.0, u.negativeKeys), 0u);
+    prngSeed(seedKey(PPTBF_SEED_X(k) * 15.0 + 2.0, u.negativeKeys), seedKey(PPTBF_SEED_Y(k) * 15.0 + 5.0, u.negativeKeys), 0u);
     if (PPTBF_MIXTURE == 0) return 1.0;
     precise float feat = PPTBF_MIXTURE >= 5 ? 1.0 : 0.0;
     for (int i = 0; i < J && PPTBF_MIXTURE < 5; ++i) {

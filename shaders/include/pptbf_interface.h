@@ -123,7 +123,7 @@ SPT_CONST(int, kThresholdBatchBindingBinary, 2)  // storage: uint[] one slice pe
     F(float, correl) F(float, pow2aniso) F(int, jmin) F(int, jmax) \
     F(float, sigcos) F(float, sigcosvar) F(int, freq) F(float, cosPhase) \
     F(float, sinPhase) F(float, thickExp) F(float, curvature) F(float, orientation) \
-    F(int, negativeKeys) F(int, pad0) F(int, pad1) F(int, pad2)
+    F(int, negativeKeys) F(float, seedJitter) F(int, pad1) F(int, pad2)
 
 // pptbf.comp push constants: a dispatch covers pixels (tileX, tileY) + gid of the window, or
 // (fromList) chunk tileX of the miss list.

@@ -17,6 +17,16 @@ float cCx[9], cCy[9], cDx[9], cDy[9];
 int pN;
 float pPx[PPTBF_MAX_POINTS], pPy[PPTBF_MAX_POINTS], pCx[PPTBF_MAX_POINTS], pCy[PPTBF_MAX_POINTS],
     pDx[PPTBF_MAX_POINTS], pDy[PPTBF_MAX_POINTS];
+#ifdef PPTBF_SEED_POSITIONS
+// A transition side's seed positions: its points at its own jitter (u.seedJitter), while pP* sit
+// at the interpolated one, so the draws keyed by a point's position do not change with t.
+float pSx[PPTBF_MAX_POINTS], pSy[PPTBF_MAX_POINTS];
+#define PPTBF_SEED_X(k) pSx[k]
+#define PPTBF_SEED_Y(k) pSy[k]
+#else
+#define PPTBF_SEED_X(k) pPx[k]
+#define PPTBF_SEED_Y(k) pPy[k]
+#endif
 int gN;
 float gPx[PPTBF_MAX_POINTS], gPy[PPTBF_MAX_POINTS], gCx[PPTBF_MAX_POINTS], gCy[PPTBF_MAX_POINTS],
     gDx[PPTBF_MAX_POINTS], gDy[PPTBF_MAX_POINTS];
@@ -341,6 +351,13 @@ void distributeKey(ivec4 key) {
     }
     float jit = u.jitter;
     for (int k = 0; k < pN; ++k) {
+#ifdef PPTBF_SEED_POSITIONS
+        float sj = u.seedJitter;
+        precise float sx = (pPx[k] * sj) + (pCx[k] * (1.0 - sj));
+        precise float sy = (pPy[k] * sj) + (pCy[k] * (1.0 - sj));
+        pSx[k] = sx;
+        pSy[k] = sy;
+#endif
         precise float px = (pPx[k] * jit) + (pCx[k] * (1.0 - jit));
         precise float py = (pPy[k] * jit) + (pCy[k] * (1.0 - jit));
         pPx[k] = px;

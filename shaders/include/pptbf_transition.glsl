@@ -1,6 +1,10 @@
 // Interpolation of two PPTBFs A and B at t ∈ [0, 1] (paper §5.2; docs/transitions.md), mirroring
 // the transition section of engine/pptbf/reference.cpp. Needs the PPTBF_BATCH form of the
 // inputs (a global `u` the caller sets) and the shared math (pptbf_*.glsl).
+//   seeds       the draws keyed by a point's position (J, α0, ℓ, the kernels) use the point at
+//               the side's own jitter (pSx), the geometry the point at the interpolated jitter:
+//               otherwise every point would redraw its kernels each time its moving position
+//               crosses a key boundary (seams across a linear map)
 //   floats      interpolated linearly, then used by both sides (a value A and B share is kept
 //               exactly); the constants derived from them (exp(−σ), 2^η, cos/sin of the phase,
 //               1/(τ + 1e−4)) are the host's at t = 0 and t = 1, recomputed in between
@@ -36,6 +40,7 @@ PptbfUniformsT transitionUniforms(PptbfUniformsT s, PptbfUniformsT a, PptbfUnifo
                                   float t) {
     PptbfUniformsT r = s;
     r.jitter = transitionLerpKept(a.jitter, b.jitter, t);
+    r.seedJitter = s.jitter;  // the draws stay keyed by the side's own points
     r.larp = transitionLerpKept(a.larp, b.larp, t);
     r.wnorm = transitionLerpKept(a.wnorm, b.wnorm, t);
     r.wsmooth = transitionLerpKept(a.wsmooth, b.wsmooth, t);
@@ -67,7 +72,8 @@ float tLabel[2], tCv[2], tD0[2];
 float tRp[2][PPTBF_MAX_NEIGHBOURS];
 int tJ[2][PPTBF_MAX_NEIGHBOURS];
 float tPx[PPTBF_MAX_NEIGHBOURS], tPy[PPTBF_MAX_NEIGHBOURS], tCx[PPTBF_MAX_NEIGHBOURS], tCy[PPTBF_MAX_NEIGHBOURS],
-    tDx[PPTBF_MAX_NEIGHBOURS], tDy[PPTBF_MAX_NEIGHBOURS];  // side A's, kept while B runs
+    tDx[PPTBF_MAX_NEIGHBOURS], tDy[PPTBF_MAX_NEIGHBOURS], tSx[PPTBF_MAX_NEIGHBOURS],
+    tSy[PPTBF_MAX_NEIGHBOURS];  // side A's, kept while B runs
 
 // §4–§5.3 the geometry of side s at model coordinates q (u = that side's uniforms). Leaves the
 // side's point set in pP*/mink.
@@ -101,11 +107,13 @@ void transitionKeepPoints() {
     for (int r = 0; r < tNpp[0]; ++r) {
         int k = mink[r];
         tPx[r] = pPx[k]; tPy[r] = pPy[k]; tCx[r] = pCx[k]; tCy[r] = pCy[k]; tDx[r] = pDx[k]; tDy[r] = pDy[k];
+        tSx[r] = pSx[k]; tSy[r] = pSy[k];
     }
 }
 void transitionRestorePoints() {
     for (int r = 0; r < tNpp[0]; ++r) {
         pPx[r] = tPx[r]; pPy[r] = tPy[r]; pCx[r] = tCx[r]; pCy[r] = tCy[r]; pDx[r] = tDx[r]; pDy[r] = tDy[r];
+        pSx[r] = tSx[r]; pSy[r] = tSy[r];
         mink[r] = r;
     }
 }

@@ -69,7 +69,7 @@ vec2 windowBorder(int k, float fm, int variant, float alpha0) { return sectorBor
 // then the caller draws J from the same sequence (for the nearest point, the label ℓ is the first
 // draw instead). Shared by pptbf_eval.glsl and pptbf_borders.comp.
 void seedPointDraws(int k) {
-    precise float sx = pPx[k] * 12.0 + 7.0, sy = pPy[k] * 12.0 + 1.0;
+    precise float sx = PPTBF_SEED_X(k) * 12.0 + 7.0, sy = PPTBF_SEED_Y(k) * 12.0 + 1.0;
     prngSeed(seedKey(sx, u.negativeKeys), seedKey(sy, u.negativeKeys), 0u);
 }
 float pointSectorRotation(int k) {
