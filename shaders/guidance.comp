@@ -36,8 +36,8 @@ void main() {
   float lo = pc.bandLo, hi = pc.bandHi;
   if (pc.useT != 0u) {
     float t = transitionT[k];
-    lo = transitionValue(pc.bandLo, pc.bandLoB, t);
-    hi = transitionValue(pc.bandHi, pc.bandHiB, t);
+    lo = transitionBlend(pc.bandLo, pc.bandLoB, t, pc.scaleA, pc.scaleB);
+    hi = transitionBlend(pc.bandHi, pc.bandHiB, t, pc.scaleA, pc.scaleB);
   }
   guidance[k] = guidancePixel(field[k], ell[k], distance[k], lo, hi);
 }

@@ -81,6 +81,6 @@ void main() {
     u = ua;
     transitionWindows(0, d0 - tD0[0]);
     float va = transitionValue(0);
-    fieldOut[idx] = transitionLerpKept(va, vb, t);
+    fieldOut[idx] = transitionBlend(va, vb, t, sides[0].blendScale, sides[1].blendScale);
     labelOut[idx] = t < 0.5 ? tLabel[0] : tLabel[1];
 }

@@ -12,6 +12,8 @@
 #include "app/spt/cli_common.h"
 #include "app/spt/commands.h"
 #include "app/spt/params_source.h"
+#include "app/spt/transition_options.h"
+#include "engine/pptbf/transition_pass.h"
 #include "engine/io/atomic_file.h"
 #include "engine/io/image_io.h"
 #include "engine/io/staged_dir.h"
@@ -116,6 +118,7 @@ int parseClamp(int clamp) {
 
 struct RenderArgs {
   ParamsSource source;
+  TransitionOptions transition;
   std::string size = "512x512", origin = "0,0", scale = "1";
   std::string statsOrigin = "0,0", statsSize = "400x400", statsScale = "1";
   std::string threshold, percentile = "reference";
@@ -124,6 +127,52 @@ struct RenderArgs {
   int clamp = 32;
   std::string out;
 };
+
+void printStructureSummary(const structure::StructureMaps& maps, float chi, const std::string& what) {
+  std::size_t fg = 0, band = 0;
+  for (uint8_t v : maps.binary.data) fg += v;
+  for (const GuidancePixel& p : maps.guidance.data) band += p.chi == 0.0f && chi != 0.0f;
+  std::fprintf(stderr, "spt: structure %s: foreground %.1f %%, chi band %.1f %% of the pixels\n", what.c_str(),
+               100.0 * double(fg) / double(maps.binary.size()), 100.0 * double(band) / double(maps.binary.size()));
+}
+
+// --to: the structure of the interpolated PPTBF (docs/transitions.md): each side's threshold and
+// χ band from its own statistics window, interpolated per pixel by the structure passes.
+void runTransitionRender(const RenderArgs& a, const Globals& g, io::StagedDirectory& out, const pptbf::Params& from,
+                         const pptbf::Params& to, const pptbf::TransitionMap& map, const pptbf::Window& window,
+                         const pptbf::Window& padded, const pptbf::Window& stats, pptbf::PercentileMode mode,
+                         double epsilon, float chi, int nLabels, const structure::JfaConfig& config) {
+  vk::Context ctx(contextOptions(g));
+  auto statsField = [&](const pptbf::Params& p) {
+    pptbf::FieldRenderer r(ctx);
+    return r.render(p, stats, false).value;
+  };
+  const structure::StructureThreshold thA(statsField(from), from.threshold, mode);
+  const structure::StructureThreshold thB(statsField(to), to.threshold, mode);
+  const std::vector<float> t = pptbf::transitionField(map, padded);
+  pptbf::TransitionPass pass(ctx, padded.width, padded.height);
+  pass.setParams(from, to);
+  pass.setScales(thA.stats().fmax, thB.stats().fmax);
+  const uint64_t pixels = uint64_t(padded.width) * uint64_t(padded.height);
+  Progress bar("pptbf", pixels, g.quiet || pixels < (1u << 19));
+  const int band = std::max(1, int((1 << 19) / padded.width));
+  for (int r0 = 0; r0 < padded.height; r0 += band) {
+    const int r1 = std::min(padded.height, r0 + band);
+    ctx.submit([&](vk::Sequence& seq) { pass.record(seq, padded, t, r0, r1); });
+    bar.set(uint64_t(r1) * padded.width);
+  }
+  bar.finish();
+  structure::StructurePipeline pipeline(ctx, pass.field(), pass.label(), window.width, window.height, config,
+                                        &pass.transition());
+  const structure::StructureSettings settings = structure::makeTransitionSettings(thA, thB, epsilon, chi, nLabels);
+  ctx.submit([&](vk::Sequence& seq) { pipeline.record(seq, settings); });
+  const structure::StructureMaps maps = pipeline.readCore(ctx);
+  writeStructureMaps(out, maps.binary, maps.distance, maps.guidance, nLabels, float(config.clamp));
+  if (!g.quiet)
+    printStructureSummary(maps, chi, std::to_string(window.width) + "x" + std::to_string(window.height) + ", " +
+                                         a.source.describe() + " → " + a.transition.describeTo() + " (" + map.spec +
+                                         ") -> " + out.target().string());
+}
 
 void runRender(const RenderArgs& a, const Globals& g) {
   pptbf::Params params = a.source.load();
@@ -144,7 +193,17 @@ void runRender(const RenderArgs& a, const Globals& g) {
   if (size.width + 2 * pad > structure::kJfaMaxSize || size.height + 2 * pad > structure::kJfaMaxSize)
     throw InputError("--size " + a.size + ": at most " + std::to_string(structure::kJfaMaxSize - 2 * pad) +
                      " pixels per side with --clamp " + std::to_string(config.clamp));
-  io::StagedDirectory out(a.out, kOutputNames, a.source.inputFiles());
+  a.transition.check();
+  pptbf::Params to;
+  pptbf::TransitionMap map;
+  if (a.transition.active()) {
+    to = a.transition.loadTo();
+    map = a.transition.map();
+    if (!a.threshold.empty()) to.threshold = params.threshold;
+  }
+  std::vector<fs::path> inputs = a.source.inputFiles();
+  for (const fs::path& f : a.transition.inputFiles()) inputs.push_back(f);
+  io::StagedDirectory out(a.out, kOutputNames, inputs);
 
   const pptbf::Window window{origin.x, origin.y, scale, size.width, size.height};
   const pptbf::Window padded = structure::paddedWindow(window, pad);
@@ -156,6 +215,11 @@ void runRender(const RenderArgs& a, const Globals& g) {
                     "a " + a.size + " structure render");
   pptbf::makePlaneBlocks(params, padded);  // validates the windows (std::invalid_argument)
   pptbf::makePlaneBlocks(params, stats);
+  if (a.transition.active()) {
+    pptbf::makePlaneBlocks(to, padded);
+    pptbf::makePlaneBlocks(to, stats);
+    return runTransitionRender(a, g, out, params, to, map, window, padded, stats, mode, epsilon, chi, nLabels, config);
+  }
 
   vk::Context ctx(contextOptions(g));
   const bool statsIsPadded = sameWindow(stats, padded);
@@ -297,6 +361,7 @@ void addStructureCommand(CLI::App& app, Globals& g) {
     auto* cmd = st->add_subcommand(
         "render", std::string("Procedural side: the structure maps of a window of the PPTBF plane. ") + kMapsHelp);
     a->source.addOptions(*cmd);
+    a->transition.addOptions(*cmd);
     cmd->add_option("--size", a->size, "Output size WxH in pixels")->capture_default_str();
     cmd->add_option("--origin", a->origin, "World position X,Y of the bottom-left pixel (y up)")->capture_default_str();
     cmd->add_option("--scale", a->scale, "World units per output pixel")->capture_default_str();

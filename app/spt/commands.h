@@ -11,6 +11,7 @@ namespace spt::cli {
 
 void addPresetsCommand(CLI::App& app, Globals& globals);
 void addRenderCommand(CLI::App& app, Globals& globals);
+void addMorphCommand(CLI::App& app, Globals& globals);
 void addStructureCommand(CLI::App& app, Globals& globals);
 void addBenchStructure(CLI::App& bench, Globals& globals);
 void addBenchCommand(CLI::App& app, Globals& globals);

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   app.add_flag("--validation", globals.validation, "Enable the Vulkan validation layer (env SPT_VALIDATION=1)");
   app.add_flag("-q,--quiet", globals.quiet, "No progress output");
   addRenderCommand(app, globals);
+  addMorphCommand(app, globals);
   addPresetsCommand(app, globals);
   addStructureCommand(app, globals);
   addSynthCommand(app, globals);

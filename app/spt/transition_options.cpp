@@ -59,28 +59,29 @@ TransitionWindow renderTransitionWindow(vk::Context& ctx, const pptbf::Params& a
                                         const pptbf::Window& stats, pptbf::PercentileMode mode, bool labels,
                                         const pptbf::Progress& progress) {
   TransitionWindow w;
-  w.t = pptbf::transitionField(map, window);
-  pptbf::TransitionPass pass(ctx, window.width, window.height);
-  pass.setParams(a, b);
-  const auto t0 = std::chrono::steady_clock::now();
-  w.image = pptbf::renderTransition(ctx, pass, window, w.t, labels, progress);
-  w.deviceMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  // Each side's threshold comes from its own statistics window (the plain PPTBF there).
+  // Each side's threshold and scale come from its own statistics window (the plain PPTBF there).
   pptbf::FieldRenderer renderer(ctx);
   w.statsA = pptbf::computeThresholdStats(renderer.render(a, stats, false).value, a.threshold, mode);
   w.statsB = pptbf::computeThresholdStats(renderer.render(b, stats, false).value, b.threshold, mode);
   w.thresholdA = structure::rawThreshold(w.statsA);
   w.thresholdB = structure::rawThreshold(w.statsB);
+  w.t = pptbf::transitionField(map, window);
+  pptbf::TransitionPass pass(ctx, window.width, window.height);
+  pass.setParams(a, b);
+  pass.setScales(w.statsA.fmax, w.statsB.fmax);
+  const auto t0 = std::chrono::steady_clock::now();
+  w.image = pptbf::renderTransition(ctx, pass, window, w.t, labels, progress);
+  w.deviceMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return w;
 }
 
 bool transitionBinaryAt(const TransitionWindow& w, size_t k) {
-  return w.image.value[k] > structure::transitionValue(w.thresholdA, w.thresholdB, w.t[k]);
+  return w.image.value[k] > pptbf::transitionBlend(w.thresholdA, w.thresholdB, w.t[k], w.statsA.fmax, w.statsB.fmax);
 }
 
 uint8_t transitionFieldByte(const TransitionWindow& w, size_t k) {
   pptbf::ThresholdStats s = w.statsA;
-  s.fmax = structure::transitionValue(w.statsA.fmax, w.statsB.fmax, w.t[k]);
+  s.fmax = pptbf::transitionBlend(w.statsA.fmax, w.statsB.fmax, w.t[k], w.statsA.fmax, w.statsB.fmax);
   return pptbf::fieldByte(w.image.value[k], s);
 }
 

@@ -37,7 +37,7 @@ struct TransitionWindow {
   pptbf::FieldImage image;
   std::vector<float> t;
   pptbf::ThresholdStats statsA, statsB;
-  float thresholdA = 0, thresholdB = 0;  // raw: binary = field > transitionValue(A, B, t)
+  float thresholdA = 0, thresholdB = 0;  // raw: binary = field > transitionBlend(A, B, t, fmaxA, fmaxB)
   double deviceMs = 0;
 };
 TransitionWindow renderTransitionWindow(vk::Context& ctx, const pptbf::Params& a, const pptbf::Params& b,

@@ -1081,7 +1081,8 @@ struct TransitionModels {
     RawParams ra, rb;
 };
 
-PixelValue transitionPixel(const TransitionModels& tm, const PlaneBlocks& pa, const PlaneBlocks& pb, int i, int j, float t) {
+PixelValue transitionPixel(const TransitionModels& tm, const PlaneBlocks& pa, const PlaneBlocks& pb, int i, int j, float t,
+                           float sa, float sb) {
     const Model ma = transitionModel(tm.a, tm.a, tm.b, tm.ra, tm.rb, t);
     const Model mb = transitionModel(tm.b, tm.a, tm.b, tm.ra, tm.rb, t);
     float xa, ya, xb, yb;
@@ -1096,20 +1097,21 @@ PixelValue transitionPixel(const TransitionModels& tm, const PlaneBlocks& pa, co
     sideWindows(mb, B, d0 - B.d0, WB);
     const float va = sideValue(ma, A, WA);
     const float vb = sideValue(mb, B, WB);
-    return {lerpKept(va, vb, t), t < 0.5f ? A.label : B.label};
+    return {transitionBlend(va, vb, t, sa, sb), t < 0.5f ? A.label : B.label};
 }
 
 }  // namespace
 
 PixelValue evaluateTransitionPixel(const Params& a, const PlaneBlocks& blocksA, const Params& b,
-                                   const PlaneBlocks& blocksB, int i, int j, float t, const ReferenceOptions& options) {
+                                   const PlaneBlocks& blocksB, int i, int j, float t, float scaleA, float scaleB,
+                                   const ReferenceOptions& options) {
     const TransitionModels tm{makeModel(a, options), makeModel(b, options), rawParams(a), rawParams(b)};
-    return transitionPixel(tm, blocksA, blocksB, i, j, t);
+    return transitionPixel(tm, blocksA, blocksB, i, j, t, scaleA, scaleB);
 }
 
 std::vector<float> renderTransitionField(const Params& a, const Params& b, const Window& window,
-                                         const std::vector<float>& t, std::vector<float>* labels,
-                                         const RenderOptions& options) {
+                                         const std::vector<float>& t, std::vector<float>* labels, float scaleA,
+                                         float scaleB, const RenderOptions& options) {
     const PlaneBlocks pa = makePlaneBlocks(a, window), pb = makePlaneBlocks(b, window);
     const TransitionModels tm{makeModel(a, options.reference), makeModel(b, options.reference), rawParams(a), rawParams(b)};
     const int W = window.width, H = window.height;
@@ -1122,7 +1124,7 @@ std::vector<float> renderTransitionField(const Params& a, const Params& b, const
         for (int j = th; j < H; j += nthreads)
             for (int i = 0; i < W; ++i) {
                 const size_t idx = size_t(i) + size_t(j) * size_t(W);
-                const PixelValue pv = transitionPixel(tm, pa, pb, i, j, t[idx]);
+                const PixelValue pv = transitionPixel(tm, pa, pb, i, j, t[idx], scaleA, scaleB);
                 field[idx] = pv.value;
                 if (labels) (*labels)[idx] = pv.label;
             }

@@ -45,18 +45,25 @@ TransitionMap parseTransition(const std::string& spec, const std::string& option
 // A constant t (as its text) or a SPEC: what the recipe stores.
 TransitionMap transitionFromText(const std::string& text);
 
+// The blend of the two sides' values a, b at t (field, threshold, band edges, display maximum):
+// each measured in its side's scale s (its statistics field's maximum; 1 and 1: a plain mix),
+// s_t·((1 − t)·a/s_a + t·b/s_b) with s_t = (1 − t)·s_a + t·s_b; exactly a at t = 0 and b at t = 1.
+// shaders/include/transition_blend.glsl is the same function.
+float transitionBlend(float a, float b, float t, float sa, float sb);
+
 // t of every pixel (i + j·W, j = 0 bottom) of `window`: X = ox + i·scale, Y = oy + j·scale.
 std::vector<float> transitionField(const TransitionMap& map, const Window& window);
 
 // The interpolated PPTBF of (A, B) at t of one pixel of a window (A's and B's plane blocks of
 // that window, makePlaneBlocks), always through the interpolation (no plain shortcut at t = 0 or
 // 1: it reduces to A, B exactly there, which tests check).
+// scaleA, scaleB: the sides' scales of transitionBlend.
 PixelValue evaluateTransitionPixel(const Params& a, const PlaneBlocks& blocksA, const Params& b,
-                                   const PlaneBlocks& blocksB, int i, int j, float t,
-                                   const ReferenceOptions& options = {});
+                                   const PlaneBlocks& blocksB, int i, int j, float t, float scaleA = 1.0f,
+                                   float scaleB = 1.0f, const ReferenceOptions& options = {});
 // Whole window; `t` = transitionField(map, window). `labels` (optional) receives ℓ.
 std::vector<float> renderTransitionField(const Params& a, const Params& b, const Window& window,
                                          const std::vector<float>& t, std::vector<float>* labels = nullptr,
-                                         const RenderOptions& options = {});
+                                         float scaleA = 1.0f, float scaleB = 1.0f, const RenderOptions& options = {});
 
 }  // namespace spt::pptbf

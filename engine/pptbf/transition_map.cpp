@@ -138,6 +138,14 @@ double TransitionMap::at(double X, double Y) const {
   return 0.0;
 }
 
+float transitionBlend(float a, float b, float t, float sa, float sb) {
+  if (t == 0.0f) return a;
+  if (t == 1.0f) return b;
+  if (sa == sb) return a == b ? a : (a * (1.0f - t)) + (b * t);
+  const float st = (sa * (1.0f - t)) + (sb * t);
+  return st * (((1.0f - t) * (a / sa)) + (t * (b / sb)));
+}
+
 std::vector<float> transitionField(const TransitionMap& map, const Window& window) {
   std::vector<float> t(size_t(window.width) * window.height);
   for (int j = 0; j < window.height; ++j) {

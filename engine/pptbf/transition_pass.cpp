@@ -1,6 +1,7 @@
 #include "engine/pptbf/transition_pass.h"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <vector>
 
@@ -61,6 +62,7 @@ struct TransitionPass::Impl {
   Params a, b;
   NegativeKeys keys = NegativeKeys::Periodic;
   bool haveParams = false, blendEverywhere = false;
+  float scale[2] = {1.0f, 1.0f};
 };
 
 TransitionPass::TransitionPass(vk::Context& ctx, int maxWidth, int maxHeight) {
@@ -81,6 +83,13 @@ void TransitionPass::setParams(const Params& a, const Params& b, NegativeKeys ke
 }
 
 void TransitionPass::setBlendEverywhere(bool on) { impl_->blendEverywhere = on; }
+
+void TransitionPass::setScales(float scaleA, float scaleB) {
+  if (!(scaleA > 0.0f) || !(scaleB > 0.0f) || !std::isfinite(scaleA) || !std::isfinite(scaleB))
+    throw std::invalid_argument("TransitionPass: scales must be finite and > 0");
+  impl_->scale[0] = scaleA;
+  impl_->scale[1] = scaleB;
+}
 
 void TransitionPass::record(VkCommandBuffer cmd, const Window& window, std::span<const float> t, int rowBegin,
                             int rowEnd) {
@@ -112,6 +121,7 @@ void TransitionPass::record(VkCommandBuffer cmd, const Window& window, std::span
     sides[s].aniso = ps[s]->featureAniso();
     sides[s].phase = ps[s]->featurePhaseRadians();
     sides[s].thickness = ps[s]->featureThickness();
+    sides[s].blendScale = m.scale[s];
   }
   const size_t tableBytes = table.size() * sizeof(BlockEntry);
   vk::beforeTransferWrite(cmd);  // earlier readers of the buffers

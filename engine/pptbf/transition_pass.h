@@ -25,6 +25,9 @@ class TransitionPass {
   TransitionPass& operator=(const TransitionPass&) = delete;
 
   void setParams(const Params& a, const Params& b, NegativeKeys keys = NegativeKeys::Periodic);
+  // The sides' scales of transitionBlend (transition.h): their statistics fields' maxima, the same
+  // the structure passes get (StructureSettings::scaleA/B). Default 1, 1: a plain mix.
+  void setScales(float scaleA, float scaleB);
   // Tests: evaluate the interpolation even where t is exactly 0 or 1 (default: the plain PPTBF of
   // A or B there, the same pixels, at the cost of one side).
   void setBlendEverywhere(bool on);

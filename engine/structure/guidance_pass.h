@@ -14,12 +14,13 @@ class GuidancePass {
  public:
   // field: raw PPTBF values, ell: the PPTBF's ℓ, distance: JumpFloodPass::distance(); each
   // width·height floats.
-  // `transition` (optional): t per pixel; then record(params, &bandB) gives pixel k the band
-  // transitionValue(params.band, bandB, t[k]).
+  // `transition` (optional): t per pixel; then record(params, &bandB, scales) gives pixel k the band
+  // transitionBlend(params.band, bandB, t[k], scales) (engine/pptbf/transition.h).
   GuidancePass(vk::Context& ctx, const vk::Buffer& field, const vk::Buffer& ell,
                const vk::Buffer& distance, int width, int height, const vk::Buffer* transition = nullptr);
 
-  void record(VkCommandBuffer cmd, const GuidanceParams& params, const Band* bandB = nullptr) const;
+  void record(VkCommandBuffer cmd, const GuidanceParams& params, const Band* bandB = nullptr, float scaleA = 1.0f,
+              float scaleB = 1.0f) const;
 
   const vk::Buffer& guidance() const { return guidance_; }
   int width() const { return width_; }

@@ -43,8 +43,6 @@ Band chiBand(const PercentileTable& stats, double t, double epsilon) {
 
 uint32_t thresholdBinary(float field, float threshold) { return field > threshold ? 1u : 0u; }
 
-float transitionValue(float a, float b, float t) { return a == b ? a : (a * (1.0f - t)) + (b * t); }
-
 uint32_t labelFromValue(float ell, int nLabels) {
   const float l = ell > 0.0f ? ell : 0.0f;  // also NaN → 0
   const float scaled = float(nLabels) * l;

@@ -58,9 +58,6 @@ Band chiBand(const PercentileTable& stats, double foregroundFraction, double eps
 
 // Per-pixel functions, same names as in the shaders.
 uint32_t thresholdBinary(float field, float threshold);  // 1 if field > threshold
-// A transition's per-pixel threshold or band edge between side A's a and side B's b
-// (docs/transitions.md): a if a = b, else (a·(1 − t)) + (b·t); exactly a at t = 0, b at t = 1.
-float transitionValue(float a, float b, float t);
 uint32_t labelFromValue(float ell, int nLabels);
 uint32_t guidanceLabel(bool foreground, float ell, int nLabels);
 float signedDistanceCode(float signedDistance, float range, float power);  // [−1, 1]

@@ -52,6 +52,8 @@ StructureSettings makeTransitionSettings(const StructureThreshold& a, const Stru
   s.transition = true;
   s.thresholdB = b.value();
   s.bandB = b.band(epsilon);
+  s.scaleA = a.stats().fmax;
+  s.scaleB = b.stats().fmax;
   return s;
 }
 
@@ -90,7 +92,9 @@ unsigned StructurePipeline::pending(const StructureSettings& s) const {
   const StructureSettings* last = state_.assumed();
   if (!last) return kAll;
   if (s.threshold != last->threshold && !(std::isnan(s.threshold) && std::isnan(last->threshold))) return kAll;
-  if (s.transition != last->transition || (s.transition && s.thresholdB != last->thresholdB)) return kAll;
+  if (s.transition != last->transition ||
+      (s.transition && (s.thresholdB != last->thresholdB || s.scaleA != last->scaleA || s.scaleB != last->scaleB)))
+    return kAll;
   return s == *last ? kNone : kGuidance;
 }
 
@@ -100,7 +104,7 @@ unsigned StructurePipeline::record(vk::Sequence& seq, const StructureSettings& s
   const unsigned stages = pending(s);
   if (stages & kThreshold) {
     if (s.transition)
-      threshold_.recordTransition(seq, s.threshold, s.thresholdB);
+      threshold_.recordTransition(seq, s.threshold, s.thresholdB, s.scaleA, s.scaleB);
     else
       threshold_.record(seq, s.threshold);
     ++thresholdRecords_;
@@ -110,7 +114,7 @@ unsigned StructurePipeline::record(vk::Sequence& seq, const StructureSettings& s
     ++jumpFloodRecords_;
   }
   if (stages & kGuidance) {
-    guidance_.record(seq, guidanceParams(s), s.transition ? &s.bandB : nullptr);
+    guidance_.record(seq, guidanceParams(s), s.transition ? &s.bandB : nullptr, s.scaleA, s.scaleB);
     ++guidanceRecords_;
   }
   state_.recorded(seq, s, stages != kAll);

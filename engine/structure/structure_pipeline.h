@@ -99,18 +99,21 @@ struct StructureSettings {
   int nLabels = 1;          // N ≥ 1
   float codePower = 0.1f;   // FEATPOWER
   // A transition (a pipeline made with a t buffer; docs/transitions.md): side B's threshold and
-  // band; pixel k uses transitionValue(A's, B's, t[k]) (guidance_reference.h).
+  // band; pixel k uses pptbf::transitionBlend(A's, B's, t[k], scaleA, scaleB).
   bool transition = false;
   float thresholdB = 0.0f;
   Band bandB{};
+  float scaleA = 1.0f, scaleB = 1.0f;  // the sides' scales (pptbf::transitionBlend)
   bool operator==(const StructureSettings& o) const {
     return threshold == o.threshold && band.lo == o.band.lo && band.hi == o.band.hi && chi == o.chi &&
            nLabels == o.nLabels && codePower == o.codePower && transition == o.transition &&
-           thresholdB == o.thresholdB && bandB.lo == o.bandB.lo && bandB.hi == o.bandB.hi;
+           thresholdB == o.thresholdB && bandB.lo == o.bandB.lo && bandB.hi == o.bandB.hi && scaleA == o.scaleA &&
+           scaleB == o.scaleB;
   }
 };
 StructureSettings makeSettings(const StructureThreshold& threshold, double epsilon, float chi, int nLabels);
-// The settings of a transition from A's threshold to B's.
+// The settings of a transition from A's threshold to B's; the sides' scales are their statistics
+// fields' maxima (what TransitionPass::setScales must be given too).
 StructureSettings makeTransitionSettings(const StructureThreshold& a, const StructureThreshold& b, double epsilon,
                                          float chi, int nLabels);
 

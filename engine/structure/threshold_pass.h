@@ -20,8 +20,9 @@ class ThresholdPass {
 
   // The raw threshold value: thresholdValue() of guidance_reference.h, or rawThreshold() for REF.
   void record(VkCommandBuffer cmd, float threshold) const;
-  // A transition: pixel k's threshold is transitionValue(thresholdA, thresholdB, t[k]).
-  void recordTransition(VkCommandBuffer cmd, float thresholdA, float thresholdB) const;
+  // A transition: pixel k's threshold is transitionBlend(thresholdA, thresholdB, t[k], scaleA,
+  // scaleB) (engine/pptbf/transition.h).
+  void recordTransition(VkCommandBuffer cmd, float thresholdA, float thresholdB, float scaleA, float scaleB) const;
 
   const vk::Buffer& binary() const { return binary_; }
   int width() const { return width_; }

@@ -19,6 +19,7 @@
 //   label       the nearer side's: ℓ_A for t < 0.5, else ℓ_B
 #ifndef PPTBF_TRANSITION_GLSL
 #define PPTBF_TRANSITION_GLSL
+#include "transition_blend.glsl"
 
 // (a·(1 − t)) + (b·t): exactly a at t = 0 and exactly b at t = 1 (finite a, b).
 float transitionMix(float a, float b, float t) {

@@ -6,13 +6,7 @@
 
 uint thresholdBinary(float field, float threshold) { return field > threshold ? 1u : 0u; }
 
-// A transition's per-pixel value between side A's a and side B's b: exactly a at t = 0 (and
-// where a = b), exactly b at t = 1.
-float transitionValue(float a, float b, float t) {
-  if (a == b) return a;
-  precise float r = (a * (1.0 - t)) + (b * t);
-  return r;
-}
+#include "transition_blend.glsl"
 
 // 1 + min(trunc(N·ℓ), N − 1); ℓ < 0 or NaN counts as 0. Label 0 is the background.
 uint labelFromValue(float ell, int nLabels) {
