@@ -29,6 +29,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <map>
 #include <optional>
 
 #include "app/spt/cli_common.h"
@@ -36,6 +37,9 @@
 #include "app/spt/estimate_job.h"
 #include "app/spt/params_source.h"
 #include "app/spt/synth_output.h"
+#include "app/spt/transition_options.h"
+#include "engine/pptbf/field_renderer.h"
+#include "engine/pptbf/transition_pass.h"
 #include "engine/io/atomic_file.h"
 #include "engine/io/image_io.h"
 #include "engine/io/image_stream.h"
@@ -68,6 +72,8 @@ struct SynthArgs {
   std::string exemplar, structure, size, origin = "0,0", scale, threshold, chi = "1", epsilon = "0.02",
                                        seed = "1", tile = "1024", out, recipe, passesCoarse;
   std::vector<std::string> maps;
+  TransitionOptions transition;
+  std::string toExemplar, toStructure;
   bool estimate = false;
   EstimateArgs est;
 };
@@ -120,6 +126,27 @@ synthesis::Session::Builder builderFromArgs(const SynthArgs& a) {
   if (seed != std::floor(seed)) throw InputError("--seed " + a.seed + ": must be an integer");
   b.seed(uint32_t(seed));
   b.tile(int(parseNumber(a.tile, "--tile", 64, 4096)));
+  // Transitions (docs/transitions.md): structure B and/or a second material over a map.
+  if (!a.toExemplar.empty() || !a.toStructure.empty()) {
+    if (a.toExemplar.empty() || a.toStructure.empty())
+      throw InputError("--to-exemplar B.png needs --to-structure SB.png (B's binary structure), and the other way round");
+    if (a.transition.t.empty() && a.transition.transition.empty())
+      throw InputError("--to-exemplar: give --t T or --transition SPEC (where the second material takes over)");
+    if (!a.maps.empty()) throw InputError("--to-exemplar: --map is not supported with two materials (albedo only)");
+    b.toExemplar(a.toExemplar, a.toStructure);
+  } else {
+    a.transition.check();
+  }
+  if (!a.transition.to.empty()) {
+    if (fs::exists(a.transition.to)) b.toParams(a.transition.to);
+    else if (io::findPreset(a.transition.to)) b.toPreset(a.transition.to);
+    else throw InputError("--to " + a.transition.to + ": neither a readable parameter file nor a preset (" +
+                          unknownPresetMessage(a.transition.to) + ")");
+  }
+  if (!a.transition.t.empty() || !a.transition.transition.empty()) {
+    const pptbf::TransitionMap m = a.transition.map();  // checks it
+    b.transition(m.spec);
+  }
   if (!a.passesCoarse.empty()) {
     const double n = parseNumber(a.passesCoarse, "--passes-coarse", 0, 16);
     if (n != std::floor(n)) throw InputError("--passes-coarse " + a.passesCoarse + ": must be an integer in 0..16");
@@ -189,7 +216,8 @@ void runSynth(const SynthArgs& a, const Globals& g, CLI::App* cmd) {
   if (fromRecipe) {
     for (const char* opt : {"--exemplar", "--map", "--structure", "--params", "--preset", "--size", "--origin", "--scale",
                             "--threshold", "--chi", "--epsilon", "--seed", "--tile", "--passes-coarse", "--db", "--k",
-                            "--iterations", "--time-budget", "--query-coverage", "--reference-params"})
+                            "--iterations", "--time-budget", "--query-coverage", "--reference-params", "--to", "--t",
+                            "--transition", "--to-exemplar", "--to-structure"})
       if (cmd->count(opt) > 0) throw InputError(std::string("--recipe re-runs a saved run exactly; ") + opt + " cannot be combined with it");
     recipe = synthesis::Recipe::load(a.recipe);
   } else if (!a.estimate) {
@@ -197,19 +225,50 @@ void runSynth(const SynthArgs& a, const Globals& g, CLI::App* cmd) {
   }
   if (a.estimate) {
     if (fromRecipe) throw InputError("--estimate cannot be combined with --recipe (the recipe holds its estimate)");
+    if (!a.transition.to.empty() || !a.transition.t.empty() || !a.transition.transition.empty() || !a.toExemplar.empty())
+      throw InputError("--estimate cannot be combined with a transition (--to, --t, --transition, --to-exemplar)");
     runEstimatingSynth(a, g);
     return;
   }
   // The outputs, checked before any work.
-  std::vector<std::string> names{"coords.exr", "structure.png", "band.png", "recipe.json", "albedo.png", "albedo.exr"};
+  std::vector<std::string> names{"coords.exr", "structure.png", "band.png", "recipe.json", "albedo.png", "albedo.exr",
+                                 "material.png"};
   for (const auto& m : recipe.maps) names.insert(names.end(), {m.name + ".png", m.name + ".exr"});
   std::vector<fs::path> inputs{recipe.exemplar, recipe.structure};
   for (const auto& m : recipe.maps) inputs.push_back(m.path);
   if (recipe.paramsSource == "file") inputs.push_back(recipe.paramsName);
+  if (recipe.toSource == "file") inputs.push_back(recipe.toName);
+  if (!recipe.exemplarB.empty()) inputs.insert(inputs.end(), {recipe.exemplarB, recipe.structureB});
+  if (recipe.hasTransition()) {
+    const pptbf::TransitionMap m = pptbf::transitionFromText(recipe.transition);
+    if (!m.imageFile.empty()) inputs.push_back(m.imageFile);
+  }
   io::StagedDirectory out(a.out, names, inputs);
 
   in = synthesis::loadInputs(recipe, fromRecipe);
   synthesizeInto(out, recipe, std::move(in), fromRecipe, g, nullptr);
+}
+
+// Where the second material takes over (docs/transitions.md): output pixel x is B's where
+// ℓ(x) < t(x), ℓ the PPTBF's random value of the cell of x (the structure's, a transition's when
+// the structure changes too) and t the map: every cell turns to B as t passes its own ℓ, so the
+// materials change cell by cell across the map's band. 1 = B; bottom-up rows of the window.
+std::vector<uint8_t> materialMask(vk::Context& ctx, const synthesis::Recipe& r) {
+  const pptbf::TransitionMap map = pptbf::transitionFromText(r.transition);
+  const pptbf::Window w{double(r.originX) * r.scale, double(r.originY) * r.scale, r.scale, r.width, r.height};
+  const std::vector<float> t = pptbf::transitionField(map, w);
+  std::vector<float> label;
+  if (!r.toSource.empty()) {
+    pptbf::TransitionPass pass(ctx, w.width, w.height);
+    pass.setParams(r.params, r.to);
+    label = pptbf::renderTransition(ctx, pass, w, t, true).label;
+  } else {
+    pptbf::FieldRenderer fr(ctx);
+    label = fr.render(r.params, w, true).label;
+  }
+  std::vector<uint8_t> m(t.size());
+  for (size_t k = 0; k < t.size(); ++k) m[k] = label[k] < t[k] ? 1 : 0;
+  return m;
 }
 
 void synthesizeInto(io::StagedDirectory& out, synthesis::Recipe& recipe, synthesis::SessionInputs in, bool fromRecipe,
@@ -234,19 +293,59 @@ void synthesizeInto(io::StagedDirectory& out, synthesis::Recipe& recipe, synthes
   std::optional<vk::Context> own;
   if (!existing) own.emplace(contextOptions(g));
   vk::Context& ctx = existing ? *existing : *own;
+  // A second material (--to-exemplar): its own session over the same structure, run first; its
+  // tiles are kept and composited into A's by the material mask (materialMask).
+  std::unique_ptr<synthesis::Session> sessionB;
+  std::map<std::pair<int, int>, synthesis::SessionTile> tilesB;
+  std::vector<uint8_t> mask;
+  if (!recipe.exemplarB.empty()) {
+    synthesis::Recipe rb = recipe.materialB();
+    synthesis::SessionInputs inB = synthesis::loadInputs(rb, fromRecipe);
+    if (inB.exemplar.channels != in.exemplar.channels)
+      throw InputError("--to-exemplar " + rb.exemplar.string() + " has " + std::to_string(inB.exemplar.channels) +
+                       " channels but --exemplar has " + std::to_string(in.exemplar.channels) + "; give images of the same kind");
+    recipe.exemplarBHash = rb.exemplarHash = inB.exemplarHash;
+    recipe.structureBHash = rb.structureHash = inB.structureHash;
+    sessionB = std::make_unique<synthesis::Session>(ctx, rb, std::move(inB));
+    mask = materialMask(ctx, recipe);
+  }
   synthesis::Session session(ctx, recipe, std::move(in));
   // The synthesis still runs (the user may mean it), but a gross mismatch is named.
   if (const std::string w = session.mismatchWarning(); !w.empty()) std::fprintf(stderr, "spt: warning: %s\n", w.c_str());
   SynthOutputs files(out, session, W, band);
   const int tilesX = (W + recipe.tile - 1) / recipe.tile, tilesY = (H + recipe.tile - 1) / recipe.tile;
-  Progress bar("synth", uint64_t(tilesX) * tilesY, g.quiet);
+  Progress bar("synth", uint64_t(tilesX) * tilesY * (sessionB ? 2 : 1), g.quiet);
+  if (sessionB)
+    sessionB->runTiled(sessionB->window(), recipe.tile, [&](const synthesis::SessionTile& t) {
+      tilesB.emplace(std::make_pair(t.rect.x0, t.rect.y0), t);
+      bar.advance();
+    });
   // Bands of tile rows from the TOP of the window down (file order), tiles left to right.
   session.runTiled(session.window(), recipe.tile, [&](const synthesis::SessionTile& t) {
-    files.add(t);
+    if (!sessionB) {
+      files.add(t);
+    } else {
+      synthesis::SessionTile c = t;
+      const synthesis::SessionTile& b = tilesB.at({t.rect.x0, t.rect.y0});
+      for (int y = 0; y < t.rect.h; ++y)
+        for (int x = 0; x < t.rect.w; ++x) {
+          const size_t k = size_t(y) * t.rect.w + x;
+          if (!mask[size_t(t.rect.y0 - recipe.originY + y) * W + size_t(t.rect.x0 - recipe.originX + x)]) continue;
+          c.result.coords[k] = b.result.coords[k];
+          c.result.maps[0][k] = b.result.maps[0][k];
+        }
+      tilesB.erase({t.rect.x0, t.rect.y0});
+      files.add(c);
+    }
     bar.advance();
   });
   bar.finish();
   files.finish();
+  if (sessionB) {
+    std::vector<uint8_t> bytes(mask.size());
+    for (size_t k = 0; k < mask.size(); ++k) bytes[k] = mask[k] ? 255 : 0;
+    io::writeGray8BottomUp(out.file("material.png"), W, H, bytes);
+  }
   if (!finalStructure.empty()) recipe.structure = finalStructure;  // made into DIR: where it will be
   io::writeTextFile(out.file("recipe.json"), recipe.toJson().dump(2) + "\n");
   out.commit();
@@ -265,6 +364,11 @@ void addSynthCommand(CLI::App& app, Globals& g) {
   cmd->add_option("--map", a->maps, "Another exemplar map NAME=FILE (normal, roughness, ...), same size; repeatable");
   cmd->add_option("--structure", a->structure, "The exemplar's binary structure (white = foreground), same size");
   a->source.addOptions(*cmd);
+  a->transition.addOptions(*cmd);
+  cmd->add_option("--to-exemplar", a->toExemplar,
+                  "A second material B (same kind of image as --exemplar) that takes over cell by cell where t grows "
+                  "(--t/--transition); with --to-structure");
+  cmd->add_option("--to-structure", a->toStructure, "The binary structure of --to-exemplar (white = foreground), same size");
   cmd->add_option("--size", a->size, "Output size WxH");
   cmd->add_option("--origin", a->origin, "Output window origin X,Y in output pixels (integers, y up)")->capture_default_str();
   cmd->add_option("--scale", a->scale,

@@ -7,6 +7,7 @@
 
 #include "engine/pptbf/field_renderer.h"
 #include "engine/pptbf/pptbf_pass.h"
+#include "engine/pptbf/transition_pass.h"
 #include "engine/vk/context.h"
 #include "engine/vk/pipeline.h"
 #include "engine/vk/sequence.h"
@@ -28,17 +29,27 @@ glm::vec4 packGuidance(float d, const structure::GuidancePixel& g, int level, in
 using gpu::PackPush;
 
 struct ProceduralGuidance::Entry {
-  Entry(vk::Context& ctx, vk::ComputePipeline& pack, const pptbf::Params& params, int w, int h,
-        const structure::JfaConfig& jfa)
-      : pass(ctx, w + 2 * structure::jfaPadding(jfa), h + 2 * structure::jfaPadding(jfa)),
-        pipe(ctx, pass.field(), pass.label(), w, h, jfa),
+  Entry(vk::Context& ctx, vk::ComputePipeline& pack, const pptbf::Params& params, const ProceduralGuidanceSettings& s,
+        float scaleA, float scaleB, int w, int h, const structure::JfaConfig& jfa)
+      : pass(s.transition ? nullptr : std::make_unique<pptbf::PptbfPass>(ctx, w + 2 * structure::jfaPadding(jfa),
+                                                                          h + 2 * structure::jfaPadding(jfa))),
+        tpass(s.transition ? std::make_unique<pptbf::TransitionPass>(ctx, w + 2 * structure::jfaPadding(jfa),
+                                                                     h + 2 * structure::jfaPadding(jfa))
+                           : nullptr),
+        pipe(ctx, tpass ? tpass->field() : pass->field(), tpass ? tpass->label() : pass->label(), w, h, jfa,
+             tpass ? &tpass->transition() : nullptr),
         packed(ctx, size_t(w) * h * sizeof(glm::vec4)) {
-    pass.setParams(params);
+    if (pass) pass->setParams(params);
+    if (tpass) {
+      tpass->setParams(params, s.to);
+      tpass->setScales(scaleA, scaleB);
+    }
     set = pack.makeSet(vk::named({{gpu::kPackBindingDistance, &pipe.jumpFloodPass().distance()},
                                   {gpu::kPackBindingGuidance, &pipe.guidancePass().guidance()},
                                   {gpu::kPackBindingPacked, &packed}}));
   }
-  pptbf::PptbfPass pass;
+  std::unique_ptr<pptbf::PptbfPass> pass;
+  std::unique_ptr<pptbf::TransitionPass> tpass;  // a transition: instead of pass
   structure::StructurePipeline pipe;
   vk::Buffer packed;
   VkDescriptorSet set = VK_NULL_HANDLE;
@@ -65,6 +76,10 @@ ProceduralGuidance::ProceduralGuidance(vk::Context& ctx, const pptbf::Params& pa
   pptbf::FieldRenderer renderer(ctx_);
   pptbf::FieldImage stats = renderer.render(params_, structure::referenceStatisticsWindow(), false);
   threshold_ = std::make_unique<structure::StructureThreshold>(std::move(stats.value), settings_.foregroundFraction);
+  if (settings_.transition) {
+    pptbf::FieldImage statsB = renderer.render(settings_.to, structure::referenceStatisticsWindow(), false);
+    thresholdB_ = std::make_unique<structure::StructureThreshold>(std::move(statsB.value), settings_.foregroundFractionB);
+  }
   pack_ = std::make_unique<vk::ComputePipeline>(
       ctx_, "synth_guidance_pack",
       std::vector<VkDescriptorType>(3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER), uint32_t(sizeof(PackPush)));
@@ -90,6 +105,8 @@ void ProceduralGuidance::setChi(float c) {
 }
 
 structure::StructureSettings ProceduralGuidance::structureSettings() const {
+  if (thresholdB_)
+    return structure::makeTransitionSettings(*threshold_, *thresholdB_, settings_.epsilon, settings_.chi, settings_.nLabels);
   return structure::makeSettings(*threshold_, settings_.epsilon, settings_.chi, settings_.nLabels);
 }
 
@@ -136,7 +153,8 @@ ProceduralGuidance::Entry& ProceduralGuidance::entry(int level, const Rect& rect
       ctx_.retire(std::move(lru->second));
       entries_.erase(lru);
     }
-    auto e = std::make_unique<Entry>(ctx_, *pack_, params_, rect.w, rect.h, jfa);
+    auto e = std::make_unique<Entry>(ctx_, *pack_, params_, settings_, threshold_->stats().fmax,
+                                     thresholdB_ ? thresholdB_->stats().fmax : 1.0f, rect.w, rect.h, jfa);
     e->bytes = bytes;
     cachedBytes_ += bytes;
     it = entries_.emplace(key, std::move(e)).first;
@@ -152,7 +170,13 @@ void ProceduralGuidance::record(vk::Sequence& seq, int level, const Rect& rect, 
   if (dst.size() < bytes) throw std::invalid_argument("procedural guidance: destination buffer too small");
   Entry& e = entry(level, rect);
   if (!e.rendered.assumed()) {
-    e.pass.record(seq, structure::paddedWindow(levelWindow(level, rect), e.pipe.pad()));
+    const pptbf::Window w = structure::paddedWindow(levelWindow(level, rect), e.pipe.pad());
+    if (e.tpass) {
+      const std::vector<float> t = pptbf::transitionField(settings_.map, w);
+      e.tpass->record(seq, w, t);
+    } else {
+      e.pass->record(seq, w);
+    }
     e.pipe.invalidate();
     e.rendered.recorded(seq, true, false);
     ++pptbfEvaluations_;

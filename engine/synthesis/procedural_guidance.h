@@ -47,6 +47,7 @@
 
 #include "engine/pptbf/params.h"
 #include "engine/pptbf/plane.h"
+#include "engine/pptbf/transition.h"
 #include "engine/structure/structure_pipeline.h"
 #include "engine/synthesis/guidance.h"
 #include "engine/vk/pipeline.h"
@@ -66,6 +67,13 @@ struct ProceduralGuidanceSettings {
   CodeParams code{};                // range, power (band and chi fields unused)
   structure::JfaConfig jfa{};
   size_t cacheBytes = size_t(768) << 20;  // device memory of the rect cache (LRU)
+  // A transition to structure B over `map` (docs/transitions.md): the PPTBF of every rect is the
+  // interpolated one (TransitionPass), thresholded per pixel between A's and B's thresholds (B's
+  // foreground fraction: foregroundFractionB), each from its own statistics window.
+  bool transition = false;
+  pptbf::Params to{};
+  pptbf::TransitionMap map{};
+  double foregroundFractionB = 0.5;
 };
 
 class ProceduralGuidance : public GuidanceSource {
@@ -113,7 +121,7 @@ class ProceduralGuidance : public GuidanceSource {
   vk::Context& ctx_;
   pptbf::Params params_;
   ProceduralGuidanceSettings settings_;
-  std::unique_ptr<structure::StructureThreshold> threshold_;
+  std::unique_ptr<structure::StructureThreshold> threshold_, thresholdB_;
   std::unique_ptr<vk::ComputePipeline> pack_;
   std::map<Key, std::unique_ptr<Entry>> entries_;
   uint64_t useClock_ = 0;

@@ -1,4 +1,5 @@
 #include "engine/synthesis/recipe.h"
+#include "engine/pptbf/transition.h"
 
 #include <nlohmann/json.hpp>
 
@@ -132,7 +133,17 @@ json Recipe::toJson() const {
   if (paramsSource == "preset") pptbf["name"] = paramsName;
   else pptbf["path"] = paramsName;
   if (paramsSource == "estimate") pptbf["estimate"] = json::parse(estimateJson);
-  return json{{"spt_version", SPT_VERSION},
+  json tr = nullptr;
+  if (hasTransition()) {
+    tr = json{{"map", transition}};
+    if (!toSource.empty())
+      tr["to"] = {{"source", toSource}, {toSource == "preset" ? "name" : "path", toName}, {"text", toText},
+                  {"fnv1a64", textHash(toText)}};
+    if (!exemplarB.empty())
+      tr["to_exemplar"] = {{"path", exemplarB.string()}, {"fnv1a64", exemplarBHash},
+                           {"structure", structureB.string()}, {"structure_fnv1a64", structureBHash}};
+  }
+  json out = json{{"spt_version", SPT_VERSION},
               {"command", "synth"},
               {"exemplar", {{"path", exemplar.string()}, {"fnv1a64", exemplarHash}}},
               {"maps", maps},
@@ -152,6 +163,21 @@ json Recipe::toJson() const {
               {"analysis", {{"distance_weight", distanceWeight}, {"k_coherence", analysisKCoherence},
                             {"k_coherence_checks", analysisKChecks}}},
               {"synthesis", synthParamsJson(synth)}};
+  if (hasTransition()) out["transition"] = tr;
+  return out;
+}
+
+Recipe Recipe::materialB() const {
+  Recipe b = *this;
+  b.exemplar = exemplarB;
+  b.exemplarHash = exemplarBHash;
+  b.structure = structureB;
+  b.structureHash = structureBHash;
+  b.maps.clear();
+  b.exemplarB.clear();
+  b.structureB.clear();
+  b.scaleIsDefault = false;  // A's scale: the two materials share the structure
+  return b;
 }
 
 Recipe Recipe::fromJson(const json& j, const std::string& file) {
@@ -197,6 +223,33 @@ Recipe Recipe::fromJson(const json& j, const std::string& file) {
       r.analysisKChecks = int(ranged(a, "k_coherence_checks", 1, 4096, true, file, "analysis."));
     }
     r.synth = synthParamsFrom(j.at("synthesis"), file);
+    if (j.contains("transition")) {  // older recipes: no transition
+      const json& t = j.at("transition");
+      r.transition = t.at("map").get<std::string>();
+      try {
+        (void)pptbf::transitionFromText(r.transition);
+      } catch (const std::exception& e) {
+        throw RecipeError(file + ": transition.map: " + e.what());
+      }
+      if (t.contains("to")) {
+        const json& to = t.at("to");
+        r.toSource = to.at("source").get<std::string>();
+        if (r.toSource != "preset" && r.toSource != "file")
+          throw RecipeError(file + ": transition.to.source = \"" + r.toSource + "\": must be preset or file");
+        r.toName = to.at(r.toSource == "preset" ? "name" : "path").get<std::string>();
+        r.toText = to.at("text").get<std::string>();
+        if (textHash(r.toText) != to.at("fnv1a64").get<std::string>())
+          throw RecipeError(file + ": the parameter text of transition.to does not match its hash (edited recipe?)");
+        r.to = pptbf::parseParams(r.toText, file + " (transition.to text)");
+      }
+      if (t.contains("to_exemplar")) {
+        const json& e = t.at("to_exemplar");
+        r.exemplarB = e.at("path").get<std::string>();
+        r.exemplarBHash = e.at("fnv1a64").get<std::string>();
+        r.structureB = e.at("structure").get<std::string>();
+        r.structureBHash = e.at("structure_fnv1a64").get<std::string>();
+      }
+    }
   } catch (const json::exception& e) {
     throw RecipeError(file + ": incomplete recipe (" + std::string(e.what()).substr(0, 120) + ")");
   }

@@ -52,6 +52,19 @@ struct Recipe {
   // k-coherence positions stored per pixel and their search budget.
   float distanceWeight = 0.5f;
   int analysisKCoherence = 0, analysisKChecks = 64;
+  // A transition (docs/transitions.md; empty `transition`: none). `transition` is the map: a
+  // constant t ("0.5") or a SPEC (pptbf::transitionFromText). Structure B (toSource "preset" or
+  // "file", empty: the structure stays A's) and a second material (exemplarB with its structure,
+  // empty: one material) change across it.
+  std::string transition;
+  std::string toSource, toName, toText;
+  pptbf::Params to;
+  std::filesystem::path exemplarB, structureB;
+  std::string exemplarBHash, structureBHash;
+  bool hasTransition() const { return !transition.empty(); }
+  // The recipe of the second material's synthesis: exemplar B and its structure, no maps, the
+  // same structure, guidance, window and scale.
+  Recipe materialB() const;
 
   nlohmann::json toJson() const;
   // `file` names the recipe in errors.

@@ -90,6 +90,13 @@ ProceduralGuidanceSettings guidanceSettings(const Recipe& r) {
   s.chi = float(r.chi);
   s.nLabels = r.nLabels;
   s.code = r.code;
+  if (r.hasTransition() && !r.toSource.empty()) {
+    s.transition = true;
+    s.to = r.to;
+    s.map = pptbf::transitionFromText(r.transition);
+    // A threshold override (--threshold) sets both ends; else each file's own.
+    s.foregroundFractionB = r.thresholdOverride ? r.threshold : double(r.to.threshold);
+  }
   return s;
 }
 
@@ -124,6 +131,32 @@ Session::Builder& Session::Builder::params(const fs::path& f) {
   r_.paramsText = io::readTextFile(f);
   r_.params = pptbf::loadParams(f.string());
   if (!r_.thresholdOverride) r_.threshold = r_.params.threshold;
+  return *this;
+}
+Session::Builder& Session::Builder::transition(const std::string& mapText) {
+  (void)pptbf::transitionFromText(mapText);  // checks it (TransitionError, one line)
+  r_.transition = mapText;
+  return *this;
+}
+Session::Builder& Session::Builder::toPreset(const std::string& name) {
+  const io::PresetEntry* e = io::findPreset(name);
+  if (!e) throw RecipeError("--to: unknown preset '" + name + "' (spt presets list)");
+  r_.toSource = "preset";
+  r_.toName = e->name;
+  r_.toText = e->text;
+  r_.to = pptbf::parseParams(e->text, "preset " + std::string(e->name));
+  return *this;
+}
+Session::Builder& Session::Builder::toParams(const fs::path& f) {
+  r_.toSource = "file";
+  r_.toName = absolutePath(f).string();
+  r_.toText = io::readTextFile(f);
+  r_.to = pptbf::loadParams(f.string());
+  return *this;
+}
+Session::Builder& Session::Builder::toExemplar(const fs::path& exemplar, const fs::path& structure) {
+  r_.exemplarB = absolutePath(exemplar);
+  r_.structureB = absolutePath(structure);
   return *this;
 }
 Session::Builder& Session::Builder::estimated(const std::string& text, const std::string& estimateJson, const fs::path& jsonFile) {

@@ -71,6 +71,12 @@ class Session {
     Builder& seed(uint32_t seed);
     Builder& tile(int tile);
     Builder& synthesis(const Params& p);
+    // A transition (docs/transitions.md): the map (a constant t as text, or a SPEC), structure B
+    // (a preset or a parameter file), a second material (exemplar B and its binary structure).
+    Builder& transition(const std::string& mapText);
+    Builder& toPreset(const std::string& name);
+    Builder& toParams(const std::filesystem::path& file);
+    Builder& toExemplar(const std::filesystem::path& exemplar, const std::filesystem::path& structure);
     const Recipe& recipe() const { return r_; }
     std::unique_ptr<Session> build(vk::Context& ctx) const;
 
