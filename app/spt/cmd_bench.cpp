@@ -12,6 +12,7 @@ void addBenchCommand(CLI::App& app, Globals& g) {
   auto* bench = app.add_subcommand("bench", "Benchmarks: device time (timestamp queries), wall time, JSON report");
   bench->require_subcommand(1);
   addBenchPptbf(*bench, g);
+  addBenchTransition(*bench, g);
   addBenchStructure(*bench, g);
   addBenchSynth(*bench, g);
 #ifdef SPT_WITH_VIEWER

@@ -16,6 +16,7 @@ void addStructureCommand(CLI::App& app, Globals& globals);
 void addBenchStructure(CLI::App& bench, Globals& globals);
 void addBenchCommand(CLI::App& app, Globals& globals);
 void addBenchPptbf(CLI::App& bench, Globals& globals);
+void addBenchTransition(CLI::App& bench, Globals& globals);
 void addSynthCommand(CLI::App& app, Globals& globals);
 void addBenchSynth(CLI::App& bench, Globals& globals);
 void addDbCommand(CLI::App& app, Globals& globals);

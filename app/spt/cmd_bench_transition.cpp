@@ -1,0 +1,109 @@
+// spt bench transition: the interpolated PPTBF (TransitionPass) against one PPTBF evaluation
+// (PptbfPass) of the same window, per pair of presets and size; the bound is
+// transition ≤ 2.2× one evaluation (docs/transitions.md, docs/performance.md).
+#include <cstdio>
+#include <memory>
+
+#include "app/spt/bench_common.h"
+#include "app/spt/cli_common.h"
+#include "app/spt/commands.h"
+#include "engine/pptbf/field_renderer.h"
+#include "engine/pptbf/pptbf_pass.h"
+#include "engine/pptbf/transition.h"
+#include "engine/pptbf/transition_pass.h"
+#include "engine/vk/sequence.h"
+#include "engine/vk/timestamps.h"
+
+namespace spt::cli {
+namespace {
+
+struct BenchTransitionArgs {
+  std::string pairs = "cells/stones_seg_scrop:grains/whiteash_seg_scrop,lines/phasor_seg_scrop:dots/TexturesCom_MetalRivets0059_1_S_seg_scrop";
+  std::string sizes = "256,512";
+  int repeat = 3;
+  std::string json;
+};
+
+// Device milliseconds of one recorded pass (median of `repeat`, after one warm-up run).
+template <class Record>
+double deviceMs(vk::Context& ctx, int repeat, const Record& record) {
+  vk::Timestamps ts(ctx, 2);
+  std::vector<double> v;
+  for (int r = 0; r <= repeat; ++r) {
+    vk::Sequence seq(ctx);
+    ts.reset(seq);
+    ts.write(seq, 0);
+    record(seq);
+    ts.write(seq, 1);
+    seq.submit();
+    seq.wait();
+    if (r > 0) v.push_back(ts.elapsedMs(0, 1));
+  }
+  return median(v);
+}
+
+void runBenchTransition(const BenchTransitionArgs& a, const Globals& g) {
+  const std::vector<int> sizes = parseIntList(a.sizes, "--sizes", 16, 4096);
+  if (a.repeat < 1 || a.repeat > 100) throw InputError("--repeat " + std::to_string(a.repeat) + ": must be in 1..100");
+  std::vector<std::pair<pptbf::Params, pptbf::Params>> pairs;
+  std::vector<std::string> names;
+  for (const std::string& p : parseNameList(a.pairs, "--pairs")) {
+    const size_t c = p.find(':');
+    if (c == std::string::npos) throw InputError("--pairs '" + p + "': each pair is A:B (two preset names)");
+    const auto ab = loadPresets({p.substr(0, c), p.substr(c + 1)});
+    pairs.emplace_back(ab[0], ab[1]);
+    names.push_back(p);
+  }
+  vk::Context ctx(contextOptions(g));
+  nlohmann::json records = nlohmann::json::array();
+  std::printf("%-70s %6s %10s %10s %10s %12s %12s %8s %8s %8s\n", "pair", "size", "A ms", "B ms", "in-place",
+              "t=0.5 ms", "linear ms", "ratio", "lin/one", "/inplace");
+  for (size_t i = 0; i < pairs.size(); ++i)
+    for (int s : sizes) {
+      const pptbf::Window w{0.0, 0.0, 400.0 / s, s, s};
+      pptbf::PptbfPass plain(ctx, s, s);
+      plain.setParams(pairs[i].first);
+      const double msA = deviceMs(ctx, a.repeat, [&](vk::Sequence& seq) { plain.record(seq, w); });
+      plain.setParams(pairs[i].second);
+      const double msB = deviceMs(ctx, a.repeat, [&](vk::Sequence& seq) { plain.record(seq, w); });
+      // The same evaluation as the transition's sides: in place (no per-key cache), general shader.
+      plain.setPointCacheEnabled(false);
+      plain.setVariants(pptbf::PptbfPass::Variants::General);
+      const double msBInPlace = deviceMs(ctx, a.repeat, [&](vk::Sequence& seq) { plain.record(seq, w); });
+      plain.setParams(pairs[i].first);
+      const double msAInPlace = deviceMs(ctx, a.repeat, [&](vk::Sequence& seq) { plain.record(seq, w); });
+      pptbf::TransitionPass tp(ctx, s, s);
+      tp.setParams(pairs[i].first, pairs[i].second);
+      const std::vector<float> half(size_t(s) * s, 0.5f);
+      const double msHalf = deviceMs(ctx, a.repeat, [&](vk::Sequence& seq) { tp.record(seq, w, half); });
+      // A linear map across the middle half of the window: a quarter A, a half band, a quarter B.
+      const std::vector<float> lin = pptbf::transitionField(pptbf::parseTransition("linear:100,0,300,0"), w);
+      const double msLin = deviceMs(ctx, a.repeat, [&](vk::Sequence& seq) { tp.record(seq, w, lin); });
+      const double one = std::max(msA, msB);  // one evaluation: the dearer side
+      const double oneInPlace = std::max(msAInPlace, msBInPlace);
+      std::printf("%-70s %6d %10.1f %10.1f %10.1f %12.1f %12.1f %8.2f %8.2f %8.2f\n", names[i].c_str(), s, msA, msB,
+                  oneInPlace, msHalf, msLin, msHalf / one, msLin / one, msHalf / oneInPlace);
+      records.push_back({{"pair", names[i]}, {"size", s}, {"plain_a_ms", msA}, {"plain_b_ms", msB},
+                         {"transition_half_ms", msHalf}, {"transition_linear_ms", msLin},
+                         {"ratio_half_to_one", msHalf / one}, {"ratio_linear_to_one", msLin / one},
+                         {"ratio_half_to_sum", msHalf / (msA + msB)},
+                         {"plain_in_place_general_ms", oneInPlace}, {"ratio_half_to_in_place", msHalf / oneInPlace}});
+    }
+  if (!a.json.empty())
+    writeJsonReport(a.json, {{"benchmark", "transition"}, {"device", ctx.deviceName()}, {"records", records}});
+}
+
+}  // namespace
+
+void addBenchTransition(CLI::App& bench, Globals& g) {
+  auto a = std::make_shared<BenchTransitionArgs>();
+  auto* cmd = bench.add_subcommand(
+      "transition", "Interpolated PPTBF (TransitionPass) against one PPTBF evaluation of the same window, device time");
+  cmd->add_option("--pairs", a->pairs, "Comma-separated A:B preset pairs")->capture_default_str();
+  cmd->add_option("--sizes", a->sizes, "Comma-separated square sizes")->capture_default_str();
+  cmd->add_option("--repeat", a->repeat, "Timed runs per case (median; one extra warm-up run)")->capture_default_str();
+  cmd->add_option("--json", a->json, "Write the records as JSON to this file");
+  cmd->callback([a, &g] { runBenchTransition(*a, g); });
+}
+
+}  // namespace spt::cli
