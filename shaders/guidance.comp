@@ -36,8 +36,9 @@ void main() {
   float lo = pc.bandLo, hi = pc.bandHi;
   if (pc.useT != 0u) {
     float t = transitionT[k];
-    lo = transitionBlend(pc.bandLo, pc.bandLoB, t, pc.scaleA, pc.scaleB);
-    hi = transitionBlend(pc.bandHi, pc.bandHiB, t, pc.scaleA, pc.scaleB);
+    vec3 sa = vec3(pc.thresholdA, pc.belowA, pc.aboveA), sb = vec3(pc.thresholdB, pc.belowB, pc.aboveB);
+    lo = transitionBlend(pc.bandLo, pc.bandLoB, t, sa, sb);
+    hi = transitionBlend(pc.bandHi, pc.bandHiB, t, sa, sb);
   }
   guidance[k] = guidancePixel(field[k], ell[k], distance[k], lo, hi);
 }

@@ -81,6 +81,8 @@ void main() {
     u = ua;
     transitionWindows(0, d0 - tD0[0]);
     float va = transitionValue(0);
-    fieldOut[idx] = transitionBlend(va, vb, t, sides[0].blendScale, sides[1].blendScale);
+    vec3 sa = vec3(sides[0].blendThreshold, sides[0].blendBelow, sides[0].blendAbove);
+    vec3 sb = vec3(sides[1].blendThreshold, sides[1].blendBelow, sides[1].blendAbove);
+    fieldOut[idx] = transitionBlend(va, vb, t, sa, sb);
     labelOut[idx] = t < 0.5 ? tLabel[0] : tLabel[1];
 }

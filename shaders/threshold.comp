@@ -17,6 +17,6 @@ void main() {
   uvec2 p = gl_GlobalInvocationID.xy;
   if (p.x >= pc.width || p.y >= pc.height) return;
   uint k = p.x + p.y * pc.width;
-  float threshold = pc.useT != 0u ? transitionBlend(pc.threshold, pc.thresholdB, transitionT[k], pc.scaleA, pc.scaleB) : pc.threshold;
+  float threshold = pc.useT != 0u ? transitionBlend(pc.threshold, pc.thresholdB, transitionT[k], vec3(pc.threshold, pc.belowA, pc.aboveA), vec3(pc.thresholdB, pc.belowB, pc.aboveB)) : pc.threshold;
   binary[k] = thresholdBinary(field[k], threshold);
 }

@@ -12,6 +12,7 @@
 #include "engine/pptbf/field_renderer.h"
 #include "engine/pptbf/transition.h"
 #include "engine/pptbf/transition_pass.h"
+#include "engine/structure/structure_pipeline.h"
 #include "engine/vk/buffer.h"
 #include "engine/vk/sequence.h"
 #include "support/gpu_env.h"
@@ -273,4 +274,72 @@ TEST(TransitionMap, SpecsAndTheirValues) {
   EXPECT_THROW(constantTransition(1.5), TransitionError);
   EXPECT_THROW(constantTransition(-0.1), TransitionError);
   EXPECT_THROW(constantTransition(std::nan("")), TransitionError);
+}
+
+TEST(TransitionBlend, EndsAreExactAndTheBinaryFollowsTheMixedMargins) {
+  const BlendSide a{0.4f, 0.1f, 0.3f}, b{2.0f, 1.5f, 0.5f};
+  for (float va : {0.0f, 0.35f, 0.4f, 0.9f})
+    for (float vb : {0.2f, 1.9f, 2.0f, 4.0f}) {
+      EXPECT_EQ(transitionBlend(va, vb, 0.0f, a, b), va);
+      EXPECT_EQ(transitionBlend(va, vb, 1.0f, a, b), vb);
+      for (float t : {0.1f, 0.5f, 0.9f}) {
+        // Foreground of the blend (value > the blended threshold) ⟺ the mixed margins are > 0.
+        const float ma = (va - a.threshold) / (va >= a.threshold ? a.above : a.below);
+        const float mb = (vb - b.threshold) / (vb >= b.threshold ? b.above : b.below);
+        const float m = (1.0f - t) * ma + t * mb;
+        const float T = transitionBlend(a.threshold, b.threshold, t, a, b);
+        if (std::fabs(m) > 1e-4f) EXPECT_EQ(transitionBlend(va, vb, t, a, b) > T, m > 0.0f) << va << " " << vb << " " << t;
+        // Continuous in t near the ends.
+        EXPECT_NEAR(transitionBlend(va, vb, 1e-6f, a, b), va, 1e-4f);
+        EXPECT_NEAR(transitionBlend(va, vb, 1.0f - 1e-6f, a, b), vb, 1e-4f);
+      }
+    }
+  // The default sides: the plain mix, exactly.
+  EXPECT_EQ(transitionBlend(0.3f, 0.7f, 0.25f, {}, {}), (0.3f * 0.75f) + (0.7f * 0.25f));
+  // blendSide: the medians of the distances below and above the threshold.
+  const std::vector<float> f{0.0f, 0.1f, 0.2f, 0.5f, 0.6f, 0.9f, NAN};
+  const BlendSide s = blendSide(f, 0.4f);
+  EXPECT_EQ(s.threshold, 0.4f);
+  EXPECT_FLOAT_EQ(s.below, 0.3f);  // distances 0.4, 0.3, 0.2
+  EXPECT_FLOAT_EQ(s.above, 0.2f);  // distances 0.1, 0.2, 0.5
+}
+
+// The structure passes threshold a transition per pixel: binary = field > the blended threshold
+// and χ = 0 exactly inside the blended band, against the host computed from the same buffers.
+TEST(Transition, StructurePassesThresholdPerPixel) {
+  vk::Context& ctx = test::gpu();
+  const Params a = preset(kPairs[0].a), b = preset(kPairs[0].b);
+  const structure::StructureThreshold thA(renderField(a, structure::referenceStatisticsWindow()), a.threshold);
+  const structure::StructureThreshold thB(renderField(b, structure::referenceStatisticsWindow()), b.threshold);
+  const structure::StructureSettings s = structure::makeTransitionSettings(thA, thB, 0.05, 1.0f, 4);
+  structure::JfaConfig jfa;
+  jfa.clamp = 8;
+  const int pad = structure::jfaPadding(jfa);
+  const Window core{0.0, 0.0, 1.0, 64, 48};
+  const Window w = structure::paddedWindow(core, pad);
+  const std::vector<float> t = transitionField(parseTransition("linear:0,0,64,0"), w);
+  TransitionPass pass(ctx, w.width, w.height);
+  pass.setParams(a, b);
+  pass.setBlendSides(s.sideA, s.sideB);
+  structure::StructurePipeline pipe(ctx, pass.field(), pass.label(), core.width, core.height, jfa, &pass.transition());
+  ctx.submit([&](vk::Sequence& seq) {
+    pass.record(seq, w, t);
+    pipe.record(seq, s);
+  });
+  const structure::StructureMaps maps = pipe.readCore(ctx);
+  std::vector<float> field(size_t(w.width) * w.height);
+  vk::download(ctx, pass.field(), field.data(), field.size() * sizeof(float));
+  size_t off = 0, chiOff = 0;
+  for (int j = 0; j < core.height; ++j)
+    for (int i = 0; i < core.width; ++i) {
+      const size_t k = size_t(j + pad) * w.width + size_t(i + pad);
+      const float T = transitionBlend(s.threshold, s.thresholdB, t[k], s.sideA, s.sideB);
+      off += (field[k] > T) != bool(maps.binary(i, j));
+      const float lo = transitionBlend(s.band.lo, s.bandB.lo, t[k], s.sideA, s.sideB);
+      const float hi = transitionBlend(s.band.hi, s.bandB.hi, t[k], s.sideA, s.sideB);
+      chiOff += ((lo < field[k] && field[k] <= hi) ? 0.0f : 1.0f) != maps.guidance(i, j).chi;
+    }
+  EXPECT_EQ(off, 0u);
+  EXPECT_EQ(chiOff, 0u);
+  test::expectNoValidationErrors();
 }

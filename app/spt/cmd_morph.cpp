@@ -73,14 +73,12 @@ void runMorph(const MorphArgs& a, const Globals& g) {
   {
     pptbf::FieldRenderer r(ctx);
     const pptbf::Window stats{0.0, 0.0, 1.0, 400, 400};
-    w.statsA = pptbf::computeThresholdStats(r.render(from, stats, false).value, from.threshold);
-    w.statsB = pptbf::computeThresholdStats(r.render(to, stats, false).value, to.threshold);
-    w.thresholdA = structure::rawThreshold(w.statsA);
-    w.thresholdB = structure::rawThreshold(w.statsB);
+    setTransitionSides(w, r.render(from, stats, false).value, from, r.render(to, stats, false).value, to,
+                       pptbf::PercentileMode::Reference);
   }
   pptbf::TransitionPass pass(ctx, size.width, size.height);
   pass.setParams(from, to);
-  pass.setScales(w.statsA.fmax, w.statsB.fmax);
+  pass.setBlendSides(w.sideA, w.sideB);
   const int SW = columns * (size.width + 4) + 4, SH = rows * (size.height + 4) + 4;
   std::vector<uint8_t> sheet(size_t(SW) * SH, 128);  // grey frame lines between the tiles
   nlohmann::json frames = nlohmann::json::array();

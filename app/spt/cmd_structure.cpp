@@ -152,7 +152,7 @@ void runTransitionRender(const RenderArgs& a, const Globals& g, io::StagedDirect
   const std::vector<float> t = pptbf::transitionField(map, padded);
   pptbf::TransitionPass pass(ctx, padded.width, padded.height);
   pass.setParams(from, to);
-  pass.setScales(thA.stats().fmax, thB.stats().fmax);
+  pass.setBlendSides(pptbf::blendSide(thA.field(), thA.value()), pptbf::blendSide(thB.field(), thB.value()));
   const uint64_t pixels = uint64_t(padded.width) * uint64_t(padded.height);
   Progress bar("pptbf", pixels, g.quiet || pixels < (1u << 19));
   const int band = std::max(1, int((1 << 19) / padded.width));

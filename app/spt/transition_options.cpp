@@ -54,6 +54,16 @@ std::vector<fs::path> TransitionOptions::inputFiles() const {
 
 std::string TransitionOptions::describeTo() const { return fs::exists(to) ? to : "preset " + to; }
 
+void setTransitionSides(TransitionWindow& w, const std::vector<float>& statsA, const pptbf::Params& a,
+                        const std::vector<float>& statsB, const pptbf::Params& b, pptbf::PercentileMode mode) {
+  w.statsA = pptbf::computeThresholdStats(statsA, a.threshold, mode);
+  w.statsB = pptbf::computeThresholdStats(statsB, b.threshold, mode);
+  w.thresholdA = structure::rawThreshold(w.statsA);
+  w.thresholdB = structure::rawThreshold(w.statsB);
+  w.sideA = pptbf::blendSide(statsA, w.thresholdA);
+  w.sideB = pptbf::blendSide(statsB, w.thresholdB);
+}
+
 TransitionWindow renderTransitionWindow(vk::Context& ctx, const pptbf::Params& a, const pptbf::Params& b,
                                         const pptbf::TransitionMap& map, const pptbf::Window& window,
                                         const pptbf::Window& stats, pptbf::PercentileMode mode, bool labels,
@@ -61,14 +71,11 @@ TransitionWindow renderTransitionWindow(vk::Context& ctx, const pptbf::Params& a
   TransitionWindow w;
   // Each side's threshold and scale come from its own statistics window (the plain PPTBF there).
   pptbf::FieldRenderer renderer(ctx);
-  w.statsA = pptbf::computeThresholdStats(renderer.render(a, stats, false).value, a.threshold, mode);
-  w.statsB = pptbf::computeThresholdStats(renderer.render(b, stats, false).value, b.threshold, mode);
-  w.thresholdA = structure::rawThreshold(w.statsA);
-  w.thresholdB = structure::rawThreshold(w.statsB);
+  setTransitionSides(w, renderer.render(a, stats, false).value, a, renderer.render(b, stats, false).value, b, mode);
   w.t = pptbf::transitionField(map, window);
   pptbf::TransitionPass pass(ctx, window.width, window.height);
   pass.setParams(a, b);
-  pass.setScales(w.statsA.fmax, w.statsB.fmax);
+  pass.setBlendSides(w.sideA, w.sideB);
   const auto t0 = std::chrono::steady_clock::now();
   w.image = pptbf::renderTransition(ctx, pass, window, w.t, labels, progress);
   w.deviceMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -76,12 +83,12 @@ TransitionWindow renderTransitionWindow(vk::Context& ctx, const pptbf::Params& a
 }
 
 bool transitionBinaryAt(const TransitionWindow& w, size_t k) {
-  return w.image.value[k] > pptbf::transitionBlend(w.thresholdA, w.thresholdB, w.t[k], w.statsA.fmax, w.statsB.fmax);
+  return w.image.value[k] > pptbf::transitionBlend(w.thresholdA, w.thresholdB, w.t[k], w.sideA, w.sideB);
 }
 
 uint8_t transitionFieldByte(const TransitionWindow& w, size_t k) {
   pptbf::ThresholdStats s = w.statsA;
-  s.fmax = pptbf::transitionBlend(w.statsA.fmax, w.statsB.fmax, w.t[k], w.statsA.fmax, w.statsB.fmax);
+  s.fmax = pptbf::transitionBlend(w.statsA.fmax, w.statsB.fmax, w.t[k], w.sideA, w.sideB);
   return pptbf::fieldByte(w.image.value[k], s);
 }
 

@@ -37,9 +37,13 @@ struct TransitionWindow {
   pptbf::FieldImage image;
   std::vector<float> t;
   pptbf::ThresholdStats statsA, statsB;
-  float thresholdA = 0, thresholdB = 0;  // raw: binary = field > transitionBlend(A, B, t, fmaxA, fmaxB)
+  float thresholdA = 0, thresholdB = 0;  // raw: binary = field > transitionBlend(A, B, t, sideA, sideB)
+  pptbf::BlendSide sideA, sideB;         // pptbf::blendSide of each side's statistics field
   double deviceMs = 0;
 };
+// The statistics, thresholds and scales of both sides (fields: their statistics windows' PPTBF).
+void setTransitionSides(TransitionWindow& w, const std::vector<float>& statsA, const pptbf::Params& a,
+                        const std::vector<float>& statsB, const pptbf::Params& b, pptbf::PercentileMode mode);
 TransitionWindow renderTransitionWindow(vk::Context& ctx, const pptbf::Params& a, const pptbf::Params& b,
                                         const pptbf::TransitionMap& map, const pptbf::Window& window,
                                         const pptbf::Window& stats, pptbf::PercentileMode mode, bool labels,

@@ -1082,7 +1082,7 @@ struct TransitionModels {
 };
 
 PixelValue transitionPixel(const TransitionModels& tm, const PlaneBlocks& pa, const PlaneBlocks& pb, int i, int j, float t,
-                           float sa, float sb) {
+                           const BlendSide& sa, const BlendSide& sb) {
     const Model ma = transitionModel(tm.a, tm.a, tm.b, tm.ra, tm.rb, t);
     const Model mb = transitionModel(tm.b, tm.a, tm.b, tm.ra, tm.rb, t);
     float xa, ya, xb, yb;
@@ -1103,15 +1103,15 @@ PixelValue transitionPixel(const TransitionModels& tm, const PlaneBlocks& pa, co
 }  // namespace
 
 PixelValue evaluateTransitionPixel(const Params& a, const PlaneBlocks& blocksA, const Params& b,
-                                   const PlaneBlocks& blocksB, int i, int j, float t, float scaleA, float scaleB,
-                                   const ReferenceOptions& options) {
+                                   const PlaneBlocks& blocksB, int i, int j, float t, const BlendSide& scaleA,
+                                   const BlendSide& scaleB, const ReferenceOptions& options) {
     const TransitionModels tm{makeModel(a, options), makeModel(b, options), rawParams(a), rawParams(b)};
     return transitionPixel(tm, blocksA, blocksB, i, j, t, scaleA, scaleB);
 }
 
 std::vector<float> renderTransitionField(const Params& a, const Params& b, const Window& window,
-                                         const std::vector<float>& t, std::vector<float>* labels, float scaleA,
-                                         float scaleB, const RenderOptions& options) {
+                                         const std::vector<float>& t, std::vector<float>* labels,
+                                         const BlendSide& scaleA, const BlendSide& scaleB, const RenderOptions& options) {
     const PlaneBlocks pa = makePlaneBlocks(a, window), pb = makePlaneBlocks(b, window);
     const TransitionModels tm{makeModel(a, options.reference), makeModel(b, options.reference), rawParams(a), rawParams(b)};
     const int W = window.width, H = window.height;

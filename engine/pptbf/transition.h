@@ -4,6 +4,7 @@
 //   transitionField  t of every pixel of a window (host, f64 positions: windows stay seamless);
 //   the C++ reference of the interpolated PPTBF (shaders/include/pptbf_transition.glsl mirrors it;
 //   TransitionPass, transition_pass.h, is the device side).
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -45,11 +46,21 @@ TransitionMap parseTransition(const std::string& spec, const std::string& option
 // A constant t (as its text) or a SPEC: what the recipe stores.
 TransitionMap transitionFromText(const std::string& text);
 
+// A side of a blend: its raw threshold and the median distances to it of its statistics field's
+// values below and above it (blendSide). The default side makes transitionBlend a plain mix.
+struct BlendSide {
+  float threshold = 0.0f, below = 1.0f, above = 1.0f;
+  bool operator==(const BlendSide& o) const { return threshold == o.threshold && below == o.below && above == o.above; }
+};
+// `statsField`: the side's statistics window; `threshold`: its raw threshold. A side with no value
+// below (above) the threshold takes the other median (1 if neither).
+BlendSide blendSide(std::span<const float> statsField, float threshold);
 // The blend of the two sides' values a, b at t (field, threshold, band edges, display maximum):
-// each measured in its side's scale s (its statistics field's maximum; 1 and 1: a plain mix),
-// s_t·((1 − t)·a/s_a + t·b/s_b) with s_t = (1 − t)·s_a + t·s_b; exactly a at t = 0 and b at t = 1.
-// shaders/include/transition_blend.glsl is the same function.
-float transitionBlend(float a, float b, float t, float sa, float sb);
+// each side's margin to its threshold in its own units (the medians), the margins mixed and mapped
+// back (shaders/include/transition_blend.glsl says how, and is the same function). Exactly a at
+// t = 0 and b at t = 1; the binary of the blend weighs both structures alike whatever their
+// fields' ranges (a plain mix lets a flat-topped field such as bricks swamp a peaked one).
+float transitionBlend(float a, float b, float t, const BlendSide& sa, const BlendSide& sb);
 
 // t of every pixel (i + j·W, j = 0 bottom) of `window`: X = ox + i·scale, Y = oy + j·scale.
 std::vector<float> transitionField(const TransitionMap& map, const Window& window);
@@ -57,13 +68,14 @@ std::vector<float> transitionField(const TransitionMap& map, const Window& windo
 // The interpolated PPTBF of (A, B) at t of one pixel of a window (A's and B's plane blocks of
 // that window, makePlaneBlocks), always through the interpolation (no plain shortcut at t = 0 or
 // 1: it reduces to A, B exactly there, which tests check).
-// scaleA, scaleB: the sides' scales of transitionBlend.
+// sideA, sideB: the sides of transitionBlend (default: a plain mix of the two values).
 PixelValue evaluateTransitionPixel(const Params& a, const PlaneBlocks& blocksA, const Params& b,
-                                   const PlaneBlocks& blocksB, int i, int j, float t, float scaleA = 1.0f,
-                                   float scaleB = 1.0f, const ReferenceOptions& options = {});
+                                   const PlaneBlocks& blocksB, int i, int j, float t, const BlendSide& sideA = {},
+                                   const BlendSide& sideB = {}, const ReferenceOptions& options = {});
 // Whole window; `t` = transitionField(map, window). `labels` (optional) receives ℓ.
 std::vector<float> renderTransitionField(const Params& a, const Params& b, const Window& window,
                                          const std::vector<float>& t, std::vector<float>* labels = nullptr,
-                                         float scaleA = 1.0f, float scaleB = 1.0f, const RenderOptions& options = {});
+                                         const BlendSide& sideA = {}, const BlendSide& sideB = {},
+                                         const RenderOptions& options = {});
 
 }  // namespace spt::pptbf

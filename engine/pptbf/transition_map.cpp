@@ -138,12 +138,39 @@ double TransitionMap::at(double X, double Y) const {
   return 0.0;
 }
 
-float transitionBlend(float a, float b, float t, float sa, float sb) {
+namespace {
+float margin(float v, const BlendSide& s) {
+  const float d = v - s.threshold;
+  return d >= 0.0f ? d / s.above : d / s.below;
+}
+}  // namespace
+
+float transitionBlend(float a, float b, float t, const BlendSide& sa, const BlendSide& sb) {
   if (t == 0.0f) return a;
   if (t == 1.0f) return b;
-  if (sa == sb) return a == b ? a : (a * (1.0f - t)) + (b * t);
-  const float st = (sa * (1.0f - t)) + (sb * t);
-  return st * (((1.0f - t) * (a / sa)) + (t * (b / sb)));
+  if (a == b && sa == sb) return a;
+  const float m = ((1.0f - t) * margin(a, sa)) + (t * margin(b, sb));
+  const float T = (sa.threshold * (1.0f - t)) + (sb.threshold * t);
+  const float u = m >= 0.0f ? (sa.above * (1.0f - t)) + (sb.above * t) : (sa.below * (1.0f - t)) + (sb.below * t);
+  return T + u * m;
+}
+
+BlendSide blendSide(std::span<const float> statsField, float threshold) {
+  std::vector<float> lo, hi;
+  for (float v : statsField) {
+    if (!std::isfinite(v)) continue;
+    if (v >= threshold) hi.push_back(v - threshold);
+    else lo.push_back(threshold - v);
+  }
+  auto median = [](std::vector<float>& d) {
+    if (d.empty()) return 0.0f;
+    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+    return d[d.size() / 2];
+  };
+  float below = median(lo), above = median(hi);
+  if (!(below > 0.0f)) below = above > 0.0f ? above : 1.0f;
+  if (!(above > 0.0f)) above = below;
+  return {threshold, below, above};
 }
 
 std::vector<float> transitionField(const TransitionMap& map, const Window& window) {

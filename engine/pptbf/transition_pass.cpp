@@ -16,7 +16,7 @@ using namespace gpu;
 struct Side {
   PPTBF_TRANSITION_SIDE_FIELDS(SPT_FIELD)
 };
-static_assert(sizeof(Side) == 48);
+static_assert(sizeof(Side) == 56);
 struct TransitionPush {
   PPTBF_TRANSITION_PUSH_FIELDS(SPT_FIELD)
 };
@@ -62,7 +62,7 @@ struct TransitionPass::Impl {
   Params a, b;
   NegativeKeys keys = NegativeKeys::Periodic;
   bool haveParams = false, blendEverywhere = false;
-  float scale[2] = {1.0f, 1.0f};
+  BlendSide blend[2];
 };
 
 TransitionPass::TransitionPass(vk::Context& ctx, int maxWidth, int maxHeight) {
@@ -84,11 +84,13 @@ void TransitionPass::setParams(const Params& a, const Params& b, NegativeKeys ke
 
 void TransitionPass::setBlendEverywhere(bool on) { impl_->blendEverywhere = on; }
 
-void TransitionPass::setScales(float scaleA, float scaleB) {
-  if (!(scaleA > 0.0f) || !(scaleB > 0.0f) || !std::isfinite(scaleA) || !std::isfinite(scaleB))
-    throw std::invalid_argument("TransitionPass: scales must be finite and > 0");
-  impl_->scale[0] = scaleA;
-  impl_->scale[1] = scaleB;
+void TransitionPass::setBlendSides(const BlendSide& a, const BlendSide& b) {
+  for (const BlendSide& s : {a, b})
+    if (!(s.below > 0.0f) || !(s.above > 0.0f) || !std::isfinite(s.below) || !std::isfinite(s.above) ||
+        !std::isfinite(s.threshold))
+      throw std::invalid_argument("TransitionPass: blend sides must be finite, their medians > 0");
+  impl_->blend[0] = a;
+  impl_->blend[1] = b;
 }
 
 void TransitionPass::record(VkCommandBuffer cmd, const Window& window, std::span<const float> t, int rowBegin,
@@ -121,7 +123,9 @@ void TransitionPass::record(VkCommandBuffer cmd, const Window& window, std::span
     sides[s].aniso = ps[s]->featureAniso();
     sides[s].phase = ps[s]->featurePhaseRadians();
     sides[s].thickness = ps[s]->featureThickness();
-    sides[s].blendScale = m.scale[s];
+    sides[s].blendThreshold = m.blend[s].threshold;
+    sides[s].blendBelow = m.blend[s].below;
+    sides[s].blendAbove = m.blend[s].above;
   }
   const size_t tableBytes = table.size() * sizeof(BlockEntry);
   vk::beforeTransferWrite(cmd);  // earlier readers of the buffers

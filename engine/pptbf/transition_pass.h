@@ -12,6 +12,7 @@
 #include "engine/pptbf/params.h"
 #include "engine/pptbf/plane.h"
 #include "engine/pptbf/reference.h"
+#include "engine/pptbf/transition.h"
 #include "engine/vk/buffer.h"
 #include "engine/vk/context.h"
 
@@ -25,9 +26,9 @@ class TransitionPass {
   TransitionPass& operator=(const TransitionPass&) = delete;
 
   void setParams(const Params& a, const Params& b, NegativeKeys keys = NegativeKeys::Periodic);
-  // The sides' scales of transitionBlend (transition.h): their statistics fields' maxima, the same
-  // the structure passes get (StructureSettings::scaleA/B). Default 1, 1: a plain mix.
-  void setScales(float scaleA, float scaleB);
+  // The sides of transitionBlend (transition.h, blendSide of their statistics fields), the same
+  // the structure passes get (StructureSettings::sideA/B). Default: a plain mix.
+  void setBlendSides(const BlendSide& a, const BlendSide& b);
   // Tests: evaluate the interpolation even where t is exactly 0 or 1 (default: the plain PPTBF of
   // A or B there, the same pixels, at the cost of one side).
   void setBlendEverywhere(bool on);

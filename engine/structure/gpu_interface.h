@@ -13,7 +13,7 @@ struct JfaInitPush { JFA_INIT_PUSH_FIELDS(SPT_FIELD) };
 struct JfaStepPush { JFA_STEP_PUSH_FIELDS(SPT_FIELD) };
 struct JfaResolvePush { JFA_RESOLVE_PUSH_FIELDS(SPT_FIELD) };
 struct GuidancePush { GUIDANCE_PUSH_FIELDS(SPT_FIELD) };
-static_assert(sizeof(ThresholdPush) == 28 && sizeof(JfaInitPush) == 8 && sizeof(JfaStepPush) == 16 &&
-              sizeof(JfaResolvePush) == 12 && sizeof(GuidancePush) == 52);
+static_assert(sizeof(ThresholdPush) == 36 && sizeof(JfaInitPush) == 8 && sizeof(JfaStepPush) == 16 &&
+              sizeof(JfaResolvePush) == 12 && sizeof(GuidancePush) == 68);
 
 }  // namespace spt::structure::gpu

@@ -28,14 +28,14 @@ GuidancePass::GuidancePass(vk::Context& ctx, const vk::Buffer& field, const vk::
   hasT_ = transition != nullptr;
 }
 
-void GuidancePass::record(VkCommandBuffer cmd, const GuidanceParams& p, const Band* bandB, float scaleA,
-                          float scaleB) const {
+void GuidancePass::record(VkCommandBuffer cmd, const GuidanceParams& p, const Band* bandB, const pptbf::BlendSide& sa,
+                          const pptbf::BlendSide& sb) const {
   if (p.nLabels < 1) throw std::invalid_argument("GuidancePass: nLabels < 1");
   if (bandB && !hasT_) throw std::logic_error("GuidancePass: a band B without a t buffer");
   const Band b = bandB ? *bandB : p.band;
   const gpu::GuidancePush push{uint32_t(width_), uint32_t(height_), p.nLabels, p.chi,     p.band.lo,
                                p.band.hi,        p.codeRange,        p.codePower, b.lo, b.hi, bandB ? 1u : 0u,
-                               scaleA,           scaleB};
+                               sa.threshold,     sa.below,           sa.above,    sb.threshold, sb.below, sb.above};
   pipeline_.dispatch(cmd, set_, &push, vk::groupsFor(width_, gpu::kStructureGroup),
                      vk::groupsFor(height_, gpu::kStructureGroup));
   vk::computeBarrier(cmd);

@@ -5,6 +5,7 @@
 // the threshold only re-records this pass (and threshold + jump flood for a new threshold); the
 // PPTBF is not re-evaluated. record() never reads back and ends with a compute barrier.
 #include "engine/structure/guidance_reference.h"
+#include "engine/pptbf/transition.h"
 #include "engine/vk/buffer.h"
 #include "engine/vk/pipeline.h"
 
@@ -14,13 +15,13 @@ class GuidancePass {
  public:
   // field: raw PPTBF values, ell: the PPTBF's ℓ, distance: JumpFloodPass::distance(); each
   // width·height floats.
-  // `transition` (optional): t per pixel; then record(params, &bandB, scales) gives pixel k the band
-  // transitionBlend(params.band, bandB, t[k], scales) (engine/pptbf/transition.h).
+  // `transition` (optional): t per pixel; then record(params, &bandB, sides) gives pixel k the band
+  // transitionBlend(params.band, bandB, t[k], sides) (engine/pptbf/transition.h).
   GuidancePass(vk::Context& ctx, const vk::Buffer& field, const vk::Buffer& ell,
                const vk::Buffer& distance, int width, int height, const vk::Buffer* transition = nullptr);
 
-  void record(VkCommandBuffer cmd, const GuidanceParams& params, const Band* bandB = nullptr, float scaleA = 1.0f,
-              float scaleB = 1.0f) const;
+  void record(VkCommandBuffer cmd, const GuidanceParams& params, const Band* bandB = nullptr,
+              const pptbf::BlendSide& sideA = {}, const pptbf::BlendSide& sideB = {}) const;
 
   const vk::Buffer& guidance() const { return guidance_; }
   int width() const { return width_; }

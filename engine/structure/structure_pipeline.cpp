@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "engine/pptbf/transition.h"
 #include "engine/structure/threshold_reference.h"
 
 namespace spt::structure {
@@ -52,8 +53,8 @@ StructureSettings makeTransitionSettings(const StructureThreshold& a, const Stru
   s.transition = true;
   s.thresholdB = b.value();
   s.bandB = b.band(epsilon);
-  s.scaleA = a.stats().fmax;
-  s.scaleB = b.stats().fmax;
+  s.sideA = pptbf::blendSide(a.field(), a.value());
+  s.sideB = pptbf::blendSide(b.field(), b.value());
   return s;
 }
 
@@ -93,7 +94,7 @@ unsigned StructurePipeline::pending(const StructureSettings& s) const {
   if (!last) return kAll;
   if (s.threshold != last->threshold && !(std::isnan(s.threshold) && std::isnan(last->threshold))) return kAll;
   if (s.transition != last->transition ||
-      (s.transition && (s.thresholdB != last->thresholdB || s.scaleA != last->scaleA || s.scaleB != last->scaleB)))
+      (s.transition && (s.thresholdB != last->thresholdB || !(s.sideA == last->sideA) || !(s.sideB == last->sideB))))
     return kAll;
   return s == *last ? kNone : kGuidance;
 }
@@ -104,7 +105,7 @@ unsigned StructurePipeline::record(vk::Sequence& seq, const StructureSettings& s
   const unsigned stages = pending(s);
   if (stages & kThreshold) {
     if (s.transition)
-      threshold_.recordTransition(seq, s.threshold, s.thresholdB, s.scaleA, s.scaleB);
+      threshold_.recordTransition(seq, s.sideA, s.sideB);
     else
       threshold_.record(seq, s.threshold);
     ++thresholdRecords_;
@@ -114,7 +115,7 @@ unsigned StructurePipeline::record(vk::Sequence& seq, const StructureSettings& s
     ++jumpFloodRecords_;
   }
   if (stages & kGuidance) {
-    guidance_.record(seq, guidanceParams(s), s.transition ? &s.bandB : nullptr, s.scaleA, s.scaleB);
+    guidance_.record(seq, guidanceParams(s), s.transition ? &s.bandB : nullptr, s.sideA, s.sideB);
     ++guidanceRecords_;
   }
   state_.recorded(seq, s, stages != kAll);

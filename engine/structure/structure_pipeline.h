@@ -45,6 +45,7 @@
 
 #include "engine/pptbf/normalize.h"
 #include "engine/pptbf/plane.h"
+#include "engine/pptbf/transition.h"
 #include "engine/structure/grid.h"
 #include "engine/structure/guidance_pass.h"
 #include "engine/structure/guidance_reference.h"
@@ -79,6 +80,7 @@ class StructureThreshold {
   double backgroundRank() const { return rank_; }   // P: fraction of the sample ≤ T
   Band band(double epsilon) const;                  // (Q(P − ε), Q(P + ε)]
   const pptbf::ThresholdStats& stats() const { return stats_; }
+  const std::vector<float>& field() const { return field_; }  // the statistics field
   const PercentileTable& table() const { return table_; }
 
  private:
@@ -99,21 +101,21 @@ struct StructureSettings {
   int nLabels = 1;          // N ≥ 1
   float codePower = 0.1f;   // FEATPOWER
   // A transition (a pipeline made with a t buffer; docs/transitions.md): side B's threshold and
-  // band; pixel k uses pptbf::transitionBlend(A's, B's, t[k], scaleA, scaleB).
+  // band; pixel k uses pptbf::transitionBlend(A's, B's, t[k], sideA, sideB).
   bool transition = false;
   float thresholdB = 0.0f;
   Band bandB{};
-  float scaleA = 1.0f, scaleB = 1.0f;  // the sides' scales (pptbf::transitionBlend)
+  pptbf::BlendSide sideA{}, sideB{};  // the sides of pptbf::transitionBlend
   bool operator==(const StructureSettings& o) const {
     return threshold == o.threshold && band.lo == o.band.lo && band.hi == o.band.hi && chi == o.chi &&
            nLabels == o.nLabels && codePower == o.codePower && transition == o.transition &&
-           thresholdB == o.thresholdB && bandB.lo == o.bandB.lo && bandB.hi == o.bandB.hi && scaleA == o.scaleA &&
-           scaleB == o.scaleB;
+           thresholdB == o.thresholdB && bandB.lo == o.bandB.lo && bandB.hi == o.bandB.hi && sideA == o.sideA &&
+           sideB == o.sideB;
   }
 };
 StructureSettings makeSettings(const StructureThreshold& threshold, double epsilon, float chi, int nLabels);
-// The settings of a transition from A's threshold to B's; the sides' scales are their statistics
-// fields' maxima (what TransitionPass::setScales must be given too).
+// The settings of a transition from A's threshold to B's; the sides' scales are
+// pptbf::blendSide of their statistics fields (what TransitionPass::setBlendSides must be given too).
 StructureSettings makeTransitionSettings(const StructureThreshold& a, const StructureThreshold& b, double epsilon,
                                          float chi, int nLabels);
 

@@ -26,15 +26,15 @@ ThresholdPass::ThresholdPass(vk::Context& ctx, const vk::Buffer& field, int widt
 }
 
 void ThresholdPass::record(VkCommandBuffer cmd, float threshold) const {
-  const gpu::ThresholdPush push{uint32_t(width_), uint32_t(height_), threshold, threshold, 0u, 1.0f, 1.0f};
+  const gpu::ThresholdPush push{uint32_t(width_), uint32_t(height_), threshold, threshold, 0u, 1.0f, 1.0f, 1.0f, 1.0f};
   pipeline_.dispatch(cmd, set_, &push, vk::groupsFor(width_, gpu::kStructureGroup), vk::groupsFor(height_, gpu::kStructureGroup));
   vk::computeBarrier(cmd);
 }
 
-void ThresholdPass::recordTransition(VkCommandBuffer cmd, float thresholdA, float thresholdB, float scaleA,
-                                     float scaleB) const {
+void ThresholdPass::recordTransition(VkCommandBuffer cmd, const pptbf::BlendSide& a, const pptbf::BlendSide& b) const {
   if (!hasT_) throw std::logic_error("ThresholdPass::recordTransition without a t buffer");
-  const gpu::ThresholdPush push{uint32_t(width_), uint32_t(height_), thresholdA, thresholdB, 1u, scaleA, scaleB};
+  const gpu::ThresholdPush push{uint32_t(width_), uint32_t(height_), a.threshold, b.threshold, 1u,
+                                a.below,          a.above,           b.below,     b.above};
   pipeline_.dispatch(cmd, set_, &push, vk::groupsFor(width_, gpu::kStructureGroup), vk::groupsFor(height_, gpu::kStructureGroup));
   vk::computeBarrier(cmd);
 }

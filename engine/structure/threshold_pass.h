@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 
+#include "engine/pptbf/transition.h"
 #include "engine/vk/buffer.h"
 #include "engine/vk/pipeline.h"
 
@@ -20,9 +21,9 @@ class ThresholdPass {
 
   // The raw threshold value: thresholdValue() of guidance_reference.h, or rawThreshold() for REF.
   void record(VkCommandBuffer cmd, float threshold) const;
-  // A transition: pixel k's threshold is transitionBlend(thresholdA, thresholdB, t[k], scaleA,
-  // scaleB) (engine/pptbf/transition.h).
-  void recordTransition(VkCommandBuffer cmd, float thresholdA, float thresholdB, float scaleA, float scaleB) const;
+  // A transition: pixel k's threshold is transitionBlend(A.threshold, B.threshold, t[k], A, B)
+  // (engine/pptbf/transition.h).
+  void recordTransition(VkCommandBuffer cmd, const pptbf::BlendSide& a, const pptbf::BlendSide& b) const;
 
   const vk::Buffer& binary() const { return binary_; }
   int width() const { return width_; }

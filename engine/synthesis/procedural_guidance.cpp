@@ -30,7 +30,7 @@ using gpu::PackPush;
 
 struct ProceduralGuidance::Entry {
   Entry(vk::Context& ctx, vk::ComputePipeline& pack, const pptbf::Params& params, const ProceduralGuidanceSettings& s,
-        float scaleA, float scaleB, int w, int h, const structure::JfaConfig& jfa)
+        const pptbf::BlendSide& sideA, const pptbf::BlendSide& sideB, int w, int h, const structure::JfaConfig& jfa)
       : pass(s.transition ? nullptr : std::make_unique<pptbf::PptbfPass>(ctx, w + 2 * structure::jfaPadding(jfa),
                                                                           h + 2 * structure::jfaPadding(jfa))),
         tpass(s.transition ? std::make_unique<pptbf::TransitionPass>(ctx, w + 2 * structure::jfaPadding(jfa),
@@ -42,7 +42,7 @@ struct ProceduralGuidance::Entry {
     if (pass) pass->setParams(params);
     if (tpass) {
       tpass->setParams(params, s.to);
-      tpass->setScales(scaleA, scaleB);
+      tpass->setBlendSides(sideA, sideB);
     }
     set = pack.makeSet(vk::named({{gpu::kPackBindingDistance, &pipe.jumpFloodPass().distance()},
                                   {gpu::kPackBindingGuidance, &pipe.guidancePass().guidance()},
@@ -153,8 +153,8 @@ ProceduralGuidance::Entry& ProceduralGuidance::entry(int level, const Rect& rect
       ctx_.retire(std::move(lru->second));
       entries_.erase(lru);
     }
-    auto e = std::make_unique<Entry>(ctx_, *pack_, params_, settings_, threshold_->stats().fmax,
-                                     thresholdB_ ? thresholdB_->stats().fmax : 1.0f, rect.w, rect.h, jfa);
+    const structure::StructureSettings ss = structureSettings();  // the scales the structure passes use
+    auto e = std::make_unique<Entry>(ctx_, *pack_, params_, settings_, ss.sideA, ss.sideB, rect.w, rect.h, jfa);
     e->bytes = bytes;
     cachedBytes_ += bytes;
     it = entries_.emplace(key, std::move(e)).first;

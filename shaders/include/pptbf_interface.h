@@ -169,7 +169,7 @@ SPT_CONST(int, kTransitionBindingCount, 7)
     F(float, aniso)                   /* η (p18): pow2aniso = 2^η */ \
     F(float, phase)                   /* φ0 in radians: cosPhase, sinPhase */ \
     F(float, thickness)               /* τ (p25): thickExp = 1/(τ + 1e−4) */ \
-    F(float, blendScale)              /* s of transition_blend.glsl (1: a plain mix) */ \
+    F(float, blendThreshold) F(float, blendBelow) F(float, blendAbove)  /* its side of transition_blend.glsl */ \
     F(int, pad0)
 #define PPTBF_TRANSITION_PUSH_FIELDS(F) \
     F(int, width) F(int, height) F(int, tileX) F(int, tileY) F(int, tileW) F(int, tileH) \

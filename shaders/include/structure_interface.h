@@ -13,10 +13,10 @@ SPT_CONST(int, kThresholdBindingField, 0)   // storage: float field[W·H]
 SPT_CONST(int, kThresholdBindingBinary, 1)  // storage: uint binary[W·H] (written; 0 or 1)
 SPT_CONST(int, kThresholdBindingT, 2)       // storage: float t[W·H] of a transition (read when useT ≠ 0)
 // A transition (docs/transitions.md): the threshold of pixel k is transitionBlend(threshold,
-// thresholdB, t[k], scaleA, scaleB) (transition_blend.glsl).
+// thresholdB, t[k], side A, side B) (transition_blend.glsl; a side: its threshold, below, above).
 #define THRESHOLD_PUSH_FIELDS(F) \
     F(uint, width) F(uint, height) F(float, threshold) F(float, thresholdB) F(uint, useT) \
-    F(float, scaleA) F(float, scaleB)  /* the sides' scales (transition_blend.glsl) */
+    F(float, belowA) F(float, aboveA) F(float, belowB) F(float, aboveB)
 // jfa_init: seed words from the binary
 SPT_CONST(int, kJfaInitBindingBinary, 0)  // storage: uint binary[W·H] (≠ 0 is foreground)
 SPT_CONST(int, kJfaInitBindingWords, 1)   // storage: uint words[W·H] (written; structure_jfa.glsl)
@@ -38,6 +38,6 @@ SPT_CONST(int, kGuidanceBindingT, 4)         // storage: float t[W·H] of a tran
 #define GUIDANCE_PUSH_FIELDS(F) \
     F(uint, width) F(uint, height) F(int, nLabels) F(float, chi) F(float, bandLo) F(float, bandHi) \
     F(float, codeRange) F(float, codePower) F(float, bandLoB) F(float, bandHiB) F(uint, useT) \
-    F(float, scaleA) F(float, scaleB)
+    F(float, thresholdA) F(float, belowA) F(float, aboveA) F(float, thresholdB) F(float, belowB) F(float, aboveB)
 
 #endif
