@@ -288,7 +288,9 @@ TEST(TransitionBlend, EndsAreExactAndTheBinaryFollowsTheMixedMargins) {
         const float mb = (vb - b.threshold) / (vb >= b.threshold ? b.above : b.below);
         const float m = (1.0f - t) * ma + t * mb;
         const float T = transitionBlend(a.threshold, b.threshold, t, a, b);
-        if (std::fabs(m) > 1e-4f) EXPECT_EQ(transitionBlend(va, vb, t, a, b) > T, m > 0.0f) << va << " " << vb << " " << t;
+        if (std::fabs(m) > 1e-4f) {
+          EXPECT_EQ(transitionBlend(va, vb, t, a, b) > T, m > 0.0f) << va << " " << vb << " " << t;
+        }
         // Continuous in t near the ends.
         EXPECT_NEAR(transitionBlend(va, vb, 1e-6f, a, b), va, 1e-4f);
         EXPECT_NEAR(transitionBlend(va, vb, 1.0f - 1e-6f, a, b), vb, 1e-4f);
