@@ -84,5 +84,5 @@ void main() {
     vec3 sa = vec3(sides[0].blendThreshold, sides[0].blendBelow, sides[0].blendAbove);
     vec3 sb = vec3(sides[1].blendThreshold, sides[1].blendBelow, sides[1].blendAbove);
     fieldOut[idx] = transitionBlend(va, vb, t, sa, sb);
-    labelOut[idx] = t < 0.5 ? tLabel[0] : tLabel[1];
+    labelOut[idx] = transitionLerpKept(tLabel[0], tLabel[1], t);
 }

@@ -1097,7 +1097,7 @@ PixelValue transitionPixel(const TransitionModels& tm, const PlaneBlocks& pa, co
     sideWindows(mb, B, d0 - B.d0, WB);
     const float va = sideValue(ma, A, WA);
     const float vb = sideValue(mb, B, WB);
-    return {transitionBlend(va, vb, t, sa, sb), t < 0.5f ? A.label : B.label};
+    return {transitionBlend(va, vb, t, sa, sb), lerpKept(A.label, B.label, t)};
 }
 
 }  // namespace

@@ -16,7 +16,8 @@
 //   mixture, J  each side's features with its own kernels (J_A, J_B); the two values interpolated
 //               = the kernels' amplitudes interpolated, the surplus kernels of the larger J faded
 //               linearly to 0
-//   label       the nearer side's: ℓ_A for t < 0.5, else ℓ_B
+//   label       ℓ interpolated, (1 − t)·ℓ_A + t·ℓ_B: continuous (a switch at t = 0.5 would cut
+//               every cell along one line of the map); its regions follow both sides' cells
 #ifndef PPTBF_TRANSITION_GLSL
 #define PPTBF_TRANSITION_GLSL
 #include "transition_blend.glsl"
