@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <span>
 
@@ -180,6 +181,8 @@ TEST(Transition, SmallStepsOfTMakeSmallChanges) {
       // less. Jumps: over 5 % of the range within δ/4 and more than 0.8× the change over δ.
       size_t jumps = 0;
       for (size_t i = 0; i < big.size(); ++i) jumps += small[i] > 0.05 * range && small[i] > 0.8 * big[i];
+      std::printf("continuity pair %d t %.2f: mean step %.3g (1/64) %.3g (1/256), ratio %.3f, jumps %zu of %zu\n",
+                  int(&a - &pairs[0].first) / 2, t, mean(big), mean(small), mean(small) / mean(big), jumps, big.size());
       EXPECT_GT(mean(big), 0.0) << " t " << t;
       EXPECT_LE(mean(small), 0.45 * mean(big)) << &a - &pairs[0].first << " t " << t;
       EXPECT_LE(jumps, big.size() / 100) << &a - &pairs[0].first << " t " << t;
