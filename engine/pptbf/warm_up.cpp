@@ -9,6 +9,7 @@
 
 #include "engine/pptbf/gpu_layout.h"
 #include "engine/pptbf/pptbf_pass.h"
+#include "engine/pptbf/transition_pass.h"
 #include "engine/pptbf/variant.h"
 #include "engine/vk/sequence.h"
 
@@ -26,7 +27,9 @@ WarmUpReport warmUpPrograms(const vk::ContextOptions& options, std::span<const P
   std::vector<size_t> reps;
   for (const auto& [key, i] : groups) reps.push_back(i);
   if (sharedOnly && !reps.empty()) reps.resize(1);
-  threads = std::max(1, std::min<int>(threads, int(reps.size())));
+  // One more job: the transition shader (TransitionPass), shared by every pair of files.
+  threads = std::max(1, std::min<int>(threads, int(reps.size()) + 1));
+  std::atomic<bool> transitionTaken{false};
   std::atomic<size_t> next{0}, done{0};
   std::mutex progressMutex;
   std::exception_ptr failure;
@@ -34,6 +37,15 @@ WarmUpReport warmUpPrograms(const vk::ContextOptions& options, std::span<const P
   auto worker = [&](int id) {
     try {
       vk::Context ctx(options);  // its own queue: lavapipe compiles on the queue's thread
+      if (id == threads - 1 && !files.empty() && !transitionTaken.exchange(true)) {
+        TransitionPass tp(ctx, 8, 8);
+        tp.setParams(files[0], files[0]);
+        const std::vector<float> t(64, 0.5f);
+        vk::Sequence seq(ctx);
+        tp.record(seq, Window{0.0, 0.0, 1.0, 8, 8}, t);
+        seq.submit();
+        seq.wait();
+      }
       PptbfPass pass(ctx, 16, 16);
       bool first = true;
       for (size_t k; (k = next.fetch_add(1)) < reps.size();) {
