@@ -93,14 +93,7 @@ void runRender(const RenderArgs& a, const Globals& g) {
   pptbf::Params params = a.source.load();
   if (!a.threshold.empty())
     params.threshold = float(parseNumber(a.threshold, "--threshold", 0.0, 1.0));
-  a.transition.check();
-  pptbf::Params to;
-  pptbf::TransitionMap map;
-  if (a.transition.active()) {
-    to = a.transition.loadTo();
-    map = a.transition.map();
-    if (!a.threshold.empty()) to.threshold = params.threshold;  // --threshold sets both ends
-  }
+  const auto [to, map] = a.transition.load(params, !a.threshold.empty());
   const Size2 size = parseSize(a.size, "--size");
   const Vec2d origin = parsePair(a.origin, "--origin");
   const double scale = parseNumber(a.scale, "--scale", 1e-6, 1e6);

@@ -193,14 +193,7 @@ void runRender(const RenderArgs& a, const Globals& g) {
   if (size.width + 2 * pad > structure::kJfaMaxSize || size.height + 2 * pad > structure::kJfaMaxSize)
     throw InputError("--size " + a.size + ": at most " + std::to_string(structure::kJfaMaxSize - 2 * pad) +
                      " pixels per side with --clamp " + std::to_string(config.clamp));
-  a.transition.check();
-  pptbf::Params to;
-  pptbf::TransitionMap map;
-  if (a.transition.active()) {
-    to = a.transition.loadTo();
-    map = a.transition.map();
-    if (!a.threshold.empty()) to.threshold = params.threshold;
-  }
+  const auto [to, map] = a.transition.load(params, !a.threshold.empty());
   std::vector<fs::path> inputs = a.source.inputFiles();
   for (const fs::path& f : a.transition.inputFiles()) inputs.push_back(f);
   io::StagedDirectory out(a.out, kOutputNames, inputs);

@@ -52,6 +52,16 @@ std::vector<fs::path> TransitionOptions::inputFiles() const {
   return f;
 }
 
+TransitionOptions::Loaded TransitionOptions::load(const pptbf::Params& from, bool thresholdOverride) const {
+  check();
+  Loaded l;
+  if (!active()) return l;
+  l.to = loadTo();
+  l.map = map();
+  if (thresholdOverride) l.to.threshold = from.threshold;
+  return l;
+}
+
 std::string TransitionOptions::describeTo() const { return fs::exists(to) ? to : "preset " + to; }
 
 void setTransitionSides(TransitionWindow& w, const std::vector<float>& statsA, const pptbf::Params& a,

@@ -30,6 +30,13 @@ struct TransitionOptions {
   // Files that outputs must never overwrite (B's parameter file, a map image).
   std::vector<std::filesystem::path> inputFiles() const;
   std::string describeTo() const;
+  // check(), then B and the map when active (B's threshold = `from`'s when --threshold was given:
+  // it sets both ends).
+  struct Loaded {
+    pptbf::Params to;
+    pptbf::TransitionMap map;
+  };
+  Loaded load(const pptbf::Params& from, bool thresholdOverride) const;
 };
 
 // A transition window rendered on the device, with the statistics of both sides.
