@@ -1,8 +1,9 @@
 #version 460
 // The PPTBF of the pair (A, B) at a per-pixel t (engine/pptbf/transition_pass.h; the rules:
-// shaders/include/pptbf_transition.glsl, docs/transitions.md). Where t is exactly 0 (1) it runs
-// the plain evaluation of A (B), the pixels pptbf.comp gives; elsewhere both sides. In place (no
-// per-key caches), general (the switches come from the uniforms: they differ between the sides).
+// shaders/include/pptbf_transition.glsl, docs/transitions.md). Where t is exactly 0 (1) a pixel is
+// A's (B's) plain PPTBF, copied from PptbfPass's field (TransitionPass renders it for the rows that
+// have such pixels); elsewhere both sides are evaluated. In place (no per-key caches), general (the switches
+// come from the uniforms: they differ between the sides).
 #extension GL_GOOGLE_include_directive : require
 
 #include "pptbf_interface.h"
@@ -19,7 +20,12 @@ layout(std430, set = 0, binding = kTransitionBindingT) readonly buffer Transitio
 layout(set = 0, binding = kPptbfBindingBlocks) uniform usamplerBuffer pptbfBlockWords;
 layout(std430, set = 0, binding = kPptbfBindingField) writeonly buffer FieldOut { float fieldOut[]; };
 layout(std430, set = 0, binding = kPptbfBindingLabel) writeonly buffer LabelOut { float labelOut[]; };
+layout(std430, set = 0, binding = kTransitionBindingPlainField) readonly buffer PlainField { float plainField[]; };
+layout(std430, set = 0, binding = kTransitionBindingPlainLabel) readonly buffer PlainLabel { float plainLabel[]; };
 layout(push_constant) uniform TransitionPush { PPTBF_TRANSITION_PUSH_FIELDS(SPT_FIELD) } pc;
+// false: the copy-only variant, for tiles without a pixel strictly inside (0, 1). On lavapipe both
+// sides of a branch run, so the interpolation costs its full time wherever it is compiled in.
+layout(constant_id = kTransitionSpecBlend) const bool kBlend = true;
 
 TransitionSide gSide;
 #define PPTBF_PLANE_OXL gSide.oxl
@@ -51,14 +57,11 @@ void main() {
     uint idx = uint(i) + uint(j) * uint(pc.width);
     float t = transitionT[idx];
     int block;
-    if (pc.blendEverywhere == 0 && (t == 0.0 || t == 1.0)) {
-        int s = t == 0.0 ? 0 : 1;
-        gSide = sides[s];
-        u = pptbfBatchUniforms[s];
-        vec2 q = modelCoordinates(i, j, block);
-        vec2 r = pptbf(q.x, q.y);
-        fieldOut[idx] = r.x;
-        labelOut[idx] = r.y;
+    if (!kBlend || (pc.blendEverywhere == 0 && (t == 0.0 || t == 1.0))) {
+        // t is 0 (1): A's (B's) plain field, rendered by PptbfPass (its caches and variants).
+        uint k = t == 0.0 ? idx : idx + uint(pc.width) * uint(pc.height);
+        fieldOut[idx] = plainField[k];
+        labelOut[idx] = plainLabel[k];
         return;
     }
     PptbfUniformsT a = pptbfBatchUniforms[0], b = pptbfBatchUniforms[1];

@@ -56,8 +56,8 @@ void runBenchTransition(const BenchTransitionArgs& a, const Globals& g) {
   }
   vk::Context ctx(contextOptions(g));
   nlohmann::json records = nlohmann::json::array();
-  std::printf("%-70s %6s %10s %10s %10s %12s %12s %8s %8s %8s\n", "pair", "size", "A ms", "B ms", "in-place",
-              "t=0.5 ms", "linear ms", "ratio", "lin/one", "/inplace");
+  std::printf("%-70s %6s %10s %10s %10s %12s %12s %12s %8s %8s %8s %8s\n", "pair", "size", "A ms", "B ms", "in-place",
+              "t=0.5 ms", "linear ms", "narrow ms", "ratio", "lin/one", "nar/one", "/inplace");
   for (size_t i = 0; i < pairs.size(); ++i)
     for (int s : sizes) {
       const pptbf::Window w{0.0, 0.0, 400.0 / s, s, s};
@@ -79,15 +79,20 @@ void runBenchTransition(const BenchTransitionArgs& a, const Globals& g) {
       // A linear map across the middle half of the window: a quarter A, a half band, a quarter B.
       const std::vector<float> lin = pptbf::transitionField(pptbf::parseTransition("linear:100,0,300,0"), w);
       const double msLin = deviceMs(ctx, a.repeat, [&](vk::Sequence& seq) { tp.record(seq, w, lin); });
+      // A narrow band (a tenth of the window): the rest is each side's plain PptbfPass.
+      const std::vector<float> narrow = pptbf::transitionField(pptbf::parseTransition("linear:180,0,220,0"), w);
+      const double msNarrow = deviceMs(ctx, a.repeat, [&](vk::Sequence& seq) { tp.record(seq, w, narrow); });
       const double one = std::max(msA, msB);  // one evaluation: the dearer side
       const double oneInPlace = std::max(msAInPlace, msBInPlace);
-      std::printf("%-70s %6d %10.1f %10.1f %10.1f %12.1f %12.1f %8.2f %8.2f %8.2f\n", names[i].c_str(), s, msA, msB,
-                  oneInPlace, msHalf, msLin, msHalf / one, msLin / one, msHalf / oneInPlace);
+      std::printf("%-70s %6d %10.1f %10.1f %10.1f %12.1f %12.1f %12.1f %8.2f %8.2f %8.2f %8.2f\n", names[i].c_str(), s,
+                  msA, msB, oneInPlace, msHalf, msLin, msNarrow, msHalf / one, msLin / one, msNarrow / one,
+                  msHalf / oneInPlace);
       records.push_back({{"pair", names[i]}, {"size", s}, {"plain_a_ms", msA}, {"plain_b_ms", msB},
                          {"transition_half_ms", msHalf}, {"transition_linear_ms", msLin},
                          {"ratio_half_to_one", msHalf / one}, {"ratio_linear_to_one", msLin / one},
                          {"ratio_half_to_sum", msHalf / (msA + msB)},
-                         {"plain_in_place_general_ms", oneInPlace}, {"ratio_half_to_in_place", msHalf / oneInPlace}});
+                         {"plain_in_place_general_ms", oneInPlace}, {"transition_narrow_ms", msNarrow},
+                         {"ratio_narrow_to_one", msNarrow / one}, {"ratio_half_to_in_place", msHalf / oneInPlace}});
     }
   if (!a.json.empty())
     writeJsonReport(a.json, {{"benchmark", "transition"}, {"device", ctx.deviceName()}, {"records", records}});

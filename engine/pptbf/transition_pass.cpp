@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "engine/pptbf/gpu_layout.h"
+#include "engine/pptbf/pptbf_pass.h"
 #include "engine/vk/pipeline.h"
 #include "engine/vk/sequence.h"
 
@@ -20,11 +21,11 @@ static_assert(sizeof(Side) == 56);
 struct TransitionPush {
   PPTBF_TRANSITION_PUSH_FIELDS(SPT_FIELD)
 };
-static_assert(sizeof(TransitionPush) == 32);
+static_assert(sizeof(TransitionPush) == 40);
 
 constexpr VkDescriptorType kTB = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
 constexpr VkDescriptorType kSB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-constexpr int kTileW = 256, kTileH = 64;  // pixels per dispatch (both sides run per pixel)
+constexpr int kTileW = 64, kTileH = 64;  // pixels per dispatch (both sides run per pixel; band or copy-only)
 
 }  // namespace
 
@@ -39,26 +40,38 @@ struct TransitionPass::Impl {
         t(c, size_t(w) * h * sizeof(float)),
         field(c, size_t(w) * h * sizeof(float)),
         label(c, size_t(w) * h * sizeof(float)),
-        pipe(c, "pptbf_transition",
-             vk::named({{kPptbfBindingUniforms, kSB}, {kPptbfBindingTables, kTB}, {kPptbfBindingBlocks, kTB},
-                        {kPptbfBindingField, kSB}, {kPptbfBindingLabel, kSB}, {kTransitionBindingT, kSB},
-                        {kTransitionBindingSides, kSB}}),
-             uint32_t(sizeof(TransitionPush))) {
+        plainField(c, 2 * size_t(w) * h * sizeof(float)),
+        plainLabel(c, 2 * size_t(w) * h * sizeof(float)),
+        blendPipe(makePipe(c, true)), copyPipe(makePipe(c, false)) {
     const Tables tb = makeTables();
     vk::upload(c, tables, &tb, sizeof tb);
     makeSet();
   }
+  static vk::ComputePipeline makePipe(vk::Context& c, bool withBlend) {
+    return vk::ComputePipeline(c, "pptbf_transition",
+                               vk::named({{kPptbfBindingUniforms, kSB}, {kPptbfBindingTables, kTB},
+                                          {kPptbfBindingBlocks, kTB}, {kPptbfBindingField, kSB},
+                                          {kPptbfBindingLabel, kSB}, {kTransitionBindingT, kSB},
+                                          {kTransitionBindingSides, kSB}, {kTransitionBindingPlainField, kSB},
+                                          {kTransitionBindingPlainLabel, kSB}}),
+                               uint32_t(sizeof(TransitionPush)), {withBlend ? 1u : 0u});
+  }
   void makeSet() {
-    set = pipe.makeSet(vk::named({{kPptbfBindingUniforms, &uniforms}, {kPptbfBindingTables, &tables},
-                                  {kPptbfBindingBlocks, &blocks}, {kPptbfBindingField, &field},
-                                  {kPptbfBindingLabel, &label}, {kTransitionBindingT, &t},
-                                  {kTransitionBindingSides, &sides}}));
+    const auto buffers = vk::named({{kPptbfBindingUniforms, &uniforms}, {kPptbfBindingTables, &tables},
+                                    {kPptbfBindingBlocks, &blocks}, {kPptbfBindingField, &field},
+                                    {kPptbfBindingLabel, &label}, {kTransitionBindingT, &t},
+                                    {kTransitionBindingSides, &sides}, {kTransitionBindingPlainField, &plainField},
+                                    {kTransitionBindingPlainLabel, &plainLabel}});
+    blendSet = blendPipe.makeSet(buffers);
+    copySet = copyPipe.makeSet(buffers);
   }
   vk::Context& ctx;
   int maxW, maxH;
-  vk::Buffer uniforms, tables, blocks, sides, t, field, label;
-  vk::ComputePipeline pipe;
-  VkDescriptorSet set = VK_NULL_HANDLE;
+  vk::Buffer uniforms, tables, blocks, sides, t, field, label, plainField, plainLabel;
+  // The sides' plain PPTBF where t is exactly 0 or 1 (made on first use).
+  std::unique_ptr<PptbfPass> plain[2];
+  vk::ComputePipeline blendPipe, copyPipe;  // with the interpolation; copy only
+  VkDescriptorSet blendSet = VK_NULL_HANDLE, copySet = VK_NULL_HANDLE;
   Params a, b;
   NegativeKeys keys = NegativeKeys::Periodic;
   bool haveParams = false, blendEverywhere = false;
@@ -142,6 +155,25 @@ void TransitionPass::record(VkCommandBuffer cmd, const Window& window, std::span
   const size_t W = size_t(window.width);
   vk::recordUpdate(cmd, m.t, t.data() + size_t(rowBegin) * W, size_t(rowEnd - rowBegin) * W * sizeof(float),
                    size_t(rowBegin) * W * sizeof(float));
+  // Rows with pixels at t = 0 (1): A's (B's) plain PPTBF by PptbfPass, copied beside the outputs.
+  bool plainSide[2] = {false, false};
+  if (!m.blendEverywhere)
+    for (size_t k = size_t(rowBegin) * W; k < size_t(rowEnd) * W && !(plainSide[0] && plainSide[1]); ++k) {
+      if (t[k] == 0.0f) plainSide[0] = true;
+      if (t[k] == 1.0f) plainSide[1] = true;
+    }
+  const size_t n = W * size_t(window.height), rowBytes = size_t(rowEnd - rowBegin) * W * sizeof(float),
+               rowOffset = size_t(rowBegin) * W * sizeof(float);
+  for (int s = 0; s < 2; ++s) {
+    if (!plainSide[s]) continue;
+    if (!m.plain[s]) m.plain[s] = std::make_unique<PptbfPass>(m.ctx, m.maxW, m.maxH);
+    m.plain[s]->setParams(*ps[s], m.keys);
+    m.plain[s]->record(cmd, window, rowBegin, rowEnd);
+    vk::beforeTransferWrite(cmd);
+    vk::recordCopy(cmd, m.plain[s]->field(), m.plainField, rowBytes, rowOffset, size_t(s) * n * sizeof(float) + rowOffset);
+    vk::recordCopy(cmd, m.plain[s]->label(), m.plainLabel, rowBytes, rowOffset, size_t(s) * n * sizeof(float) + rowOffset);
+  }
+  if (plainSide[0] || plainSide[1]) vk::transferBarrier(cmd);
   for (int y = rowBegin; y < rowEnd; y += kTileH)
     for (int x = 0; x < window.width; x += kTileW) {
       TransitionPush push{};
@@ -152,8 +184,16 @@ void TransitionPass::record(VkCommandBuffer cmd, const Window& window, std::span
       push.tileW = std::min(kTileW, window.width - x);
       push.tileH = std::min(kTileH, rowEnd - y);
       push.blendEverywhere = m.blendEverywhere ? 1 : 0;
-      m.pipe.dispatch(cmd, m.set, &push, vk::groupsFor(uint32_t(push.tileW), kPptbfWorkgroupSize),
-                      vk::groupsFor(uint32_t(push.tileH), kPptbfWorkgroupSize));
+      // A tile without a pixel strictly inside (0, 1) only copies the plain fields.
+      bool band = m.blendEverywhere;
+      for (int yy = y; yy < y + push.tileH && !band; ++yy)
+        for (int xx = x; xx < x + push.tileW && !band; ++xx) {
+          const float v = t[size_t(yy) * W + size_t(xx)];
+          band = v != 0.0f && v != 1.0f;
+        }
+      (band ? m.blendPipe : m.copyPipe)
+          .dispatch(cmd, band ? m.blendSet : m.copySet, &push, vk::groupsFor(uint32_t(push.tileW), kPptbfWorkgroupSize),
+                    vk::groupsFor(uint32_t(push.tileH), kPptbfWorkgroupSize));
     }
   vk::computeBarrier(cmd);
 }

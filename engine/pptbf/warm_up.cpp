@@ -40,11 +40,13 @@ WarmUpReport warmUpPrograms(const vk::ContextOptions& options, std::span<const P
       if (id == threads - 1 && !files.empty() && !transitionTaken.exchange(true)) {
         TransitionPass tp(ctx, 8, 8);
         tp.setParams(files[0], files[0]);
-        const std::vector<float> t(64, 0.5f);
-        vk::Sequence seq(ctx);
-        tp.record(seq, Window{0.0, 0.0, 1.0, 8, 8}, t);
-        seq.submit();
-        seq.wait();
+        for (float tv : {0.5f, 1.0f}) {  // the interpolating variant, the copy-only one
+          const std::vector<float> t(64, tv);
+          vk::Sequence seq(ctx);
+          tp.record(seq, Window{0.0, 0.0, 1.0, 8, 8}, t);
+          seq.submit();
+          seq.wait();
+        }
       }
       PptbfPass pass(ctx, 16, 16);
       bool first = true;

@@ -160,7 +160,10 @@ SPT_CONST(int, kThresholdBatchBindingBinary, 2)  // storage: uint[] one slice pe
 // kPptbfBindingBlocks (A's block table then B's), kPptbfBindingField, kPptbfBindingLabel, and:
 SPT_CONST(int, kTransitionBindingT, 5)      // storage: float t[width·height] (read)
 SPT_CONST(int, kTransitionBindingSides, 6)  // storage: PPTBF_TRANSITION_SIDE_FIELDS[2]
-SPT_CONST(int, kTransitionBindingCount, 7)
+SPT_CONST(int, kTransitionBindingPlainField, 7)  // storage: float[2·width·height], A's then B's plain field
+SPT_CONST(int, kTransitionBindingPlainLabel, 8)  // storage: the same for ℓ
+SPT_CONST(int, kTransitionBindingCount, 9)
+SPT_CONST(int, kTransitionSpecBlend, 0)  // bool: the interpolation is compiled in (false: copy only)
 // One side's plane constants (plane.h PlaneBlocks) and the parameters behind derived constants.
 #define PPTBF_TRANSITION_SIDE_FIELDS(F) \
     F(float, oxl) F(float, oyl) F(float, scale) \
@@ -173,7 +176,7 @@ SPT_CONST(int, kTransitionBindingCount, 7)
     F(int, pad0)
 #define PPTBF_TRANSITION_PUSH_FIELDS(F) \
     F(int, width) F(int, height) F(int, tileX) F(int, tileY) F(int, tileW) F(int, tileH) \
-    F(int, blendEverywhere)           /* 1: no plain-side shortcut where t is 0 or 1 (tests) */ \
-    F(int, pad)
+    F(int, blendEverywhere)           /* 1: interpolate where t is 0 or 1 too (tests) */ \
+    F(int, pad0) F(int, pad1) F(int, pad2)
 
 #endif
