@@ -67,6 +67,39 @@ TEST(TransitionCli, RenderAtTZeroAndOneWritesThePlainRenders) {
   EXPECT_LT(midA + midB, lin.height / 4);
 }
 
+// An image map: a grey image stretched over a world rectangle, t = 0 outside it. Here black on
+// its left half and white on its right: A left of the rectangle and on its left half, B on its
+// right half.
+TEST(TransitionCli, ImageMapPicksTheSidesWhereItIsBlackAndWhite) {
+  const fs::path d = tempDir();
+  spt::io::Image map;
+  map.width = 8, map.height = 4, map.channels = 1;
+  map.pixels.assign(32, 0.0f);
+  for (int y = 0; y < 4; ++y)
+    for (int x = 4; x < 8; ++x) map.at(x, y) = 1.0f;
+  spt::io::writeImage(d / "map.png", map, spt::io::PixelType::U8);
+  const std::string spec = "image:" + (d / "map.png").string() + ":32,0,64,48";
+  for (const auto& [args, name] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{"--preset", kA}, "a"}, {{"--preset", kB}, "b"}, {{"--preset", kA, "--to", kB, "--transition", spec}, "m"}}) {
+    std::vector<std::string> full{"render", "--size", "96x48", "--labels", (d / (name + "l.png")).string(),
+                                  "--labels-count", "8", "--field", (d / (name + ".exr")).string()};
+    full.insert(full.end(), args.begin(), args.end());
+    const auto r = runSpt(full);
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+  }
+  const spt::io::Image m = spt::io::readImage(d / "m.exr"), a = spt::io::readImage(d / "a.exr"),
+                       b = spt::io::readImage(d / "b.exr");
+  int leftA = 0, insideA = 0, rightB = 0;
+  for (int y = 0; y < 48; ++y) {
+    leftA += m.at(10, y) == a.at(10, y);     // X = 10: outside the rectangle
+    insideA += m.at(40, y) == a.at(40, y);   // X = 40: the black half (bilinear: black up to X = 60)
+    rightB += m.at(90, y) == b.at(90, y);    // X = 90: the white half
+  }
+  EXPECT_EQ(leftA, 48);
+  EXPECT_EQ(insideA, 48);
+  EXPECT_EQ(rightB, 48);
+}
+
 TEST(TransitionCli, MorphWritesFramesSheetAndJson) {
   const fs::path out = tempDir() / "morph";
   const auto r = runSpt({"morph", "--preset", kA, "--to", kB, "--frames", "5", "--size", "48x40", "--out", out.string()});
