@@ -132,11 +132,13 @@ pptbf::Window ProceduralGuidance::levelWindow(int level, const Rect& rect) const
   return w;
 }
 
-size_t ProceduralGuidance::entryBytes(int w, int h, int pad) {
+size_t ProceduralGuidance::entryBytes(int w, int h, int pad, bool transition) {
   // Per padded pixel: field, ℓ, miss list, binary, two seed words, distance (4 B each) and the
-  // guidance pixel (16 B); per core pixel the packed vec4; plus the fixed caches (≈ 1.5 MB).
+  // guidance pixel (16 B); per core pixel the packed vec4; plus the fixed caches (≈ 1.5 MB). A
+  // transition adds t and the two sides' plain fields and ℓ (5 floats) and a PptbfPass per side.
   const size_t padded = size_t(w + 2 * pad) * size_t(h + 2 * pad);
-  return padded * (7 * 4 + 16) + size_t(w) * h * 16 + (size_t(3) << 19);
+  const size_t plain = padded * (7 * 4 + 16) + size_t(w) * h * 16 + (size_t(3) << 19);
+  return transition ? plain + padded * 5 * 4 + 2 * (padded * 3 * 4 + (size_t(3) << 19)) : plain;
 }
 
 ProceduralGuidance::Entry& ProceduralGuidance::entry(int level, const Rect& rect) {
@@ -144,7 +146,7 @@ ProceduralGuidance::Entry& ProceduralGuidance::entry(int level, const Rect& rect
   auto it = entries_.find(key);
   if (it == entries_.end()) {
     const structure::JfaConfig jfa = levelJfa(level);
-    const size_t bytes = entryBytes(rect.w, rect.h, structure::jfaPadding(jfa));
+    const size_t bytes = entryBytes(rect.w, rect.h, structure::jfaPadding(jfa), settings_.transition);
     // Least recently used first; retired, since a pending sequence may still read them.
     while (!entries_.empty() && cachedBytes_ + bytes > settings_.cacheBytes) {
       auto lru = std::min_element(entries_.begin(), entries_.end(),

@@ -116,7 +116,7 @@ class ProceduralGuidance : public GuidanceSource {
   struct Entry;
   using Key = std::tuple<int, int, int, int, int>;  // level, x0, y0, w, h
   Entry& entry(int level, const Rect& rect);
-  static size_t entryBytes(int w, int h, int pad);
+  static size_t entryBytes(int w, int h, int pad, bool transition);
 
   vk::Context& ctx_;
   pptbf::Params params_;
