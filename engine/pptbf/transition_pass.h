@@ -1,8 +1,11 @@
 #pragma once
 // TransitionPass: the PPTBF of the pair (A, B) at a per-pixel t on the GPU
 // (shaders/pptbf_transition.comp; the rules: docs/transitions.md). Created once for a maximum
-// window size; owns its pipeline, the two parameter sets, their block tables, the t buffer and
-// the output buffers. Like PptbfPass, the parameters, window and t travel inside the command
+// window size; owns its pipelines (interpolating, copy-only), the two parameter sets, their block
+// tables, the t buffer, the output buffers and a PptbfPass per side: where t is exactly 0 (1) a
+// pixel is A's (B's) plain PPTBF from that pass (rendered for the rows with such pixels), and a
+// 64×64 tile with no pixel strictly inside (0, 1) only copies (on lavapipe both sides of every
+// branch run, so the interpolation costs its time wherever it is compiled in). Like PptbfPass, the parameters, window and t travel inside the command
 // buffer, and every record() starts with a barrier against earlier work on the buffers, so
 // sequences may be in flight together (each must consume the outputs before the next overwrites).
 #include <memory>
@@ -30,7 +33,7 @@ class TransitionPass {
   // the structure passes get (StructureSettings::sideA/B). Default: a plain mix.
   void setBlendSides(const BlendSide& a, const BlendSide& b);
   // Tests: evaluate the interpolation even where t is exactly 0 or 1 (default: the plain PPTBF of
-  // A or B there, the same pixels, at the cost of one side).
+  // A or B there, from the sides' PptbfPass: the same pixels, at the cost of one optimized side).
   void setBlendEverywhere(bool on);
   // Fills field(), label() and transition() for `window`; t holds width·height values in [0, 1]
   // (transitionField), index i + j·width. Rows [rowBegin, rowEnd) only (rowEnd < 0: to the top).
