@@ -79,6 +79,7 @@ void runMorph(const MorphArgs& a, const Globals& g) {
   pptbf::TransitionPass pass(ctx, size.width, size.height);
   pass.setParams(from, to);
   pass.setBlendSides(w.sideA, w.sideB);
+  pptbf::TransitionRenderer renderer(ctx);  // its readback buffers serve every frame
   const int SW = columns * (size.width + 4) + 4, SH = rows * (size.height + 4) + 4;
   std::vector<uint8_t> sheet(size_t(SW) * SH, 128);  // grey frame lines between the tiles
   nlohmann::json frames = nlohmann::json::array();
@@ -86,7 +87,7 @@ void runMorph(const MorphArgs& a, const Globals& g) {
   for (int k = 0; k < a.frames; ++k) {
     const double t = double(k) / double(a.frames - 1);
     w.t.assign(framePixels, float(t));
-    w.image = pptbf::renderTransition(ctx, pass, window, w.t, false);
+    w.image = renderer.render(pass, window, w.t, false);
     std::vector<uint8_t> bin(framePixels), field(framePixels);
     size_t fg = 0;
     for (size_t p = 0; p < framePixels; ++p) {

@@ -143,10 +143,8 @@ void runTransitionRender(const RenderArgs& a, const Globals& g, io::StagedDirect
                          const pptbf::Window& padded, const pptbf::Window& stats, pptbf::PercentileMode mode,
                          double epsilon, float chi, int nLabels, const structure::JfaConfig& config) {
   vk::Context ctx(contextOptions(g));
-  auto statsField = [&](const pptbf::Params& p) {
-    pptbf::FieldRenderer r(ctx);
-    return r.render(p, stats, false).value;
-  };
+  pptbf::FieldRenderer statsRenderer(ctx);  // both sides' statistics windows
+  auto statsField = [&](const pptbf::Params& p) { return statsRenderer.render(p, stats, false).value; };
   const structure::StructureThreshold thA(statsField(from), from.threshold, mode);
   const structure::StructureThreshold thB(statsField(to), to.threshold, mode);
   const std::vector<float> t = pptbf::transitionField(map, padded);
@@ -155,12 +153,7 @@ void runTransitionRender(const RenderArgs& a, const Globals& g, io::StagedDirect
   pass.setBlendSides(pptbf::blendSide(thA.field(), thA.value()), pptbf::blendSide(thB.field(), thB.value()));
   const uint64_t pixels = uint64_t(padded.width) * uint64_t(padded.height);
   Progress bar("pptbf", pixels, g.quiet || pixels < (1u << 19));
-  const int band = std::max(1, int((1 << 19) / padded.width));
-  for (int r0 = 0; r0 < padded.height; r0 += band) {
-    const int r1 = std::min(padded.height, r0 + band);
-    ctx.submit([&](vk::Sequence& seq) { pass.record(seq, padded, t, r0, r1); });
-    bar.set(uint64_t(r1) * padded.width);
-  }
+  pptbf::evaluateTransitionInBands(ctx, pass, padded, t, [&](uint64_t done, uint64_t) { bar.set(done); });
   bar.finish();
   structure::StructurePipeline pipeline(ctx, pass.field(), pass.label(), window.width, window.height, config,
                                         &pass.transition());

@@ -87,7 +87,7 @@ TransitionWindow renderTransitionWindow(vk::Context& ctx, const pptbf::Params& a
   pass.setParams(a, b);
   pass.setBlendSides(w.sideA, w.sideB);
   const auto t0 = std::chrono::steady_clock::now();
-  w.image = pptbf::renderTransition(ctx, pass, window, w.t, labels, progress);
+  w.image = pptbf::TransitionRenderer(ctx).render(pass, window, w.t, labels, progress);
   w.deviceMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return w;
 }

@@ -198,33 +198,38 @@ void TransitionPass::record(VkCommandBuffer cmd, const Window& window, std::span
   vk::computeBarrier(cmd);
 }
 
-FieldImage renderTransition(vk::Context& ctx, TransitionPass& pass, const Window& window, std::span<const float> t,
-                            bool withLabels, const Progress& progress) {
+void evaluateTransitionInBands(vk::Context& ctx, TransitionPass& pass, const Window& window, std::span<const float> t,
+                               const Progress& progress, const std::function<void(vk::Sequence&)>& afterLast) {
   const int W = window.width, H = window.height;
-  const size_t n = size_t(W) * size_t(H), bytes = n * sizeof(float);
-  vk::Buffer readField(ctx, bytes, vk::MemoryUse::Readback);
-  vk::Buffer readLabel(ctx, withLabels ? bytes : 4, vk::MemoryUse::Readback);
-  const int band = std::max(1, int((1 << 19) / std::max(1, W)));  // both sides run: half of PptbfPass's band
+  const int band = std::max(1, int((1 << 19) / std::max(1, W)));
   for (int r0 = 0; r0 < H; r0 += band) {
     const int r1 = std::min(H, r0 + band);
     vk::Sequence seq(ctx);
     pass.record(seq, window, t, r0, r1);
-    if (r1 == H) {
-      vk::recordCopy(seq, pass.field(), readField, bytes);
-      if (withLabels) vk::recordCopy(seq, pass.label(), readLabel, bytes);
-      vk::transferBarrier(seq);
-    }
+    if (r1 == H && afterLast) afterLast(seq);
     seq.submit();
     seq.wait();
-    if (progress) progress(uint64_t(r1) * W, uint64_t(n));
+    if (progress) progress(uint64_t(r1) * W, uint64_t(H) * W);
   }
+}
+
+FieldImage TransitionRenderer::render(TransitionPass& pass, const Window& window, std::span<const float> t,
+                                      bool withLabels, const Progress& progress) {
+  const size_t n = size_t(window.width) * size_t(window.height), bytes = n * sizeof(float);
+  if (readField_.size() < bytes) readField_ = vk::Buffer(ctx_, bytes, vk::MemoryUse::Readback);
+  if (withLabels && readLabel_.size() < bytes) readLabel_ = vk::Buffer(ctx_, bytes, vk::MemoryUse::Readback);
+  evaluateTransitionInBands(ctx_, pass, window, t, progress, [&](vk::Sequence& seq) {
+    vk::recordCopy(seq, pass.field(), readField_, bytes);
+    if (withLabels) vk::recordCopy(seq, pass.label(), readLabel_, bytes);
+    vk::transferBarrier(seq);
+  });
   FieldImage img;
-  img.width = W;
-  img.height = H;
-  const float* f = static_cast<const float*>(readField.mapped());
+  img.width = window.width;
+  img.height = window.height;
+  const float* f = static_cast<const float*>(readField_.mapped());
   img.value.assign(f, f + n);
   if (withLabels) {
-    const float* l = static_cast<const float*>(readLabel.mapped());
+    const float* l = static_cast<const float*>(readLabel_.mapped());
     img.label.assign(l, l + n);
   }
   return img;

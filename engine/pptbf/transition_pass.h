@@ -8,6 +8,7 @@
 // branch run, so the interpolation costs its time wherever it is compiled in). Like PptbfPass, the parameters, window and t travel inside the command
 // buffer, and every record() starts with a barrier against earlier work on the buffers, so
 // sequences may be in flight together (each must consume the outputs before the next overwrites).
+#include <functional>
 #include <memory>
 #include <span>
 
@@ -18,6 +19,7 @@
 #include "engine/pptbf/transition.h"
 #include "engine/vk/buffer.h"
 #include "engine/vk/context.h"
+#include "engine/vk/sequence.h"
 
 namespace spt::pptbf {
 
@@ -50,9 +52,24 @@ class TransitionPass {
   std::unique_ptr<Impl> impl_;
 };
 
-// Renders `window` through `pass` (its parameters set) in row bands of about 2^20 pixels, one
-// submission each (as evaluateInBands), and reads the field (and ℓ) back.
-FieldImage renderTransition(vk::Context& ctx, TransitionPass& pass, const Window& window, std::span<const float> t,
-                            bool withLabels, const Progress& progress = {});
+// Evaluates `window` through `pass` (its parameters set) into pass.field()/label() in row bands
+// of about 2^19 pixels (both sides run: half of evaluateInBands' band), one submission each;
+// `afterLast` records into the last band's sequence (a readback, the passes that consume it).
+void evaluateTransitionInBands(vk::Context& ctx, TransitionPass& pass, const Window& window, std::span<const float> t,
+                               const Progress& progress = {},
+                               const std::function<void(vk::Sequence&)>& afterLast = {});
+
+// The host side of a transition render, as FieldRenderer: keeps its readback buffers, so a caller
+// that renders many windows (spt morph's frames) allocates them once.
+class TransitionRenderer {
+ public:
+  explicit TransitionRenderer(vk::Context& ctx) : ctx_(ctx) {}
+  FieldImage render(TransitionPass& pass, const Window& window, std::span<const float> t, bool withLabels,
+                    const Progress& progress = {});
+
+ private:
+  vk::Context& ctx_;
+  vk::Buffer readField_, readLabel_;
+};
 
 }  // namespace spt::pptbf
