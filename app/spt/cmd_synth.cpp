@@ -38,8 +38,6 @@
 #include "app/spt/params_source.h"
 #include "app/spt/synth_output.h"
 #include "app/spt/transition_options.h"
-#include "engine/pptbf/field_renderer.h"
-#include "engine/pptbf/transition_pass.h"
 #include "engine/io/atomic_file.h"
 #include "engine/io/image_io.h"
 #include "engine/io/image_stream.h"
@@ -48,6 +46,7 @@
 #include "engine/structure/exemplar_analysis.h"
 #include "engine/structure/structure_io.h"
 #include "engine/structure/structure_make.h"
+#include "engine/synthesis/materials.h"
 #include "engine/synthesis/session.h"
 
 namespace spt::cli {
@@ -249,28 +248,6 @@ void runSynth(const SynthArgs& a, const Globals& g, CLI::App* cmd) {
   synthesizeInto(out, recipe, std::move(in), fromRecipe, g, nullptr);
 }
 
-// Where the second material takes over (docs/transitions.md): output pixel x is B's where
-// ℓ(x) < t(x), ℓ the PPTBF's random value of the cell of x (the structure's, a transition's when
-// the structure changes too) and t the map: every cell turns to B as t passes its own ℓ, so the
-// materials change cell by cell across the map's band. 1 = B; bottom-up rows of the window.
-std::vector<uint8_t> materialMask(vk::Context& ctx, const synthesis::Recipe& r) {
-  const pptbf::TransitionMap map = pptbf::transitionFromText(r.transition);
-  const pptbf::Window w{double(r.originX) * r.scale, double(r.originY) * r.scale, r.scale, r.width, r.height};
-  const std::vector<float> t = pptbf::transitionField(map, w);
-  std::vector<float> label;
-  if (!r.toSource.empty()) {
-    pptbf::TransitionPass pass(ctx, w.width, w.height);
-    pass.setParams(r.params, r.to);
-    label = pptbf::renderTransition(ctx, pass, w, t, true).label;
-  } else {
-    pptbf::FieldRenderer fr(ctx);
-    label = fr.render(r.params, w, true).label;
-  }
-  std::vector<uint8_t> m(t.size());
-  for (size_t k = 0; k < t.size(); ++k) m[k] = label[k] < t[k] ? 1 : 0;
-  return m;
-}
-
 void synthesizeInto(io::StagedDirectory& out, synthesis::Recipe& recipe, synthesis::SessionInputs in, bool fromRecipe,
                     const Globals& g, vk::Context* existing, const std::filesystem::path& finalStructure) {
   recipe.exemplarHash = in.exemplarHash;
@@ -307,7 +284,7 @@ void synthesizeInto(io::StagedDirectory& out, synthesis::Recipe& recipe, synthes
     recipe.exemplarBHash = rb.exemplarHash = inB.exemplarHash;
     recipe.structureBHash = rb.structureHash = inB.structureHash;
     sessionB = std::make_unique<synthesis::Session>(ctx, rb, std::move(inB));
-    mask = materialMask(ctx, recipe);
+    mask = synthesis::materialMask(ctx, recipe);
   }
   synthesis::Session session(ctx, recipe, std::move(in));
   // The synthesis still runs (the user may mean it), but a gross mismatch is named.
@@ -326,14 +303,7 @@ void synthesizeInto(io::StagedDirectory& out, synthesis::Recipe& recipe, synthes
       files.add(t);
     } else {
       synthesis::SessionTile c = t;
-      const synthesis::SessionTile& b = tilesB.at({t.rect.x0, t.rect.y0});
-      for (int y = 0; y < t.rect.h; ++y)
-        for (int x = 0; x < t.rect.w; ++x) {
-          const size_t k = size_t(y) * t.rect.w + x;
-          if (!mask[size_t(t.rect.y0 - recipe.originY + y) * W + size_t(t.rect.x0 - recipe.originX + x)]) continue;
-          c.result.coords[k] = b.result.coords[k];
-          c.result.maps[0][k] = b.result.maps[0][k];
-        }
+      synthesis::compositeMaterials(c, tilesB.at({t.rect.x0, t.rect.y0}), mask, recipe);
       tilesB.erase({t.rect.x0, t.rect.y0});
       files.add(c);
     }
