@@ -16,7 +16,9 @@ function(spt_engine_room name dir)
   endif()
 endfunction()
 
-spt_engine_room(spt_vk vk Vulkan::Vulkan spt_shaders)
+# SPIRV-Tools' optimizer specializes each pipeline's SPIR-V (engine/vk/spirv_specialize.h).
+find_package(SPIRV-Tools-opt REQUIRED)
+spt_engine_room(spt_vk vk Vulkan::Vulkan spt_shaders SPIRV-Tools-opt)
 # Image I/O: PNG through libpng and EXR through OpenEXR, linked; the other formats through
 # OpenImageIO in a plugin loaded on demand (engine/io/png_codec.h says why).
 find_package(PNG REQUIRED)

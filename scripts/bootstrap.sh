@@ -5,7 +5,7 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake ninja-build pkg-config git
-  libvulkan-dev glslang-tools mesa-vulkan-drivers vulkan-validationlayers vulkan-tools
+  libvulkan-dev glslang-tools spirv-tools mesa-vulkan-drivers vulkan-validationlayers vulkan-tools
   libglfw3-dev libglm-dev libopenimageio-dev openimageio-tools libopenexr-dev libpng-dev libflann-dev
   libimgui-dev libgtest-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   libbenchmark-dev xvfb xauth libx11-dev

@@ -2,6 +2,7 @@
 // stderr, exit code 2, and no output file.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -103,6 +104,39 @@ TEST(Cli, RenderRejectsBadInputWithoutWritingAnything) {
 namespace {
 spt::io::Image readOrFail(const fs::path& p) { return spt::io::readImage(p); }
 }  // namespace
+
+namespace {
+std::string fileBytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+}  // namespace
+
+// Pipelines are made from SPIR-V specialized by SPIRV-Tools (engine/vk/spirv_specialize.h);
+// SPT_SPIRV_OPT=0 gives the driver the embedded module and the specialization constants as
+// before. Same field, binary and labels, byte for byte, at an odd window of a cellular preset
+// (the cache-only, fix-up, cell and border shaders all run).
+TEST(Cli, SpecializedSpirvRendersTheSameBytes) {
+  const fs::path dir = tempDir() / "spirv-ab";
+  fs::create_directories(dir);
+  auto render = [&](const std::string& tag) {
+    return runSpt({"-q", "render", "--preset", "cells/stones_seg_scrop", "--origin", "-37.25,211.5", "--scale",
+                   "1.3", "--size", "96x64", "--field", (dir / (tag + ".exr")).string(), "--binary",
+                   (dir / (tag + ".png")).string(), "--labels", (dir / (tag + "-l.png")).string(),
+                   "--labels-count", "16"});
+  };
+  auto a = render("specialized");
+  ASSERT_EQ(a.exitCode, 0) << a.err;
+  setenv("SPT_SPIRV_OPT", "0", 1);
+  auto b = render("embedded");
+  unsetenv("SPT_SPIRV_OPT");
+  ASSERT_EQ(b.exitCode, 0) << b.err;
+  for (const char* ext : {".exr", ".png", "-l.png"}) {
+    const std::string x = fileBytes(dir / ("specialized" + std::string(ext)));
+    EXPECT_FALSE(x.empty()) << ext;
+    EXPECT_TRUE(x == fileBytes(dir / ("embedded" + std::string(ext)))) << ext << " differs";
+  }
+}
 
 // spt render end to end: the reference window reproduces REF's binary, EXR fields are the raw
 // floats, a window given with --origin equals the same pixels of a larger render, labels.

@@ -5,11 +5,14 @@
 #include <bit>
 #include <cstdlib>
 #include <filesystem>
+#include <span>
 #include <vector>
 
 #include "engine/vk/buffer.h"
 #include "engine/vk/pipeline.h"
+#include "engine/vk/spirv_specialize.h"
 #include "engine/vk/timestamps.h"
+#include "shaders/spirv_registry.h"
 #include "support/gpu_env.h"
 
 using namespace spt;
@@ -119,6 +122,10 @@ TEST(VkEngine, PipelineCacheIsWrittenAndReloaded) {
   ASSERT_TRUE(fs::exists(dir));
   size_t files = 0;
   for (auto& e : fs::directory_iterator(dir)) {
+    if (e.is_directory()) {
+      EXPECT_EQ(e.path().filename(), "spirv");  // the specialized modules (spirv_specialize.h)
+      continue;
+    }
     ++files;
     EXPECT_EQ(e.path().extension(), ".bin");
   }
@@ -129,6 +136,74 @@ TEST(VkEngine, PipelineCacheIsWrittenAndReloaded) {
     vk::Context c(o);  // loads the file; a bad blob would throw here
     vk::ComputePipeline p(c, "scale_buffer", {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER}, 8);
   }
+  fs::remove_all(dir);
+}
+
+namespace {
+// Whether a module still has a specialization constant (an OpDecorate … SpecId).
+bool hasSpecId(std::span<const uint32_t> words) {
+  for (size_t i = 5; i < words.size();) {
+    const uint32_t count = words[i] >> 16, opcode = words[i] & 0xFFFF;
+    if (count == 0) return false;
+    if (opcode == 71 /* OpDecorate */ && count >= 3 && words[i + 2] == 1 /* SpecId */) return true;
+    i += count;
+  }
+  return false;
+}
+}  // namespace
+
+// The specialized module has its constants frozen (no SpecId left) and the values folded in;
+// the pptbf shader of a file's variant shrinks; results are kept on disk and read back, a
+// corrupt file is made again. (That pipelines made from it compute the same as before: every
+// GPU test runs on specialized modules against the C++ reference, and cli_test compares spt
+// render's files with SPT_SPIRV_OPT=0's byte for byte.)
+TEST(VkEngine, SpecializedSpirvIsFrozenSmallerAndCached) {
+  namespace fs = std::filesystem;
+  const auto scale = shaders::spirv("scale_buffer");
+  ASSERT_TRUE(hasSpecId(scale));
+  const std::vector<uint32_t> offset{std::bit_cast<uint32_t>(0.75f)};
+  const std::vector<uint32_t> s = vk::specializeSpirv(scale, offset);
+  EXPECT_EQ(s[0], 0x07230203u);
+  EXPECT_FALSE(hasSpecId(s));
+  bool found = false;  // the frozen value is an OpConstant float 0.75
+  for (size_t i = 5; i < s.size();) {
+    const uint32_t count = s[i] >> 16, opcode = s[i] & 0xFFFF;
+    if (opcode == 43 /* OpConstant */ && count == 4 && s[i + 3] == offset[0]) found = true;
+    i += count ? count : 1;
+  }
+  EXPECT_TRUE(found);
+  EXPECT_NE(vk::specializeSpirv(scale, {std::bit_cast<uint32_t>(-1.0f)}), s);
+
+  // A cache-only pptbf variant with the file's switches folded in (cells/stones_seg_scrop's).
+  const auto pptbf = shaders::spirv("pptbf");
+  const std::vector<uint32_t> variant{1, 1, 1, 1, 1, 0, 1, 0};
+  const std::vector<uint32_t> p = vk::specializeSpirv(pptbf, variant);
+  EXPECT_FALSE(hasSpecId(p));
+  EXPECT_LT(p.size(), pptbf.size() * 3 / 4) << p.size() << " words of " << pptbf.size();
+
+  const fs::path dir = fs::temp_directory_path() / ("spt-spirv-test-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string path = vk::specializedSpirvPath(dir.string(), "scale_buffer", scale, offset);
+  auto first = vk::specializedSpirv(dir.string(), "scale_buffer", scale, offset);
+  EXPECT_FALSE(first.fromDisk);
+  EXPECT_EQ(first.words, s);
+  ASSERT_TRUE(fs::exists(path));
+  EXPECT_EQ(fs::file_size(path), s.size() * 4);
+  auto second = vk::specializedSpirv(dir.string(), "scale_buffer", scale, offset);
+  EXPECT_TRUE(second.fromDisk);
+  EXPECT_EQ(second.words, s);
+  fs::resize_file(path, 7);  // half-written by a crashed process, say
+  auto third = vk::specializedSpirv(dir.string(), "scale_buffer", scale, offset);
+  EXPECT_FALSE(third.fromDisk);
+  EXPECT_EQ(third.words, s);
+  EXPECT_EQ(fs::file_size(path), s.size() * 4);
+  EXPECT_NE(vk::specializedSpirvPath(dir.string(), "scale_buffer", scale, {0}), path);
+  size_t files = 0;
+  for (auto& e : fs::directory_iterator(dir / "spirv")) files += e.path().extension() == ".spv";
+  EXPECT_EQ(files, 1u);  // no temp file left behind
+  auto none = vk::specializedSpirv("", "scale_buffer", scale, offset);
+  EXPECT_FALSE(none.fromDisk);
+  EXPECT_EQ(none.words, s);
   fs::remove_all(dir);
 }
 

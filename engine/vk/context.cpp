@@ -427,7 +427,7 @@ VkResult Context::present(const VkPresentInfoKHR& info) {
   return vkQueuePresentKHR(queue_, &info);
 }
 
-std::string Context::pipelineCachePath() const {
+std::string Context::cacheDir() const {
   std::string dir = options_.pipelineCacheDir;
   if (dir.empty()) dir = envOr("SPT_PIPELINE_CACHE_DIR", "");
   if (dir == "none") return "";
@@ -436,8 +436,13 @@ std::string Context::pipelineCachePath() const {
     const std::string home = envOr("HOME", "");
     if (!xdg.empty()) dir = xdg + "/spt";
     else if (!home.empty()) dir = home + "/.cache/spt";
-    else return "";
   }
+  return dir;
+}
+
+std::string Context::pipelineCachePath() const {
+  const std::string dir = cacheDir();
+  if (dir.empty()) return "";
   char uuid[2 * VK_UUID_SIZE + 1];
   for (uint32_t i = 0; i < VK_UUID_SIZE; ++i)
     std::snprintf(uuid + 2 * i, 3, "%02x", properties_.pipelineCacheUUID[i]);

@@ -94,6 +94,8 @@ class Context {
   uint32_t validationErrorCount() const { return validationErrors_.load(); }
   std::vector<std::string> validationMessages() const;
 
+  // The folder of spt's caches (ContextOptions::pipelineCacheDir's rule); "" when disabled.
+  std::string cacheDir() const;
   // Writes the pipeline cache to disk now (also done by the destructor).
   void savePipelineCache() const;
 

@@ -5,11 +5,13 @@
 #include <cstdio>
 #include <map>
 #include <mutex>
+#include <span>
 #include <stdexcept>
 
 #include "engine/vk/buffer.h"
 #include "engine/vk/check.h"
 #include "engine/vk/context.h"
+#include "engine/vk/spirv_specialize.h"
 #include "shaders/spirv_registry.h"
 
 namespace spt::vk {
@@ -22,7 +24,12 @@ ComputeProgram::ComputeProgram(Context& ctx, std::string_view shaderName,
                                const std::vector<uint32_t>& specConstants)
     : device_(ctx.device()) {
   try {
-    const auto words = shaders::spirv(shaderName);
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto embedded = shaders::spirv(shaderName);
+    std::vector<uint32_t> specialized;
+    if (spirvSpecializationEnabled())
+      specialized = specializedSpirv(ctx.cacheDir(), std::string(shaderName), embedded, specConstants).words;
+    const std::span<const uint32_t> words = specialized.empty() ? embedded : std::span<const uint32_t>(specialized);
     VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
     mi.codeSize = words.size() * sizeof(uint32_t);
     mi.pCode = words.data();
@@ -59,9 +66,9 @@ ComputeProgram::ComputeProgram(Context& ctx, std::string_view shaderName,
     ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
     ci.stage.module = module;
     ci.stage.pName = "main";
-    ci.stage.pSpecializationInfo = specConstants.empty() ? nullptr : &spec;
+    // Specialized SPIR-V has its constants frozen already (no SpecId left: the map is unused).
+    ci.stage.pSpecializationInfo = specConstants.empty() || !specialized.empty() ? nullptr : &spec;
     ci.layout = layout;
-    const auto t0 = std::chrono::steady_clock::now();
     check(vkCreateComputePipelines(device_, ctx.pipelineCache(), 1, &ci, nullptr, &pipeline),
           ("vkCreateComputePipelines(" + std::string(shaderName) + ")").c_str());
     createMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -131,6 +138,7 @@ std::string ComputePipeline::programKey(std::string_view name, const std::vector
   for (VkDescriptorType t : bindings) k += "," + std::to_string(int(t));
   k += "|p" + std::to_string(push) + "|s";
   for (uint32_t v : spec) k += "," + std::to_string(v);
+  if (spirvSpecializationEnabled()) k += "|frozen";  // another module for the driver
   return k;
 }
 

@@ -40,7 +40,7 @@ class ComputeProgram {
   VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
   VkPipelineLayout layout = VK_NULL_HANDLE;
   VkPipeline pipeline = VK_NULL_HANDLE;
-  double createMs = 0;  // time vkCreateComputePipelines took
+  double createMs = 0;  // time its SPIR-V specialization (spirv_specialize.h) and vkCreateComputePipelines took
   // Set by the first dispatch (Context::programIsWarm remembers it for later processes).
   mutable std::atomic<bool> dispatched{false};
 
