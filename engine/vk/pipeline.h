@@ -10,8 +10,10 @@
 //
 // The compiled part (ComputeProgram: shader module, layouts, VkPipeline) is shared through the
 // Context by every ComputePipeline with the same shader, bindings, push size and specialization:
-// on lavapipe each vkCreateComputePipelines is a JIT compile (≈0.2 s for pptbf.comp even when
-// Mesa's disk cache hits), and a synthesis makes a PPTBF pass per pyramid level.
+// on lavapipe each vkCreateComputePipelines translates and optimizes the module (20–130 ms for a
+// pptbf.comp variant even when Mesa's disk cache hits), and a synthesis makes a PPTBF pass per
+// pyramid level. The module given to the driver is the embedded one specialized on the host
+// (spirv_specialize.h: the constants frozen, dead code removed), ≈ 2–10× less work for lavapipe.
 #include <vulkan/vulkan.h>
 
 #include <atomic>
