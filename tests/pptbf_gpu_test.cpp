@@ -13,6 +13,9 @@
 #include "engine/pptbf/normalize.h"
 #include "engine/pptbf/pptbf_pass.h"
 #include "engine/pptbf/reference.h"
+#include "engine/pptbf/warm_up.h"
+#include "engine/io/presets.h"
+#include "engine/vk/sequence.h"
 #include "engine/vk/buffer.h"
 #include "support/gpu_env.h"
 #include "support/pptbf_fixtures.h"
@@ -289,5 +292,34 @@ TEST(PptbfGpu, PointSetCacheNeverChangesAPixel) {
   for (int j = 0; j < part.height; ++j)
     for (int i = 0; i < part.width; ++i)
       ASSERT_EQ(p2[i + j * part.width], v[(i + 10) + (j + 4) * W]) << "pixel " << i << "," << j;
+  test::expectNoValidationErrors();
+}
+
+// After the warm-up (`spt presets warm`, which scripts/test.sh runs before the suite), a 400²
+// render of every published file finds the specialized variants it wants compiled: none falls
+// back to the general shader. (The warm-up once grouped the files by a cache-only variant with
+// the border cache, so files whose borders are marched in place, e.g. waves/Ripples_seg_scrop,
+// rendered with the general shader after it.) Recorded, not run: the choice is made at record.
+TEST(PptbfGpu, WarmUpCoversTheVariantsOfEveryPublishedFile) {
+  std::vector<Params> files;
+  std::vector<std::string> names;
+  for (const io::PresetEntry& p : io::presets()) {
+    files.push_back(parseParams(p.text, p.name));
+    names.push_back(p.name);
+  }
+  ASSERT_EQ(files.size(), 147u);
+  const vk::ContextOptions options = vk::ContextOptions::fromEnvironment();
+  warmUpPrograms(options, files, 2);
+  vk::Context ctx(options);  // reads the warm list as the warm-up left it
+  PptbfPass pass(ctx, 400, 400);
+  int fallbacks = 0;
+  for (size_t i = 0; i < files.size(); ++i) {
+    pass.setParams(files[i]);
+    vk::Sequence seq(ctx);
+    pass.record(seq, Window{0.0, 0.0, 1.0, 400, 400});
+    EXPECT_FALSE(pass.lastUsedFallback()) << names[i] << " rendered with the general shader";
+    fallbacks += pass.lastUsedFallback();
+  }  // each sequence is discarded unsubmitted
+  EXPECT_EQ(fallbacks, 0);
   test::expectNoValidationErrors();
 }

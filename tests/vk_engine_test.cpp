@@ -5,6 +5,8 @@
 #include <bit>
 #include <cstdlib>
 #include <filesystem>
+#include <latch>
+#include <thread>
 #include <span>
 #include <vector>
 
@@ -136,6 +138,40 @@ TEST(VkEngine, PipelineCacheIsWrittenAndReloaded) {
     vk::Context c(o);  // loads the file; a bad blob would throw here
     vk::ComputePipeline p(c, "scale_buffer", {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER}, 8);
   }
+  fs::remove_all(dir);
+}
+
+// Contexts that end together (spt presets warm runs one per core) all keep their programs in
+// the warm list: its read-merge-replace is under a file lock (it once lost the others' keys).
+TEST(VkEngine, WarmListKeepsTheProgramsOfContextsEndingTogether) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("spt-warm-test-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const int n = 6;
+  const std::vector<VkDescriptorType> b{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER};
+  std::vector<std::string> keys(n);
+  std::latch compiled(n);
+  std::vector<std::thread> threads;
+  for (int i = 0; i < n; ++i)
+    threads.emplace_back([&, i] {
+      vk::ContextOptions o;
+      o.pipelineCacheDir = dir.string();
+      vk::Context c(o);
+      vk::ComputePipeline p(c, "scale_buffer", b, 8, {std::bit_cast<uint32_t>(float(i) + 0.5f)});
+      keys[size_t(i)] = p.programKey();
+      vk::Buffer data(c, 64 * sizeof(float));
+      VkDescriptorSet set = p.makeSet({&data});
+      struct { uint32_t count; float factor; } push{0, 1.0f};
+      c.submit([&](vk::Sequence& cmd) { p.dispatch(cmd, set, &push, 1); });
+      compiled.arrive_and_wait();  // every Context saves its list at once, in its destructor
+    });
+  for (auto& t : threads) t.join();
+  vk::ContextOptions o;
+  o.pipelineCacheDir = dir.string();
+  vk::Context later(o);
+  for (const std::string& k : keys) EXPECT_TRUE(later.programIsWarm(k)) << k;
+  for (auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
   fs::remove_all(dir);
 }
 

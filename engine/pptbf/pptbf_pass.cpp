@@ -31,10 +31,6 @@ constexpr int kCellsPerDispatch = 1024;  // keys per pre-pass dispatch (relaxati
 constexpr size_t kMaxBorderBytes = size_t(128) << 20;
 constexpr int kBordersPerDispatch = 1 << 15;  // invocations per border dispatch (most leave at k ≥ pN)
 constexpr int kBorderEntryBytes = 8 * sizeof(float);
-// Sector masks have 32 bits (pptbf_point_cache.glsl); files with 2^nexp > 32 sectors (Δα < 11°)
-// march their borders in place: a point inside a key needs all its sectors, which costs more
-// than the pixels' own marches at the sizes users render.
-constexpr int kMaxBorderSectors = 33;
 // Pixels per key below which the point-set cache, or the border cache, is not filled: a key
 // costs about as much as a few pixels (its P set and 81 candidate samples), its borders about
 // 64 border marches (≈ 4 candidates × 4 sectors × 4), i.e. the marches of ≈ 21 pixels.
@@ -149,8 +145,7 @@ struct PptbfPass::Impl {
     if (variants == Variants::General) {
       wanted.push_back(general);
     } else {
-      for (const Variant& v : {specializedFor(u, true, !cellular || borderSectorCount() <= kMaxBorderSectors),
-                               specializedFor(u, false, false)})
+      for (const Variant& v : {cacheOnlyVariantFor(u), inPlaceVariantFor(u)})
         wanted.push_back(variants == Variants::Specialized && !ctx.programIsWarm(programKey(v)) &&
                                  ctx.programIsWarm(programKey(general))
                              ? general
@@ -221,7 +216,7 @@ struct PptbfPass::Impl {
     replace(blocks, bytes * 2, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
   }
   // Δα = 2π / 2^nexp: sectors fm = ⌊φ / Δα⌋ ∈ [0, 2^nexp] (φ may round up to 2π).
-  int borderSectorCount() const { return int(std::lround(2.0 * 3.14159265358979 / double(u.dalpha))) + 1; }
+  int borderSectorCount() const { return pptbf::borderSectorCount(u); }
 
   // ---- the steps of record() ----
   PlaneBlocks recordWindow(VkCommandBuffer cmd, const Window& window);
@@ -442,11 +437,9 @@ void PptbfPass::recordWarmUp(VkCommandBuffer cmd, bool specialized, bool shared)
   // A dispatch of zero-sized tiles: every invocation returns at once, but the driver compiles
   // the pipeline for it (lavapipe JIT-compiles at the first dispatch).
   Push push{};
-  const bool cellular = m.u.wblend != 0.0f;
   std::vector<Variant> wanted;
   if (specialized)
-    wanted = {specializedFor(m.u, false, false),
-              specializedFor(m.u, true, !cellular || m.borderSectorCount() <= kMaxBorderSectors)};
+    wanted = {inPlaceVariantFor(m.u), cacheOnlyVariantFor(m.u)};
   if (shared) wanted.push_back(Variant{});
   vk::recordUpdate(cmd, m.uniforms, &m.u, sizeof m.u);
   for (const Variant& v : wanted) {

@@ -2,6 +2,7 @@
 // Variants of the PPTBF shaders: the specialization constants (pptbf_interface.h kSpec*) that
 // fold a file's switches into the compiled code (on lavapipe a branch runs both of its sides,
 // masked, so code a file never takes still costs its time). Shared by PptbfPass and PptbfBatch.
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -35,6 +36,12 @@ struct Variant {
   }
 };
 
+// Sector masks have 32 bits (pptbf_point_cache.glsl); files with 2^nexp > 32 sectors (Δα < 11°)
+// march their borders in place: a point inside a key needs all its sectors, which costs more
+// than the pixels' own marches at the sizes users render.
+constexpr int kMaxBorderSectors = 33;
+inline int borderSectorCount(const gpu::Uniforms& u) { return int(std::lround(2.0 * 3.14159265358979 / double(u.dalpha))) + 1; }
+
 // The file's switches folded in; cache-only (else in place, for windows that fill no cache).
 inline Variant specializedFor(const gpu::Uniforms& v, bool cacheOnly, bool borderCache) {
   Variant r;
@@ -48,5 +55,13 @@ inline Variant specializedFor(const gpu::Uniforms& v, bool cacheOnly, bool borde
   r.freq = v.freq != 0 ? 1 : 0;
   return r;
 }
+
+// The variants a render of the file uses where its caches are filled: the cache-only one (with
+// the border cache unless the file's borders are marched in place) and the in-place one of its
+// fix-up pass. Prefetched by PptbfPass and compiled by spt presets warm: one rule for both.
+inline Variant cacheOnlyVariantFor(const gpu::Uniforms& u) {
+  return specializedFor(u, true, u.wblend == 0.0f || borderSectorCount(u) <= kMaxBorderSectors);
+}
+inline Variant inPlaceVariantFor(const gpu::Uniforms& u) { return specializedFor(u, false, false); }
 
 }  // namespace spt::pptbf

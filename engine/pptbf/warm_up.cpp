@@ -18,11 +18,12 @@ namespace spt::pptbf {
 WarmUpReport warmUpPrograms(const vk::ContextOptions& options, std::span<const Params> files, int threads,
                             const std::function<void(size_t, size_t)>& progress, bool sharedOnly) {
   const auto t0 = std::chrono::steady_clock::now();
-  // One representative file per pair of specialized variants (in place, cache-only).
+  // One representative file per pair of specialized variants (in place, cache-only), the pair
+  // recordWarmUp compiles (files alike but for their border sector count are two groups).
   std::map<std::pair<uint32_t, uint32_t>, size_t> groups;
   for (size_t i = 0; i < files.size(); ++i) {
     const gpu::Uniforms u = gpu::makeUniforms(files[i]);
-    groups.emplace(std::make_pair(specializedFor(u, false, false).key(), specializedFor(u, true, true).key()), i);
+    groups.emplace(std::make_pair(inPlaceVariantFor(u).key(), cacheOnlyVariantFor(u).key()), i);
   }
   std::vector<size_t> reps;
   for (const auto& [key, i] : groups) reps.push_back(i);

@@ -9,7 +9,10 @@
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <thread>
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include "spt_version.h"
@@ -51,6 +54,34 @@ std::string lower(std::string s) {
   return s;
 }
 
+}  // namespace
+
+namespace {
+// ".tmp.<pid>.<thread>": a temp name no other thread or process writes at the same time.
+std::string uniqueTempSuffix() {
+  return ".tmp." + std::to_string(::getpid()) + "." +
+         std::to_string(std::hash<std::thread::id>{}(std::this_thread::get_id()));
+}
+
+// An exclusive flock(2) on `path` for the object's lifetime (none if the file cannot be opened:
+// a read-only cache folder has nothing to protect).
+class FileLock {
+ public:
+  explicit FileLock(const std::string& path) {
+    std::error_code ec;
+    std::filesystem::create_directories(std::filesystem::path(path).parent_path(), ec);
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ >= 0) ::flock(fd_, LOCK_EX);
+  }
+  ~FileLock() {
+    if (fd_ >= 0) ::close(fd_);  // releases the lock
+  }
+  FileLock(const FileLock&) = delete;
+  FileLock& operator=(const FileLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
 }  // namespace
 
 ContextOptions ContextOptions::fromEnvironment() {
@@ -483,7 +514,7 @@ void Context::savePipelineCache() const {
   std::error_code ec;
   fs::create_directories(fs::path(path).parent_path(), ec);
   // Atomic: write a temp file beside it, then rename over the old cache.
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const std::string tmp = path + uniqueTempSuffix();
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) return;  // read-only cache dir: not an error, just no persistence
@@ -554,9 +585,13 @@ void Context::loadWarmList() {
 void Context::saveWarmList() const {
   const std::string path = warmListPath();
   if (path.empty()) return;
+  // Read, merge and replace under an exclusive lock: Contexts of one process (spt presets warm
+  // runs one per core) and other processes finish together, and without it the last rename
+  // dropped the others' keys.
+  FileLock lock(path + ".lock");
   std::set<std::string> keys;
   {
-    std::lock_guard<std::mutex> lock(programsMutex_);
+    std::lock_guard<std::mutex> programsLock(programsMutex_);
     for (const auto& [key, future] : programs_) {
       if (future.wait_for(std::chrono::seconds(0)) != std::future_status::ready) continue;
       try {
@@ -578,7 +613,7 @@ void Context::saveWarmList() const {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(fs::path(path).parent_path(), ec);
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const std::string tmp = path + uniqueTempSuffix();
   {
     std::ofstream out(tmp, std::ios::trunc);
     if (!out) return;  // read-only cache dir: no persistence
