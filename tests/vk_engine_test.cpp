@@ -129,7 +129,7 @@ TEST(VkEngine, PipelineCacheIsWrittenAndReloaded) {
       continue;
     }
     ++files;
-    EXPECT_EQ(e.path().extension(), ".bin");
+    EXPECT_EQ(e.path().extension(), ".bin");  // nothing was dispatched: no warm list, no lock
   }
   EXPECT_EQ(files, 1u);
   {

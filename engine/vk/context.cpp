@@ -585,10 +585,6 @@ void Context::loadWarmList() {
 void Context::saveWarmList() const {
   const std::string path = warmListPath();
   if (path.empty()) return;
-  // Read, merge and replace under an exclusive lock: Contexts of one process (spt presets warm
-  // runs one per core) and other processes finish together, and without it the last rename
-  // dropped the others' keys.
-  FileLock lock(path + ".lock");
   std::set<std::string> keys;
   {
     std::lock_guard<std::mutex> programsLock(programsMutex_);
@@ -600,16 +596,19 @@ void Context::saveWarmList() const {
       }
     }
   }
-  // Other processes may have added keys meanwhile: merge with the file as it is now.
+  bool grew = false;
+  for (const std::string& k : keys) grew |= !warm_.count(k);
+  if (!grew) return;  // nothing new: the file stays as it is
+  // Read, merge and replace under an exclusive lock: Contexts of one process (spt presets warm
+  // runs one per core) and other processes finish together, and without it the last rename
+  // dropped the others' keys.
+  FileLock lock(path + ".lock");
   {
     std::ifstream in(path);
     std::string line;
     while (std::getline(in, line))
       if (!line.empty()) keys.insert(line);
   }
-  bool grew = false;
-  for (const std::string& k : keys) grew |= !warm_.count(k);
-  if (!grew) return;
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(fs::path(path).parent_path(), ec);
