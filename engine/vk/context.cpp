@@ -5,17 +5,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
-#include <thread>
 
-#include <fcntl.h>
-#include <sys/file.h>
 #include <unistd.h>
 
 #include "spt_version.h"
+#include "engine/vk/cache_file.h"
 #include "engine/vk/check.h"
 #include "engine/vk/pipeline.h"
 #include "engine/vk/sequence.h"
@@ -54,34 +51,6 @@ std::string lower(std::string s) {
   return s;
 }
 
-}  // namespace
-
-namespace {
-// ".tmp.<pid>.<thread>": a temp name no other thread or process writes at the same time.
-std::string uniqueTempSuffix() {
-  return ".tmp." + std::to_string(::getpid()) + "." +
-         std::to_string(std::hash<std::thread::id>{}(std::this_thread::get_id()));
-}
-
-// An exclusive flock(2) on `path` for the object's lifetime (none if the file cannot be opened:
-// a read-only cache folder has nothing to protect).
-class FileLock {
- public:
-  explicit FileLock(const std::string& path) {
-    std::error_code ec;
-    std::filesystem::create_directories(std::filesystem::path(path).parent_path(), ec);
-    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ >= 0) ::flock(fd_, LOCK_EX);
-  }
-  ~FileLock() {
-    if (fd_ >= 0) ::close(fd_);  // releases the lock
-  }
-  FileLock(const FileLock&) = delete;
-  FileLock& operator=(const FileLock&) = delete;
-
- private:
-  int fd_ = -1;
-};
 }  // namespace
 
 ContextOptions ContextOptions::fromEnvironment() {
@@ -510,19 +479,7 @@ void Context::savePipelineCache() const {
   std::vector<char> blob(size);
   check(vkGetPipelineCacheData(device_, pipelineCache_, &size, blob.data()), "vkGetPipelineCacheData");
   blob.resize(size);
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::create_directories(fs::path(path).parent_path(), ec);
-  // Atomic: write a temp file beside it, then rename over the old cache.
-  const std::string tmp = path + uniqueTempSuffix();
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return;  // read-only cache dir: not an error, just no persistence
-    out.write(blob.data(), std::streamsize(blob.size()));
-    if (!out) { fs::remove(tmp, ec); return; }
-  }
-  fs::rename(tmp, path, ec);
-  if (ec) fs::remove(tmp, ec);
+  writeCacheFile(path, blob.data(), blob.size());  // a read-only cache dir: no persistence
 }
 
 std::shared_ptr<const ComputeProgram> Context::program(
@@ -602,28 +559,16 @@ void Context::saveWarmList() const {
   // Read, merge and replace under an exclusive lock: Contexts of one process (spt presets warm
   // runs one per core) and other processes finish together, and without it the last rename
   // dropped the others' keys.
-  FileLock lock(path + ".lock");
+  CacheFileLock lock(path + ".lock");
   {
     std::ifstream in(path);
     std::string line;
     while (std::getline(in, line))
       if (!line.empty()) keys.insert(line);
   }
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::create_directories(fs::path(path).parent_path(), ec);
-  const std::string tmp = path + uniqueTempSuffix();
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    if (!out) return;  // read-only cache dir: no persistence
-    for (const std::string& k : keys) out << k << "\n";
-    if (!out) {
-      fs::remove(tmp, ec);
-      return;
-    }
-  }
-  fs::rename(tmp, path, ec);
-  if (ec) fs::remove(tmp, ec);
+  std::string text;
+  for (const std::string& k : keys) text += k + "\n";
+  writeCacheFile(path, text.data(), text.size());
 }
 
 }  // namespace spt::vk

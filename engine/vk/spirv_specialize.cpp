@@ -2,15 +2,14 @@
 
 #include <spirv-tools/libspirv.h>
 #include <spirv-tools/optimizer.hpp>
-#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
 #include <fstream>
 #include <stdexcept>
-#include <thread>
 #include <unordered_map>
+
+#include "engine/vk/cache_file.h"
 
 namespace spt::vk {
 namespace {
@@ -41,27 +40,6 @@ bool readSpirv(const std::string& path, std::vector<uint32_t>& out) {
   return out[0] == kSpirvMagic;
 }
 
-// Temp file beside it, then rename: a reader never sees half a module. A cache folder that
-// cannot be written is no error, only no persistence.
-void writeSpirv(const std::string& path, const std::vector<uint32_t>& words) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::create_directories(fs::path(path).parent_path(), ec);
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + "." +
-                          std::to_string(std::hash<std::thread::id>{}(std::this_thread::get_id()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return;
-    out.write(reinterpret_cast<const char*>(words.data()), std::streamsize(words.size() * sizeof(uint32_t)));
-    if (!out) {
-      out.close();
-      fs::remove(tmp, ec);
-      return;
-    }
-  }
-  fs::rename(tmp, path, ec);
-  if (ec) fs::remove(tmp, ec);
-}
 }  // namespace
 
 std::vector<uint32_t> specializeSpirv(std::span<const uint32_t> words, const std::vector<uint32_t>& values) {
@@ -99,7 +77,7 @@ SpecializedSpirv specializedSpirv(const std::string& cacheDir, const std::string
     return r;
   }
   r.words = specializeSpirv(words, values);
-  if (!path.empty()) writeSpirv(path, r.words);
+  if (!path.empty()) writeCacheFile(path, r.words.data(), r.words.size() * sizeof(uint32_t));
   return r;
 }
 
