@@ -1,5 +1,6 @@
 #version 450
-// Copies the pixels of one parity class from scratch back into the state (after synth_correct).
+// Copies the pixels of one parity class in the sub-pass's work rectangle from scratch back into the
+// state (after synth_correct).
 #extension GL_GOOGLE_include_directive : require
 #include "synth_common.glsl"
 
@@ -10,9 +11,9 @@ layout(push_constant) uniform Push { SYNTH_COMMIT_PUSH_FIELDS(SPT_FIELD) } pc;
 
 void main() {
   ivec2 g = ivec2(gl_GlobalInvocationID.xy);
-  ivec2 off = (pc.parity - pc.origin) & 1;
-  ivec2 cnt = (pc.size - off + 1) >> 1;
+  ivec2 off = (pc.parity - pc.workOrigin) & 1;
+  ivec2 cnt = (pc.workSize - off + 1) >> 1;
   if (g.x >= cnt.x || g.y >= cnt.y) return;
-  int i = synthRectIndex(pc.origin + off + 2 * g, pc.origin, pc.size);
+  int i = synthRectIndex(pc.workOrigin + off + 2 * g, pc.origin, pc.size);
   state[i] = scratch[i];
 }

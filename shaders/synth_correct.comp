@@ -17,6 +17,9 @@
 // exemplar pixel make the streaks of issue 13; the pixel's own coordinate, when it is such a
 // repeat, loses to any other candidate); else (recipes from before) candidates are clamped to the
 // exemplar.
+// Computes the class's pixels inside the work rectangle (LevelPlan::work, common.h: the pixels that
+// can still reach what the finer level reads; the reference computes the whole level rectangle, and
+// the GPU == reference tests show the rest changes nothing there).
 // Reads `state`, writes `scratch` (synth_commit copies the class back). Mirror: reference.cpp.
 // Written with vectors and a uniform projection matrix so software rasterizers stay fast; every
 // read-only input is a uniform texel buffer: on lavapipe a texel fetch is one vector gather while
@@ -131,10 +134,10 @@ void target(ivec2 q, out int code, out int label, out int weight, out int chi) {
 
 void main() {
   ivec2 g = ivec2(gl_GlobalInvocationID.xy);
-  ivec2 off = (pc.parity - pc.origin) & 1;
-  ivec2 cnt = (pc.size - off + 1) >> 1;
+  ivec2 off = (pc.parity - pc.workOrigin) & 1;
+  ivec2 cnt = (pc.workSize - off + 1) >> 1;
   if (g.x >= cnt.x || g.y >= cnt.y) return;
-  ivec2 p = pc.origin + off + 2 * g;
+  ivec2 p = pc.workOrigin + off + 2 * g;
   gLevelBase = pc.level * pc.exSize.x * pc.exSize.y;
 
   // Output neighbourhood: appearance at the neighbours' coordinates, projected (exact integers).

@@ -3,6 +3,9 @@
 // bad input.
 #include <gtest/gtest.h>
 
+#include <climits>
+#include <set>
+
 #include <cmath>
 #include <string>
 
@@ -70,14 +73,51 @@ Params smallParams() {
 }  // namespace
 
 TEST(SynthesisPlan, LevelRectanglesCoverTheDependencies) {
-  Params p;
-  const Rect w{-3001, 6999, 37, 21};
-  const auto plan = planLevels(w, p, 4);
-  ASSERT_EQ(plan.size(), 4u);
-  EXPECT_TRUE(plan[0].rect.contains(w.expanded(p.padding(0))));
-  for (int k = 1; k < 4; ++k)
-    EXPECT_TRUE(plan[k].rect.contains(parentRect(plan[k - 1].rect).expanded(p.padding(k)))) << k;
-  EXPECT_EQ(plan[3].rect.x0 % p.initBlock, 0);
+  // Each level's rectangles against the dependency cone propagated pixel by pixel: before a
+  // sub-pass of class c, the pixels that must be right are those after it and the 5×5 of its
+  // class-c pixels among them. The plan's work rectangles must be exactly those sets' bounds.
+  auto bounds = [](const std::set<std::pair<int, int>>& px) {
+    int x0 = INT_MAX, y0 = INT_MAX, x1 = INT_MIN, y1 = INT_MIN;
+    for (const auto& [x, y] : px) x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
+    return Rect{x0, y0, x1 - x0 + 1, y1 - y0 + 1};
+  };
+  for (const int passes : {1, 2, 3}) {
+    Params p;
+    p.passesCoarse = passes;
+    p.passesFinest = passes == 3 ? 2 : 1;
+    for (const Rect w : {Rect{-3001, 6999, 37, 21}, Rect{4, 5, 6, 7}}) {
+      const auto plan = planLevels(w, p, 4);
+      ASSERT_EQ(plan.size(), 4u);
+      EXPECT_EQ(plan[0].core, w);
+      for (int k = 0; k < 4; ++k) {
+        const LevelPlan& L = plan[k];
+        if (k > 0) {
+          EXPECT_EQ(L.core, parentRect(plan[k - 1].rect)) << k;
+        }
+        ASSERT_EQ(L.work.size(), size_t(kSubPasses * L.passes));
+        std::set<std::pair<int, int>> need;
+        for (int y = L.core.y0; y < L.core.y1(); ++y)
+          for (int x = L.core.x0; x < L.core.x1(); ++x) need.insert({x, y});
+        for (int s = int(L.work.size()) - 1; s >= 0; --s) {
+          EXPECT_EQ(L.work[size_t(s)], bounds(need)) << "level " << k << " sub-pass " << s;
+          const auto c = kParityOrder[s % kSubPasses];
+          std::set<std::pair<int, int>> before = need;
+          for (const auto& [x, y] : need)
+            if ((x & 1) == c.x && (y & 1) == c.y)
+              for (int dy = -kSubPassRadius; dy <= kSubPassRadius; ++dy)
+                for (int dx = -kSubPassRadius; dx <= kSubPassRadius; ++dx) before.insert({x + dx, y + dy});
+          need = std::move(before);
+        }
+        const Rect cone = bounds(need);
+        EXPECT_TRUE(L.rect.contains(cone)) << k;
+        if (k + 1 < 4) {
+          EXPECT_EQ(L.rect, cone) << k;  // the coarsest is widened to whole init blocks
+        }
+      }
+      EXPECT_EQ(plan[3].rect.x0 % p.initBlock, 0);
+      EXPECT_EQ(plan[3].rect.w % p.initBlock, 0);
+    }
+  }
   EXPECT_EQ(floorDiv(-1, 2), -1);
   EXPECT_EQ(floorDiv(-4, 2), -2);
   EXPECT_EQ(floorDiv(5, 2), 2);

@@ -68,12 +68,35 @@ std::vector<LevelPlan> planLevels(const Rect& window, const Params& params, int 
     plan[k].level = k;
     plan[k].spacing = 1 << k;
     plan[k].passes = params.passes(k);
-    Rect r = need.expanded(params.padding(k));
+    plan[k].core = need;
+    const int subPasses = kSubPasses * plan[k].passes;
+    plan[k].work.resize(size_t(subPasses));
+    Rect r = need;
+    for (int s = subPasses - 1; s >= 0; --s) {
+      plan[k].work[size_t(s)] = r;
+      r = subPassNeed(r, kParityOrder[s % kSubPasses].x, kParityOrder[s % kSubPasses].y);
+    }
     if (k == levels - 1) r = alignedRect(r, params.initBlock);
     plan[k].rect = r;
     need = parentRect(r);
   }
   return plan;
+}
+
+Rect subPassNeed(const Rect& n, int parityX, int parityY) {
+  if (n.w <= 0 || n.h <= 0) return n;
+  // The first and last pixel of parity p in [lo, hi] (none when the interval is one pixel of the
+  // other parity).
+  struct Span { int lo, hi; bool any; };
+  auto span = [](int lo, int hi, int p) {
+    const int first = lo + ((p - lo) & 1), last = hi - ((hi - p) & 1);
+    return Span{first, last, first <= last};
+  };
+  const Span x = span(n.x0, n.x1() - 1, parityX), y = span(n.y0, n.y1() - 1, parityY);
+  if (!x.any || !y.any) return n;
+  const int x0 = std::min(n.x0, x.lo - kSubPassRadius), x1 = std::max(n.x1() - 1, x.hi + kSubPassRadius);
+  const int y0 = std::min(n.y0, y.lo - kSubPassRadius), y1 = std::max(n.y1() - 1, y.hi + kSubPassRadius);
+  return {x0, y0, x1 - x0 + 1, y1 - y0 + 1};
 }
 
 }  // namespace spt::synthesis

@@ -27,6 +27,8 @@ inline constexpr int kCodeScale = 1024;  // distance and label codes: [−1, 1] 
 inline constexpr int kChiScale = 256;    // χ: [0, 1] → [0, 256]
 inline constexpr int kSubPassRadius = 2;  // a correction sub-pass reads the state within 2 px
 inline constexpr int kSubPasses = 4;      // 2×2 parity classes of absolute positions
+// The parity classes of a pass, in order (x, y parity of the absolute position).
+inline constexpr struct { int x, y; } kParityOrder[kSubPasses] = {{0, 0}, {1, 1}, {0, 1}, {1, 0}};
 
 // Hash salts (the "purpose" key of each random choice).
 using gpu::kSaltInit;
@@ -107,7 +109,6 @@ struct Params {
   bool validRegion = true;
 
   int passes(int level) const { return level == 0 ? passesFinest : passesCoarse; }
-  int padding(int level) const { return passes(level) * kSubPasses * kSubPassRadius; }
   // Integer forms used by the kernels.
   int jitterQ(int level) const;   // r × 1000, in [0, 1000]
   int guidanceQ() const;          // w × 16, in [0, 256]
@@ -135,8 +136,19 @@ struct LevelPlan {
   int level = 0;
   int spacing = 1;  // 2^level
   int passes = 0;
-  Rect rect;        // computed rectangle (window + dependency padding of everything finer)
+  Rect rect;        // computed rectangle: the core and the dependency cone of its correction
+  Rect core;        // the part the finer level (or the window) reads
+  // work[s]: the rectangle correction sub-pass s (0 ≤ s < kSubPasses·passes, in order) computes,
+  // the core widened by the reach of the sub-passes after it; work.back() == core. Pixels outside
+  // it cannot reach the core before the level ends, so they are not computed.
+  std::vector<Rect> work;
 };
+
+// The rectangle whose state must be right before a correction sub-pass of parity class
+// `parity` for its result to be right on n: n, and the 5×5 reach (kSubPassRadius) of n's pixels
+// of that class. On each axis an edge pixel of the other parity does not read, so the cone grows
+// by 1 or 2 per sub-pass (5 or 6 per pass) rather than 2.
+Rect subPassNeed(const Rect& n, int parityX, int parityY);
 
 // The rectangles of every level for one finest-level window; [0] = finest. A pixel of the window
 // depends only on the state of plan[k].rect at each level k, so any window gives the pixels of

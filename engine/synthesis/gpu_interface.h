@@ -21,7 +21,7 @@ struct PackPush { SYNTH_PACK_PUSH_FIELDS(SPT_FIELD) };
 // std430 offsets: the ivec2 members come first, so glm's 4-byte alignment gives the same layout.
 static_assert(offsetof(InitPush, level) == 40 && sizeof(InitPush) == 72);
 static_assert(offsetof(UpsamplePush, level) == 56 && sizeof(UpsamplePush) == 80);
-static_assert(offsetof(CorrectPush, level) == 48 && sizeof(CorrectPush) == 104);
-static_assert(sizeof(CommitPush) == 24 && sizeof(LookupPush) == 44 && sizeof(PackPush) == 32);
+static_assert(offsetof(CorrectPush, level) == 64 && sizeof(CorrectPush) == 120);
+static_assert(sizeof(CommitPush) == 40 && sizeof(LookupPush) == 44 && sizeof(PackPush) == 32);
 
 }  // namespace spt::synthesis::gpu

@@ -233,7 +233,7 @@ std::vector<glm::ivec2> synthesize(const ExemplarAnalysis& ex, const Params& p, 
       upsampleJitter(ex, p, plan[k], &parent, cur);
     }
     for (int pass = 0; pass < plan[k].passes; ++pass)
-      for (const ivec2 par : kParityOrder) correctionSubPass(ex, p, plan[k], pass, par, tg, cur);
+      for (const auto par : kParityOrder) correctionSubPass(ex, p, plan[k], pass, ivec2(par.x, par.y), tg, cur);
     parent = std::move(cur);
     cur = {};
   }

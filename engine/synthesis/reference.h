@@ -31,8 +31,6 @@ void upsampleJitter(const ExemplarAnalysis& ex, const Params& p, const LevelPlan
 // synth_correct.comp + synth_commit.comp: one sub-pass of parity class `parity` (0/1, 0/1).
 void correctionSubPass(const ExemplarAnalysis& ex, const Params& p, const LevelPlan& plan, int pass,
                        glm::ivec2 parity, const std::vector<glm::vec4>& guidance, LevelState& state);
-// The parity classes of a pass, in order.
-inline constexpr glm::ivec2 kParityOrder[4] = {{0, 0}, {1, 1}, {0, 1}, {1, 0}};
 
 // The whole pipeline for one window: the window's finest coordinate map (row-major, bottom-up).
 std::vector<glm::ivec2> synthesize(const ExemplarAnalysis& ex, const Params& p, const Rect& window,

@@ -375,15 +375,17 @@ void Synthesizer::record(vk::Sequence& first, const Rect& window, GuidanceSource
       stamp(kUpsamplePass);
     }
     for (int pass = 0; pass < pl.passes; ++pass)
-      for (const glm::ivec2 par : {glm::ivec2(0, 0), glm::ivec2(1, 1), glm::ivec2(0, 1), glm::ivec2(1, 0)}) {
-        CorrectPush cp{origin(r), size(r), exSize, par, vr.lo, vr.hi, k, pl.spacing, p.seed, pass, strict,
-                       p.randomSamples, p.randomRadius, p.guidanceQ(k, ex.levels), p.lambdaQ(), p.penaltyQ(),
+      for (int sub = 0; sub < kSubPasses; ++sub) {
+        const glm::ivec2 par(kParityOrder[sub].x, kParityOrder[sub].y);
+        const Rect& wr = pl.work[size_t(pass * kSubPasses + sub)];
+        CorrectPush cp{origin(r), size(r), exSize, par, vr.lo, vr.hi, origin(wr), size(wr), k, pl.spacing, p.seed, pass,
+                       strict, p.randomSamples, p.randomRadius, p.guidanceQ(k, ex.levels), p.lambdaQ(), p.penaltyQ(),
                        ex.kCoherence, p.kPenaltyQ(), p.coherenceQ(), p.signQ(k)};
-        const uint32_t cx = vk::groupsFor(uint32_t(r.w + 1) / 2, 8), cy = vk::groupsFor(uint32_t(r.h + 1) / 2, 8);
+        const uint32_t cx = vk::groupsFor(uint32_t(wr.w + 1) / 2, 8), cy = vk::groupsFor(uint32_t(wr.h + 1) / 2, 8);
         correct_->dispatch(seq(), L.correctSet, &cp, cx, cy);
         vk::computeBarrier(seq());
         stamp(kCorrectPass);
-        CommitPush mp{origin(r), size(r), par};
+        CommitPush mp{origin(r), size(r), par, origin(wr), size(wr)};
         commit_->dispatch(seq(), L.commitSet, &mp, cx, cy);
         vk::computeBarrier(seq());
         stamp(kCommitPass);

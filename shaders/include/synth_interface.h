@@ -60,12 +60,15 @@ SPT_CONST(int, kPackBindingPacked, 2)     // storage: vec4 out (core)
 #define SYNTH_UPSAMPLE_PUSH_FIELDS(F) \
     F(ivec2, origin) F(ivec2, size) F(ivec2, srcOrigin) F(ivec2, srcSize) F(ivec2, exSize) F(ivec2, validLo) \
     F(ivec2, validHi) F(int, level) F(int, spacing) F(int, upsample) F(uint, seed) F(int, jitterQ) F(int, strict)
+// workOrigin, workSize (synth_correct, synth_commit): the part of the level's rectangle (origin,
+// size: the buffers' layout) that this sub-pass computes (LevelPlan::work, common.h).
 #define SYNTH_CORRECT_PUSH_FIELDS(F) \
     F(ivec2, origin) F(ivec2, size) F(ivec2, exSize) F(ivec2, parity) F(ivec2, validLo) F(ivec2, validHi) \
-    F(int, level) F(int, spacing) F(uint, seed) F(int, pass) F(int, strict) \
+    F(ivec2, workOrigin) F(ivec2, workSize) F(int, level) F(int, spacing) F(uint, seed) F(int, pass) F(int, strict) \
     F(int, randomSamples) F(int, randomRadius) F(int, guidanceQ) F(int, lambdaQ) F(int, penaltyQ) \
     F(int, kStride) F(int, kPenaltyQ) F(int, coherenceQ) F(int, signQ)
-#define SYNTH_COMMIT_PUSH_FIELDS(F) F(ivec2, origin) F(ivec2, size) F(ivec2, parity)
+#define SYNTH_COMMIT_PUSH_FIELDS(F) \
+    F(ivec2, origin) F(ivec2, size) F(ivec2, parity) F(ivec2, workOrigin) F(ivec2, workSize)
 #define SYNTH_LOOKUP_PUSH_FIELDS(F) \
     F(ivec2, origin) F(ivec2, size) F(ivec2, window) F(ivec2, windowSize) F(ivec2, exSize) F(int, nMaps)
 #define SYNTH_PACK_PUSH_FIELDS(F) \
