@@ -21,10 +21,11 @@
 // can still reach what the finer level reads; the reference computes the whole level rectangle, and
 // the GPU == reference tests show the rest changes nothing there).
 // Reads `state`, writes `scratch` (synth_commit copies the class back). Mirror: reference.cpp.
-// Written with vectors and a uniform projection matrix so software rasterizers stay fast; every
-// read-only input is a uniform texel buffer: on lavapipe a texel fetch is one vector gather while
-// a storage-buffer load is a loop over the lanes, and a pixel's words come in one fetch (views of
-// 2 or 4 words per texel). The exemplar data are packed by the host (Synthesizer) into 16-bit
+// Written with vectors so software rasterizers stay fast; every read-only input is a uniform texel
+// buffer: on lavapipe a texel fetch is one vector gather while a storage- or uniform-buffer load
+// is a loop over the lanes (even at an index every invocation shares: the projection's 200 ivec4
+// loads per pixel were 45 % of the kernel's time as a uniform block), and a pixel's words come in
+// one fetch (views of 2 or 4 words per texel). The exemplar data are packed by the host (Synthesizer) into 16-bit
 // halves: app 2 words, nbh 4 words, eguide 1 word per pixel.
 #extension GL_GOOGLE_include_directive : require
 #include "synth_common.glsl"
@@ -37,8 +38,10 @@ layout(std430, set = 0, binding = kCorrectBindingScratch) writeonly buffer Scrat
 layout(set = 0, binding = kCorrectBindingApp) uniform usamplerBuffer app;
 layout(set = 0, binding = kCorrectBindingNbh) uniform usamplerBuffer nbh;
 layout(set = 0, binding = kCorrectBindingEGuide) uniform usamplerBuffer eguide;
-// This level's projection, transposed: proj[(t·4 + c)·2 + h] = rows 4h..4h+3 at tap t, channel c.
-layout(std140, set = 0, binding = kCorrectBindingProj) uniform Proj { ivec4 proj[kNbhTaps * 8]; };
+// This level's projection, transposed, RGBA32 (an ivec4 per texel): PROJ((t·4 + c)·2 + h) = rows
+// 4h..4h+3 at tap t, channel c.
+layout(set = 0, binding = kCorrectBindingProj) uniform usamplerBuffer projTexels;
+#define PROJ(i) ivec4(texelFetch(projTexels, (i)))
 // tguide: RGBA32, vec4 per pixel (float bits; x, y, z used).
 layout(set = 0, binding = kCorrectBindingTGuide) uniform usamplerBuffer tguide;
 // k-coherence sets of every level: kcoh[(level·w·h + u.y·w + u.x)·kStride + j] = x | y << 16.
@@ -151,8 +154,8 @@ void main() {
     if (abs(dt.x) <= 1 && abs(dt.y) <= 1) s3[(dt.y + 1) * 3 + dt.x + 1] = st;
     uvec2 aw = texelFetch(app, exIndex(st)).rg;
     ivec4 a = lohi2(aw.x, aw.y);
-    acc0 += proj[t * 8 + 0] * a.x + proj[t * 8 + 2] * a.y + proj[t * 8 + 4] * a.z + proj[t * 8 + 6] * a.w;
-    acc1 += proj[t * 8 + 1] * a.x + proj[t * 8 + 3] * a.y + proj[t * 8 + 5] * a.z + proj[t * 8 + 7] * a.w;
+    acc0 += PROJ(t * 8 + 0) * a.x + PROJ(t * 8 + 2) * a.y + PROJ(t * 8 + 4) * a.z + PROJ(t * 8 + 6) * a.w;
+    acc1 += PROJ(t * 8 + 1) * a.x + PROJ(t * 8 + 3) * a.y + PROJ(t * 8 + 5) * a.z + PROJ(t * 8 + 7) * a.w;
   }
   nS0 = acc0 >> 12;
   nS1 = acc1 >> 12;

@@ -111,7 +111,7 @@ Synthesizer::Synthesizer(vk::Context& ctx, std::shared_ptr<const ExemplarAnalysi
   nbh_ = deviceBuffer(ctx, packPairs(nbh), true, "the neighbourhood stack");
   eguide_ = deviceBuffer(ctx, packPairs(eg), true, "the exemplar guidance");
   kcoh_ = deviceBuffer(ctx, kcoh, true, "the k-coherence sets");
-  // Per level, the projection transposed for the uniform buffer of synth_correct:
+  // Per level, the projection transposed for the RGBA32 texel buffer of synth_correct:
   // [(t·4 + c)·2 + h][j] = proj[k = 4h + j][t][c].
   for (const auto& L : ex.level) {
     std::vector<int32_t> tr(size_t(kNbhTaps) * kAppDims * kNbhDims);
@@ -119,7 +119,7 @@ Synthesizer::Synthesizer(vk::Context& ctx, std::shared_ptr<const ExemplarAnalysi
       for (int c = 0; c < kAppDims; ++c)
         for (int k = 0; k < kNbhDims; ++k)
           tr[((size_t(t) * kAppDims + c) * 2 + k / 4) * 4 + k % 4] = L.proj[(size_t(k) * kNbhTaps + t) * kAppDims + c];
-    projLevel_.push_back(deviceBuffer(ctx, tr));
+    projLevel_.push_back(deviceBuffer(ctx, tr, true, "a projection"));
   }
   maps_ = deviceBuffer(ctx, maps);
   using namespace gpu;
@@ -162,7 +162,7 @@ void Synthesizer::makeCorrectPipeline() {
       ctx_, "synth_correct",
       vk::named({{kCorrectBindingState, kTB}, {kCorrectBindingScratch, kSB}, {kCorrectBindingApp, kTB},
                  {kCorrectBindingNbh, kTB}, {kCorrectBindingEGuide, kTB},
-                 {kCorrectBindingProj, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER}, {kCorrectBindingTGuide, kTB},
+                 {kCorrectBindingProj, kTB}, {kCorrectBindingTGuide, kTB},
                  {kCorrectBindingKCoh, kTB}}),
       sizeof(CorrectPush), spec);
   // A pixel's words in one fetch (state, app: 2; nbh, tguide: 4).
@@ -170,6 +170,7 @@ void Synthesizer::makeCorrectPipeline() {
   correct_->setTexelFormat(kCorrectBindingApp, VK_FORMAT_R32G32_UINT);
   correct_->setTexelFormat(kCorrectBindingNbh, VK_FORMAT_R32G32B32A32_UINT);
   correct_->setTexelFormat(kCorrectBindingTGuide, VK_FORMAT_R32G32B32A32_UINT);
+  correct_->setTexelFormat(kCorrectBindingProj, VK_FORMAT_R32G32B32A32_UINT);
   ++pipelineGeneration_;
 }
 

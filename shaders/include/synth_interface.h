@@ -31,7 +31,7 @@ SPT_CONST(int, kCorrectBindingScratch, 1)  // storage: ivec2 (written)
 SPT_CONST(int, kCorrectBindingApp, 2)      // texel RG32: appearance, 4 × int16
 SPT_CONST(int, kCorrectBindingNbh, 3)      // texel RGBA32: projected neighbourhood, 8 × int16
 SPT_CONST(int, kCorrectBindingEGuide, 4)   // texel R32: exemplar code | label << 16
-SPT_CONST(int, kCorrectBindingProj, 5)     // uniform: the level's projection, transposed
+SPT_CONST(int, kCorrectBindingProj, 5)     // texel RGBA32: the level's projection, transposed
 SPT_CONST(int, kCorrectBindingTGuide, 6)   // texel RGBA32: target guidance vec4 bits
 SPT_CONST(int, kCorrectBindingKCoh, 7)     // texel R32: k-coherence sets, x | y << 16
 SPT_CONST(int, kCorrectBindingCount, 8)
