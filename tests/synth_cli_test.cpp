@@ -114,7 +114,7 @@ TEST(SynthCli, RecipeSynthesisTermsAreRangeCheckedAndOptional) {
   const fs::path& o = bigRun();
   nlohmann::json r = nlohmann::json::parse(bytes(o / "recipe.json"));
   EXPECT_EQ(r["synthesis"]["coherence_penalty"], 8.0);
-  EXPECT_EQ(r["synthesis"]["sign_weight"], 16.0);
+  EXPECT_EQ(r["synthesis"]["sign_weight"], 22.0);
   const fs::path edited = tempDir() / "edited.json";
   r["synthesis"]["sign_weight"] = 40.0;
   writeFile(edited, r.dump());
@@ -187,6 +187,8 @@ TEST(SynthCli, BadInputsGiveOneLineAndExitTwo) {
       {"bad seed", {"--seed", "1.5"}},
       {"fractional coarse passes", {"--passes-coarse", "2.5"}},
       {"too many coarse passes", {"--passes-coarse", "17"}},
+      {"too many passes at a level", {"--passes", "1,2,17"}},
+      {"a pass list with a hole", {"--passes", "1,,2"}},
   };
   for (const Case& c : cases) {
     const fs::path out = tmp / ("bad_" + std::to_string(&c - cases.data()));

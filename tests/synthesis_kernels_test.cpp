@@ -83,8 +83,7 @@ TEST(SynthesisPlan, LevelRectanglesCoverTheDependencies) {
   };
   for (const int passes : {1, 2, 3}) {
     Params p;
-    p.passesCoarse = passes;
-    p.passesFinest = passes == 3 ? 2 : 1;
+    p.passSchedule = {passes == 3 ? 2 : 1, passes, passes + 3, passes + 1};
     for (const Rect w : {Rect{-3001, 6999, 37, 21}, Rect{4, 5, 6, 7}}) {
       const auto plan = planLevels(w, p, 4);
       ASSERT_EQ(plan.size(), 4u);
@@ -142,9 +141,9 @@ TEST(SynthesisGpu, MatchesTheReferenceBitExactly) {
   // fewer k-coherence candidates with another penalty and a guidance schedule; plain coherence.
   for (int variant = 0; variant < 4; ++variant) {
     Params p = smallParams();
-    if (variant == 0) { p.passesCoarse = p.passesFinest = 0; p.jitterFinest = 0.3f; }
+    if (variant == 0) { p.passSchedule = {0}; p.jitterFinest = 0.3f; }
     else if (variant == 1) { p.guidanceWeight = 0.0f; p.randomSamples = 4; }
-    else if (variant == 2) { p.kCoherence = 2; p.kCoherencePenalty = 1.25f; p.guidanceWeightFinest = 1.0f; p.passesFinest = 2; }
+    else if (variant == 2) { p.kCoherence = 2; p.kCoherencePenalty = 1.25f; p.guidanceWeightFinest = 1.0f; p.passSchedule = {2, 1, 3}; }
     else { p.kCoherence = 0; p.guidanceWeightFinest = 0.0f; }
     Synthesizer syn(ctx, s.ex, p);
     const Rect w{5, -9, 30, 30};

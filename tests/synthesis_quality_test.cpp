@@ -7,7 +7,8 @@
 // region ≤ 1 %, colour EMD ≤ 0.03; and issue 13's: no coordinate pinned to the exemplar's border
 // (border share ≤ 0.2 %) and no streaks (duplicate share ≤ 0.1 %), also on the three CC0 photos
 // with structures made as `spt structure make` makes them, filled into published presets.
-// SPT_SYNTH_SIZE=N another size, SPT_SYNTH_PARAMS="key=value,..." other synthesis parameters,
+// SPT_SYNTH_SIZE=N another size, SPT_SYNTH_PARAMS="key=value,..." other synthesis parameters
+// (passes=1:2:6:4 a pass schedule),
 // SPT_SYNTH_DUMP=dir writes the albedo and coordinate images, SPT_SYNTH_NO_VALIDATION=1 times
 // without the validation layer.
 #include <gtest/gtest.h>
@@ -142,8 +143,17 @@ void runCase(const Case& c) {
       const double v = std::atof(kv.substr(eq + 1).c_str());
       if (k == "seed") params.seed = uint32_t(v);
       else if (k == "initCandidates") params.initCandidates = int(v);
-      else if (k == "passesCoarse") params.passesCoarse = int(v);
-      else if (k == "passesFinest") params.passesFinest = int(v);
+      else if (k == "passesCoarse") params.setCoarsePasses(int(v));
+      else if (k == "passesFinest") params.passSchedule[0] = int(v);
+      else if (k == "passes") {  // passes=1:2:6:4
+        params.passSchedule.clear();
+        for (size_t i = eq + 1; i < kv.size();) {
+          size_t j = kv.find(':', i);
+          if (j == std::string::npos) j = kv.size();
+          params.passSchedule.push_back(std::atoi(kv.substr(i, j - i).c_str()));
+          i = j + 1;
+        }
+      }
       else if (k == "jitter") params.jitter = float(v);
       else if (k == "jitterFinest") params.jitterFinest = float(v);
       else if (k == "randomSamples") params.randomSamples = int(v);
@@ -201,11 +211,13 @@ void runCase(const Case& c) {
 
 // The bench's window (origin 0, 0) and a far, negative one.
 // Energy bounds: the guided peer's on the same inputs (texture-synthesis 0.8.3, scored by
-// `spt bench synth --score-coords`: asphalt 0.528, cells 0.472).
-TEST(SynthesisQuality, Asphalt) { runCase({"asphalt", {0, 0}, 0.528}); }
+// `spt bench synth --score-coords`: asphalt 0.528, cells 0.472), and issue 13 item 4's: cells
+// adherence ≥ 0.97 with an energy no worse than before it (cells 0.44–0.46, asphalt 0.51 at the
+// bench's window; 0.433 and 0.520 at the far one, so there the peer's bound stays for asphalt).
+TEST(SynthesisQuality, Asphalt) { runCase({"asphalt", {0, 0}, 0.51}); }
 TEST(SynthesisQuality, AsphaltFarWindow) { runCase({"asphalt", {-12345, 67890}, 0.528}); }
-TEST(SynthesisQuality, Cells) { runCase({"cells", {0, 0}, 0.472}); }
-TEST(SynthesisQuality, CellsFarWindow) { runCase({"cells", {-12345, 67890}, 0.472}); }
+TEST(SynthesisQuality, Cells) { runCase({"cells", {0, 0}, 0.45, 0.97}); }
+TEST(SynthesisQuality, CellsFarWindow) { runCase({"cells", {-12345, 67890}, 0.45, 0.97}); }
 // The CC0 photos, as a user brings them (512², structure by `spt structure make`): gravel as the
 // demo makes it (bright stones into pebbles), brick with the bricks as foreground, grass blades.
 const Case kGravel{"gravel", {0, 0}, 0, 0, structure::ForegroundClass::Bright, "piles/pebbles_seg_scrop", 3.0, 0.63, 512};

@@ -60,8 +60,7 @@ TEST(SynthesisRecipe, EverySynthesisParameterRoundTrips) {
   p.levels = 4;
   p.initBlock = 8;
   p.initCandidates = 33;
-  p.passesCoarse = 3;
-  p.passesFinest = 2;
+  p.passSchedule = {2, 3, 5};
   p.jitter = 0.3f;
   p.jitterFinest = 0.05f;
   p.randomSamples = 3;
@@ -87,8 +86,7 @@ TEST(SynthesisRecipe, EverySynthesisParameterRoundTrips) {
   EXPECT_EQ(q.levels, p.levels);
   EXPECT_EQ(q.initBlock, p.initBlock);
   EXPECT_EQ(q.initCandidates, p.initCandidates);
-  EXPECT_EQ(q.passesCoarse, p.passesCoarse);
-  EXPECT_EQ(q.passesFinest, p.passesFinest);
+  EXPECT_EQ(q.passSchedule, p.passSchedule);
   EXPECT_EQ(q.jitter, p.jitter);
   EXPECT_EQ(q.jitterFinest, p.jitterFinest);
   EXPECT_EQ(q.randomSamples, p.randomSamples);
@@ -108,7 +106,8 @@ TEST(SynthesisRecipe, EverySynthesisParameterRoundTrips) {
   EXPECT_EQ(back.analysisKChecks, r.analysisKChecks);
   // The synthesis object holds exactly these fields: a new member must join the recipe table
   // (and this test), or the size changes.
-  static_assert(sizeof(Params) == 20 * 4, "a new synthesis parameter: add it to recipe.cpp's table and here");
+  static_assert(sizeof(Params) == 18 * 4 + sizeof(std::vector<int>),
+                "a new synthesis parameter: add it to recipe.cpp's table and here");
 }
 
 TEST(SynthesisRecipe, FieldsAddedLaterReadAsOlderRunsHadThem) {
@@ -117,7 +116,14 @@ TEST(SynthesisRecipe, FieldsAddedLaterReadAsOlderRunsHadThem) {
                         "sign_weight_finest", "valid_region"})
     j["synthesis"].erase(k);
   j.erase("analysis");
+  // Before the per-level schedule: one count for the finest level and one for every coarser one.
+  j["synthesis"].erase("passes");
+  j["synthesis"]["passes_finest"] = 1;
+  j["synthesis"]["passes_coarse"] = 3;
   const Recipe r = Recipe::fromJson(j, "old.json");
+  EXPECT_EQ(r.synth.passSchedule, (std::vector<int>{1, 3}));
+  EXPECT_EQ(r.synth.passes(0), 1);
+  EXPECT_EQ(r.synth.passes(5), 3);
   EXPECT_EQ(r.synth.coherencePenalty, 0.0f);
   EXPECT_EQ(r.synth.signWeight, 0.0f);
   EXPECT_EQ(r.synth.kCoherence, 0);
@@ -128,6 +134,19 @@ TEST(SynthesisRecipe, FieldsAddedLaterReadAsOlderRunsHadThem) {
   EXPECT_EQ(r.distanceWeight, 0.5f);
   EXPECT_EQ(r.analysisKCoherence, 0);
   // A value out of range names the file, the field and the range.
+  for (const auto& [passes, message] : std::vector<std::pair<nlohmann::json, std::string>>{
+           {nlohmann::json::array({1, 17}), "old.json: synthesis.passes[1] = 17 is outside [0.0, 16.0] or not an integer"},
+           {nlohmann::json::array(), "old.json: synthesis.passes = [] is not a list of 1 to 16 pass counts"},
+           {2, "old.json: synthesis.passes = 2 is not a list of 1 to 16 pass counts"}}) {
+    nlohmann::json bad = j;
+    bad["synthesis"]["passes"] = passes;
+    try {
+      (void)Recipe::fromJson(bad, "old.json");
+      ADD_FAILURE() << "accepted passes " << passes.dump();
+    } catch (const RecipeError& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  }
   j["synthesis"]["jitter"] = 1.5;
   try {
     (void)Recipe::fromJson(j, "old.json");

@@ -32,6 +32,7 @@
 #include <map>
 #include <optional>
 
+#include "app/spt/bench_common.h"
 #include "app/spt/cli_common.h"
 #include "app/spt/commands.h"
 #include "app/spt/estimate_job.h"
@@ -69,7 +70,7 @@ namespace {
 struct SynthArgs {
   ParamsSource source;
   std::string exemplar, structure, size, origin = "0,0", scale, threshold, chi = "1", epsilon = "0.02",
-                                       seed = "1", tile = "1024", out, recipe, passesCoarse;
+                                       seed = "1", tile = "1024", out, recipe, passesCoarse, passes;
   std::vector<std::string> maps;
   TransitionOptions transition;
   std::string toExemplar, toStructure;
@@ -147,10 +148,16 @@ synthesis::Session::Builder builderFromArgs(const SynthArgs& a) {
     b.transition(m.spec);
   }
   if (!a.passesCoarse.empty()) {
-    const double n = parseNumber(a.passesCoarse, "--passes-coarse", 0, 16);
+    const double n = parseNumber(a.passesCoarse, "--passes-coarse", 0, synthesis::kMaxPasses);
     if (n != std::floor(n)) throw InputError("--passes-coarse " + a.passesCoarse + ": must be an integer in 0..16");
     synthesis::Params p;
-    p.passesCoarse = int(n);
+    p.setCoarsePasses(int(n));
+    b.synthesis(p);
+  }
+  if (!a.passes.empty()) {
+    synthesis::Params p;
+    p.passSchedule = parseIntList(a.passes, "--passes", 0, synthesis::kMaxPasses);
+    if (p.passSchedule.size() > 16) throw InputError("--passes " + a.passes + ": at most 16 levels");
     b.synthesis(p);
   }
   return b;
@@ -214,7 +221,7 @@ void runSynth(const SynthArgs& a, const Globals& g, CLI::App* cmd) {
       if (cmd->count(opt) > 0) throw InputError(std::string(opt) + " is an option of --estimate (give --estimate, or leave it out)");
   if (fromRecipe) {
     for (const char* opt : {"--exemplar", "--map", "--structure", "--params", "--preset", "--size", "--origin", "--scale",
-                            "--threshold", "--chi", "--epsilon", "--seed", "--tile", "--passes-coarse", "--db", "--k",
+                            "--threshold", "--chi", "--epsilon", "--seed", "--tile", "--passes-coarse", "--passes", "--db", "--k",
                             "--iterations", "--time-budget", "--query-coverage", "--reference-params", "--to", "--t",
                             "--transition", "--to-exemplar", "--to-structure"})
       if (cmd->count(opt) > 0) throw InputError(std::string("--recipe re-runs a saved run exactly; ") + opt + " cannot be combined with it");
@@ -350,8 +357,12 @@ void addSynthCommand(CLI::App& app, Globals& g) {
   cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
   cmd->add_option("--tile", a->tile, "Tile size for large outputs (64..4096; tiles never change the pixels)")->capture_default_str();
   cmd->add_option("--passes-coarse", a->passesCoarse,
-                  "Correction passes at the coarse levels (0..16, default 2): 6 follows the structure more closely "
-                  "(cells adherence 0.957 -> 0.976) at about twice the CPU time");
+                  "Correction passes at every coarse level (0..16; default: 2 at level 1, 6 at level 2, 4 above, "
+                  "which follow the structure closely (cells adherence 0.972) at no extra time)");
+  cmd->add_option("--passes", a->passes,
+                  "Correction passes per level from the finest, comma-separated, the last for every coarser level "
+                  "(each 0..16; default 1,2,6,4)")
+      ->excludes("--passes-coarse");
   cmd->add_flag("--estimate", a->estimate,
                 "Find the PPTBF parameters, scale and threshold from the exemplar's structure (spt estimate; makes the structure "
                 "with `spt structure make`'s defaults when --structure is not given)");

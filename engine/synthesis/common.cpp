@@ -41,6 +41,16 @@ int Params::signQ(int level) const {
   return int(std::lround(std::clamp(s, 0.0f, 32.0f) * 4096.0f));
 }
 
+int Params::passes(int level) const {
+  if (passSchedule.empty()) return 0;
+  return passSchedule[size_t(std::clamp(level, 0, int(passSchedule.size()) - 1))];
+}
+
+void Params::setCoarsePasses(int n) {
+  const int finest = passSchedule.empty() ? 1 : passSchedule[0];
+  passSchedule = {finest, n};
+}
+
 int Params::guidanceQ(int level, int levels) const {
   if (guidanceWeightFinest < 0.0f || levels <= 1) return guidanceQ();
   const double w0 = std::clamp(guidanceWeight, 0.0f, 16.0f), w1 = std::clamp(guidanceWeightFinest, 0.0f, 16.0f);

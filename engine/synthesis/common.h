@@ -70,6 +70,8 @@ inline uint32_t synthHash(uint32_t seed, uint32_t salt, int level, int x, int y)
   return synthMix(h ^ uint32_t(y));
 }
 
+inline constexpr int kMaxPasses = 16;  // correction passes at one level
+
 // Synthesis parameters. Levels are numbered from the finest (0, spacing 1) to the coarsest
 // (levels−1, spacing 2^(levels−1) exemplar pixels per output pixel): a Gaussian stack, as in
 // Lefebvre–Hoppe 2005, so coordinates are always finest exemplar pixels.
@@ -78,8 +80,11 @@ struct Params {
   int levels = 0;              // 0 = automatic: coarsest exemplar ≈ 16–31 level pixels wide
   int initBlock = 4;           // coarsest level: block size of the initialization (level pixels)
   int initCandidates = 96;     // exemplar positions tried per block
-  int passesCoarse = 2;        // correction passes at every level but the finest
-  int passesFinest = 1;        // correction passes at the finest level
+  // Correction passes per level from the finest (level 0); the last entry serves every coarser
+  // level. Levels 1–2 place the structure and level 2 and up set the patches: their extra passes
+  // raise adherence and lower the patch energy (docs/synthesis_smears.md, issue 13 item 4), and
+  // cost little since each sub-pass computes only its dependency cone.
+  std::vector<int> passSchedule = {1, 2, 6, 4};
   float jitter = 0.12f;        // jitter strength r (L–H): offset ⌊h·r·H + ½⌋, H ∈ [−1, 1]²; breaks up the
                                // large verbatim regions the coherence penalty would grow (0.1: asphalt 0.73 %)
   float jitterFinest = 0.0f;   // jitter at the finest level
@@ -99,8 +104,10 @@ struct Params {
   float coherencePenalty = 8.0f;  // κc, ≤ 8
   // Structure term: a candidate whose exemplar structure (sign of the distance code) at u differs
   // from the target's at p costs χ·σ more, in the units of w·(Δcode)² (what adherence measures).
-  float signWeight = 16.0f;  // σ, ≤ 32
-  float signWeightFinest = -1.0f;  // σ at the finest level (< 0: signWeight)
+  // Stronger at the coarse levels, where the structure is placed, than at the finest, where it
+  // would trade patch energy for a pixel or two of boundary.
+  float signWeight = 22.0f;  // σ, ≤ 32
+  float signWeightFinest = 12.0f;  // σ at the finest level (< 0: signWeight)
   float guidanceWeightFinest = -1.0f;  // w of the correction at the finest level (< 0: guidanceWeight);
                                        // levels between: geometric (or linear, with a 0) blend
   // Keep every coordinate in its level's valid region (validRange): no coordinate is pinned to the
@@ -108,7 +115,9 @@ struct Params {
   // repeated along rows and columns: the "smears" of recipes from before, which run with false).
   bool validRegion = true;
 
-  int passes(int level) const { return level == 0 ? passesFinest : passesCoarse; }
+  int passes(int level) const;
+  // passSchedule with every coarse level at n (spt synth --passes-coarse).
+  void setCoarsePasses(int n);
   // Integer forms used by the kernels.
   int jitterQ(int level) const;   // r × 1000, in [0, 1000]
   int guidanceQ() const;          // w × 16, in [0, 256]

@@ -64,8 +64,6 @@ const std::vector<ParamField>& paramFields() {
       field("levels", &Params::levels, 0, 16),
       field("init_block", &Params::initBlock, 1, 64),
       field("init_candidates", &Params::initCandidates, 1, 4096),
-      field("passes_coarse", &Params::passesCoarse, 0, 16),
-      field("passes_finest", &Params::passesFinest, 0, 16),
       field("jitter", &Params::jitter, 0, 1),
       field("jitter_finest", &Params::jitterFinest, 0, 1),
       field("random_samples", &Params::randomSamples, 0, 16),
@@ -89,6 +87,7 @@ const std::vector<ParamField>& paramFields() {
 
 json synthParamsJson(const Params& p) {
   json j = json::object();
+  j["passes"] = p.passSchedule;
   for (const ParamField& f : paramFields()) {
     const double v = f.get(p);
     if (f.integer) j[f.name] = (long long)v;
@@ -111,8 +110,28 @@ double ranged(const json& j, const std::string& key, double lo, double hi, bool 
   return number(j.at(key), prefix + key, lo, hi, integer, file);
 }
 
+// The correction passes per level: `passes` (a list from the finest level, the last entry for every
+// coarser one), or, in recipes from before it, `passes_finest` and `passes_coarse`.
+std::vector<int> passScheduleFrom(const json& j, const std::string& file) {
+  std::vector<int> s;
+  if (j.contains("passes")) {
+    const json& a = j.at("passes");
+    if (!a.is_array() || a.empty() || a.size() > 16)
+      throw RecipeError(file + ": synthesis.passes = " + a.dump() + " is not a list of 1 to 16 pass counts");
+    for (size_t i = 0; i < a.size(); ++i)
+      s.push_back(int(number(a[i], "synthesis.passes[" + std::to_string(i) + "]", 0, kMaxPasses, true, file)));
+    return s;
+  }
+  for (const char* key : {"passes_finest", "passes_coarse"}) {
+    if (!j.contains(key)) throw RecipeError(file + ": synthesis.passes is missing");
+    s.push_back(int(ranged(j, key, 0, kMaxPasses, true, file, "synthesis.")));
+  }
+  return s;
+}
+
 Params synthParamsFrom(const json& j, const std::string& file) {
   Params p;
+  p.passSchedule = passScheduleFrom(j, file);
   for (const ParamField& f : paramFields()) {
     if (!j.contains(f.name)) {
       if (!f.optional) throw RecipeError(file + ": synthesis." + f.name + " is missing");

@@ -178,8 +178,9 @@ void Synthesizer::setParams(const Params& p) {
   if (p.initBlock != ex_->initBlock)
     throw std::invalid_argument("synthesis: init block " + std::to_string(p.initBlock) +
                                 " differs from the exemplar analysis' " + std::to_string(ex_->initBlock));
-  if (p.initCandidates < 1 || p.randomSamples < 0 || p.randomRadius < 1 || p.passesCoarse < 0 ||
-      p.passesFinest < 0 || p.kCoherence < 0)
+  const bool passesOk = !p.passSchedule.empty() && std::all_of(p.passSchedule.begin(), p.passSchedule.end(),
+                                                                [](int n) { return n >= 0 && n <= kMaxPasses; });
+  if (p.initCandidates < 1 || p.randomSamples < 0 || p.randomRadius < 1 || !passesOk || p.kCoherence < 0)
     throw std::invalid_argument("synthesis: invalid parameters");
   params_ = p;
   params_.levels = ex_->levels;
