@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # docs/smears_asphalt.png and docs/smears_gravel.png: 2× crops of `spt synth` before and after
 # issue 13 (coordinates kept in each level's valid region). "Before" is the same run replayed from
-# its recipe with synthesis.valid_region = 0, which is how a recipe from before reruns (clamped
+# its recipe with synthesis.valid_region = 0 and the pass schedule and sign weights of then, which
+# is how a recipe from before reruns (clamped
 # coordinates: border pixels repeated along rows and columns), so one binary makes both.
 #   bench/smears/crops.sh        (after scripts/build.sh; writes out/smears/ and docs/)
 set -euo pipefail
@@ -20,6 +21,10 @@ for n in asphalt gravel; do
 import json, sys
 r = json.load(open(sys.argv[1]))
 r["synthesis"]["valid_region"] = 0
+# and the synthesis settings of then (issue 13 item 4 changed them since)
+r["synthesis"]["passes"] = [1, 2]
+r["synthesis"]["sign_weight"] = 16.0
+r["synthesis"]["sign_weight_finest"] = -1.0
 json.dump(r, open(sys.argv[2], "w"), indent=2)
 PY
   "$SPT" -q synth --recipe "$O/${n}_before.json" --out "$O/${n}_before"
