@@ -154,7 +154,7 @@ struct LevelPlan {
 };
 
 // The rectangle whose state must be right before a correction sub-pass of parity class
-// `parity` for its result to be right on n: n, and the 5×5 reach (kSubPassRadius) of n's pixels
+// (parityX, parityY) for its result to be right on n: n, and the 5×5 reach (kSubPassRadius) of n's pixels
 // of that class. On each axis an edge pixel of the other parity does not read, so the cone grows
 // by 1 or 2 per sub-pass (5 or 6 per pass) rather than 2.
 Rect subPassNeed(const Rect& n, int parityX, int parityY);
