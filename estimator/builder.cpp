@@ -203,7 +203,8 @@ BuildReport buildDatabase(vk::Context& ctx, const BuildOptions& o,
   const auto t0 = std::chrono::steady_clock::now();
   if (next < h.endSample) {
     const bool specialized = o.variants == BuildOptions::Variants::Specialized ||
-                             (o.variants == BuildOptions::Variants::Auto && h.endSample - h.firstSample >= kSpecializeFrom);
+                             (o.variants == BuildOptions::Variants::Auto && !ctx.isSoftware() &&
+                              h.endSample - h.firstSample >= kSpecializeFrom);
     StructureBatch sb(ctx, design, o.imageSize, o.batch, std::vector<float>(kLevels, kLevels + kLevelCount), false, 2,
                       specialized ? pptbf::PptbfPass::Variants::SpecializedAlways : pptbf::PptbfPass::Variants::General);
     std::deque<std::pair<uint64_t, uint32_t>> inFlight;  // (first sample, samples)

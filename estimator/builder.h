@@ -29,8 +29,10 @@ struct BuildOptions {
   int imageSize = kImageSize;
   int batch = 64;  // samples per submission
   std::filesystem::path out;
-  // PPTBF shader variants on lavapipe (the records are the same): Auto = specialized for builds of
-  // at least kSpecializeFrom samples (their JIT compiles amortize), general below.
+  // PPTBF shader variants (the records are the same either way): Auto = the general shader on a
+  // CPU device (lavapipe JIT-compiles each of the few hundred variants for seconds, single-threaded:
+  // 150k samples would spend more on compiles than the variants save; docs/performance.md), and the
+  // specialized variants on a GPU for builds of at least kSpecializeFrom samples.
   enum class Variants { Auto, General, Specialized } variants = Variants::Auto;
 };
 

@@ -247,8 +247,9 @@ void addDbCommand(CLI::App& app, Globals& g) {
   build->add_option("--descriptor", a->descriptor, "Descriptor design: s2, chords, mixed")->capture_default_str();
   build->add_option("--batch", a->batch, "Samples per device submission")->capture_default_str();
   build->add_option("--variants", a->variants,
-                    "PPTBF shader variants on a CPU device (same records): general, specialized (faster once "
-                    "JIT-compiled, seconds per variant the first time), auto (specialized from 100000 samples)")
+                    "PPTBF shader variants (same records): general, specialized (faster per pixel once compiled; on "
+                    "a CPU device each variant's compile takes seconds), auto (general on a CPU device, specialized "
+                    "on a GPU from 100000 samples)")
       ->capture_default_str();
   build->add_option("--image-size", a->imageSize, "Side of each sample's image in pixels (one world unit each)")
       ->capture_default_str();
