@@ -111,8 +111,11 @@ class Evaluator {
  public:
   Evaluator(vk::Context& ctx, const Database& db, const StructureIndex& index, const PackedImage& working, int ww, int wh,
             int g, pptbf::Window origin, int batch)
-      : index_(index),
+      : ctx_(ctx),
+        db_(db),
+        index_(index),
         g_(g),
+        tileSide_(std::max(ww, wh)),
         base_(origin),
         sb_(ctx, db.design(), std::max(ww, wh), batch, {0.5f}, true, 2, pptbf::PptbfPass::Variants::General,
             std::min(int(db.header.imageSize), std::max(ww, wh))) {
@@ -122,15 +125,20 @@ class Evaluator {
     const DescriptorValue d = describeOnDevice(ctx, db.design(), int(db.header.imageSize), one)[0];
     target_ = index.vectorOf(d.bytes.data());
     // The granulometry of windows of the candidates' size (component areas depend on the window).
-    const std::vector<Tile> tiles = tilesFor(working.width, working.height, std::max(ww, wh));
-    for (const Tile& t : tiles) {
-      std::vector<uint8_t> px(size_t(t.width) * t.height);
-      for (int y = 0; y < t.height; ++y)
-        for (int x = 0; x < t.width; ++x) px[size_t(y) * t.width + x] = working.at(t.x0 + x, t.y0 + y) ? 1 : 0;
-      const AreaDistribution a = componentAreas(packBinary(px, t.width, t.height));
-      for (int p = 0; p < 2; ++p)
-        for (int b = 0; b < kAreaOctaves; ++b) areas_[size_t(p)][size_t(b)] += a[size_t(p)][size_t(b)] / double(tiles.size());
-    }
+    areas_ = tiledAreas(working);
+  }
+
+  // J of a binary of the working image's size, described and tiled exactly as the exemplar's
+  // working image is (the full-size stage: a candidate rendered at the exemplar's resolution over
+  // its whole extent, majority-downsampled by g).
+  double objectiveOfWorkingImage(const PackedImage& im) const {
+    const PackedImage one[1] = {im};
+    const DescriptorValue d = describeOnDevice(ctx_, db_.design(), int(db_.header.imageSize), one)[0];
+    const std::vector<float> v = index_.vectorOf(d.bytes.data());
+    double s = 0;
+    for (size_t k = 0; k < v.size(); ++k) s += double(v[k] - target_[k]) * double(v[k] - target_[k]);
+    const AreaDistribution a = tiledAreas(im);
+    return std::sqrt(s) + gw_ * (granulometryDistance(a[0], areas_[0]) + granulometryDistance(a[1], areas_[1]));
   }
 
   int evaluations() const { return evaluations_; }
@@ -179,8 +187,27 @@ class Evaluator {
   }
 
  private:
+  // The component-area distribution of `im`, averaged over tiles of the candidates' window size
+  // (component areas depend on the window).
+  AreaDistribution tiledAreas(const PackedImage& im) const {
+    AreaDistribution out = {};
+    const std::vector<Tile> tiles = tilesFor(im.width, im.height, tileSide_);
+    for (const Tile& t : tiles) {
+      std::vector<uint8_t> px(size_t(t.width) * t.height);
+      for (int y = 0; y < t.height; ++y)
+        for (int x = 0; x < t.width; ++x) px[size_t(y) * t.width + x] = im.at(t.x0 + x, t.y0 + y) ? 1 : 0;
+      const AreaDistribution a = componentAreas(packBinary(px, t.width, t.height));
+      for (int p = 0; p < 2; ++p)
+        for (int b = 0; b < kAreaOctaves; ++b) out[size_t(p)][size_t(b)] += a[size_t(p)][size_t(b)] / double(tiles.size());
+    }
+    return out;
+  }
+
+  vk::Context& ctx_;
+  const Database& db_;
   const StructureIndex& index_;
   int g_;
+  int tileSide_;
   pptbf::Window base_;
   StructureBatch sb_;
   std::vector<float> target_;
@@ -204,6 +231,57 @@ pptbf::Window windowOrigin(uint64_t seed, int w) {
   o.ox = std::floor(uniform01(sampleHash(seed, uint64_t(w), kWindowStream)) * 65536.0) + 4096.0;
   o.oy = std::floor(uniform01(sampleHash(seed, uint64_t(w), kWindowStream + 1)) * 65536.0) + 4096.0;
   return o;
+}
+
+// Step 6 (estimate.h): the best kFullSizeFinalists distinct finalists, the best database match and
+// the references rendered at the exemplar's resolution over its whole extent — the final render's
+// window (origin 0, 0) and quantized scale —, thresholded over that window at the exemplar's
+// coverage (finalStructure calibrates to it), majority-downsampled by g as the exemplar is, and
+// scored as the exemplar's working image is described. A candidate's distance becomes the mean of
+// that and its kFinalWindows-window mean; the lowest finalist wins. The general shader: the
+// finalists' specialized variants would each JIT-compile for seconds on a CPU device.
+void scoreAtFullSize(vk::Context& ctx, const Evaluator& ev, const PackedImage& exemplar, int g, float coverage,
+                     const EstimateOptions& o, Clock::time_point t0, EstimateResult& res) {
+  pptbf::FieldRenderer renderer(ctx);
+  renderer.useGeneralShader(true);
+  double lastMs = 0;
+  auto fullSize = [&](Candidate& c) {
+    const auto ts = Clock::now();
+    const pptbf::Window w{0.0, 0.0, quantizeEstimateScale(c.scale), exemplar.width, exemplar.height};
+    const pptbf::FieldImage img = renderer.render(c.params, w, false);
+    const pptbf::ThresholdStats st = pptbf::computeThresholdStats(img.value, coverage);
+    std::vector<uint8_t> px(img.value.size());
+    for (size_t i = 0; i < px.size(); ++i) px[i] = pptbf::binaryAt(img.value[i], st) ? 1 : 0;
+    c.fullSizeObjective = ev.objectiveOfWorkingImage(downsampleBinary(packBinary(px, exemplar.width, exemplar.height), g));
+    c.windowsObjective = c.objective;
+    c.objective = 0.5 * (*c.windowsObjective + *c.fullSizeObjective);
+    lastMs = msSince(ts);
+  };
+  auto outOfTime = [&] { return o.timeBudget > 0 && (msSince(o.budgetStart.value_or(t0)) + 1.5 * lastMs) / 1000.0 > o.timeBudget; };
+  std::vector<Candidate> fs = res.finalists;
+  std::stable_sort(fs.begin(), fs.end(), [](auto& a, auto& b) { return a.objective < b.objective; });
+  std::vector<Candidate> scored;
+  for (const Candidate& c : fs) {
+    if (int(scored.size()) >= kFullSizeFinalists || !std::isfinite(c.objective)) break;
+    const bool seen = std::any_of(scored.begin(), scored.end(), [&](const Candidate& d) {
+      return d.params.p == c.params.p && d.params.threshold == c.params.threshold && d.scale == c.scale;
+    });
+    if (seen) continue;
+    if (!scored.empty() && outOfTime()) {
+      res.stoppedByTime = true;
+      break;
+    }
+    scored.push_back(c);
+    fullSize(scored.back());
+  }
+  res.fullSizeScored = int(scored.size());
+  if (scored.empty()) return;
+  res.best = *std::min_element(scored.begin(), scored.end(), [](auto& a, auto& b) { return a.objective < b.objective; });
+  // The best match on the same footing: it wins if it is still the closest (the final render
+  // calibrates its threshold like any candidate's). The references, for the report.
+  fullSize(res.bestMatch);
+  if (res.bestMatch.objective < res.best.objective) res.best = res.bestMatch;
+  if (res.referenceNatural) fullSize(*res.referenceNatural), fullSize(*res.referenceBestScale);
 }
 
 }  // namespace
@@ -448,6 +526,7 @@ EstimateResult estimate(vk::Context& ctx, const Database& db, const StructureInd
     };
     scoreElsewhere(finalists, sum);
     res.best = *std::min_element(finalists.begin(), finalists.end(), [](auto& a, auto& b) { return a.objective < b.objective; });
+    res.finalists = finalists;
     std::vector<Candidate> others = {res.bestMatch};
     if (res.referenceNatural) others.push_back(*res.referenceNatural), others.push_back(*res.referenceBestScale);
     std::vector<double> acc(others.size());
@@ -457,6 +536,11 @@ EstimateResult estimate(vk::Context& ctx, const Database& db, const StructureInd
     if (res.referenceNatural) res.referenceNatural = others[1], res.referenceBestScale = others[2];
   }
   res.timings.refineMs = msSince(t2);
+
+  // 6. The finalists at the exemplar's size.
+  const auto t3 = Clock::now();
+  scoreAtFullSize(ctx, ev, exemplar, g, float(res.exemplarCoverage), o, t0, res);
+  res.timings.fullSizeMs = msSince(t3);
   res.evaluations = ev.evaluations();
   res.timings.totalMs = msSince(t0);
   return res;

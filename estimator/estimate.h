@@ -12,6 +12,9 @@
 //      kFinalWindows windows of the plane; a chain moves to its best proposal with the Metropolis
 //      rule at an annealed temperature; the step sizes shrink.
 //   5. Final choice: the chains' best and current states scored in all kFinalWindows windows.
+//   6. Full size: the best kFullSizeFinalists of them rendered at the exemplar's size and
+//      resolution (the final render's window), majority-downsampled by g as the exemplar is and
+//      scored over its whole extent; distance = the mean of that and the step-5 mean.
 // The objective J: the L2 distance, in the index space of the database's descriptor (coverage × 4
 // included), between the exemplar (majority-downsampled by g) and the candidate's binary
 // (rendered on the device at scale·g world units per pixel in a window of at most kWorkingSide²,
@@ -45,6 +48,7 @@ inline constexpr double kWorkingFeature = 16;  // feature size at the working re
 inline constexpr int kSweepRecords = 3;        // records whose tiling and window shape are swept
 inline constexpr double kGranulometryWeight = 1.0;  // J = descriptor distance + this · (G_bg + G_fg)
 inline constexpr int kFinalWindows = 4;     // windows the finalists (and the reported distances) are scored in  // the exemplar's short side at the working factor, at least
+inline constexpr int kFullSizeFinalists = 6;  // finalists rendered at the exemplar's size (step 6)
 inline constexpr int kMinExemplarSide = 32;
 inline constexpr int kMaxExemplarSide = 4096;
 
@@ -70,12 +74,14 @@ struct EstimateOptions {
 struct Candidate {
   pptbf::Params params;
   double scale = 1.0;
-  double objective = 0;  // J (lower is better)
+  double objective = 0;  // J (lower is better); after step 6, the mean of the two below
   double coverage = 0;   // of its working binary
+  // Step 6 (when it scored this candidate): J at the exemplar's size, and the step-5 windows' mean J.
+  std::optional<double> fullSizeObjective, windowsObjective;
 };
 
 struct EstimateTimings {
-  double queryMs = 0, monteCarloMs = 0, refineMs = 0, totalMs = 0;
+  double queryMs = 0, monteCarloMs = 0, refineMs = 0, fullSizeMs = 0, totalMs = 0;
 };
 
 struct EstimateResult {
@@ -91,6 +97,8 @@ struct EstimateResult {
   // EstimateOptions::reference at its natural scale (400 / exemplar width) and at the best scale.
   std::optional<Candidate> referenceNatural, referenceBestScale;
   std::vector<double> history;   // best J after the Monte Carlo stage and after each step
+  std::vector<Candidate> finalists;  // step 5's, with their kFinalWindows-window mean J
+  int fullSizeScored = 0;             // finalists scored at the exemplar's size (step 6)
   int evaluations = 0, steps = 0;
   bool stoppedByTime = false;
   EstimateTimings timings;

@@ -124,6 +124,17 @@ TEST(EstimateCli, RecoversAHeldOutDatabaseSample) {
   const double est = j["structure_distance"].get<double>();
   EXPECT_LE(est, self + 0.12) << "self " << self;
   EXPECT_LT(j["distance"].get<double>(), j["best_match"]["distance"].get<double>());  // the refinement helped
+  // Step 6: finalists (and the best match, on the same footing) scored at the exemplar's size; the
+  // distance is the mean of that and the working windows' mean.
+  const int scored = j["refinement"]["full_size_finalists"].get<int>();
+  EXPECT_GE(scored, 1);
+  EXPECT_LE(scored, 6);
+  for (const nlohmann::json& c : {j, j["best_match"]}) {
+    ASSERT_TRUE(c.contains("distance_parts")) << c.dump();
+    const double full = c["distance_parts"]["full_size"].get<double>(), windows = c["distance_parts"]["windows"].get<double>();
+    EXPECT_NEAR(c["distance"].get<double>(), 0.5 * (full + windows), 1e-12);
+    EXPECT_GT(full, 0.0);
+  }
 }
 
 TEST(EstimateCli, SynthEstimateMakesTheStructureEstimatesAndItsRecipeReplaysWithoutEstimating) {

@@ -61,8 +61,10 @@ class BestProgress {
 };
 
 nlohmann::json candidateJson(const estimator::Candidate& c) {
-  return {{"params", c.params.toText()}, {"scale", c.scale}, {"threshold", c.params.threshold},
-          {"distance", c.objective}, {"working_coverage", c.coverage}};
+  nlohmann::json j = {{"params", c.params.toText()}, {"scale", c.scale}, {"threshold", c.params.threshold},
+                      {"distance", c.objective}, {"working_coverage", c.coverage}};
+  if (c.fullSizeObjective) j["distance_parts"] = {{"full_size", *c.fullSizeObjective}, {"windows", *c.windowsObjective}};
+  return j;
 }
 
 // The check statistic (structure_distance.h) of a full-size binary against the exemplar's stats.
@@ -228,7 +230,10 @@ EstimateOutcome runEstimateJob(vk::Context& ctx, const estimator::PackedImage& s
       {"render_command", "spt render --params params.txt --size " + std::to_string(s.width) + "x" + std::to_string(s.height) +
                              " --scale " + nlohmann::json(e.final.scale).dump() + " --binary structure.png"},
       {"distance", r.best.objective},
-      {"objective", "L2 distance in the database descriptor's index space (coverage x 4 included), working resolution"},
+      {"distance_parts", candidateJson(r.best).value("distance_parts", nlohmann::json::object())},
+      {"objective", "J = L2 distance in the database descriptor's index space (coverage x 4 included) + granulometry "
+                    "EMDs, at the working resolution; distance = mean of J over the exemplar's whole extent rendered at "
+                    "its size (downsampled like the exemplar) and J's mean over 4 working windows (docs/estimator.md §9)"},
       {"final_coverage", e.final.coverage},
       {"structure_distance", dFinal},
       {"structure_distance_parts", checkFinal["structure_distance_parts"]},
@@ -243,9 +248,10 @@ EstimateOutcome runEstimateJob(vk::Context& ctx, const estimator::PackedImage& s
       {"working", {{"factor", r.workingFactor}, {"feature_pixels", r.featurePixels}, {"width", r.workingWidth}, {"height", r.workingHeight}}},
       {"refinement", {{"iterations", o.iterations}, {"steps", r.steps}, {"evaluations", r.evaluations}, {"seed", o.seed},
                       {"chains", o.chains}, {"proposals", o.proposals}, {"time_budget", o.timeBudget},
-                      {"stopped_by", r.stoppedByTime ? "time budget" : "iterations"}, {"history", r.history}}},
+                      {"stopped_by", r.stoppedByTime ? "time budget" : "iterations"}, {"history", r.history},
+                      {"full_size_finalists", r.fullSizeScored}}},
       {"timings_ms", {{"database_and_index", loadMs}, {"query", r.timings.queryMs}, {"monte_carlo", r.timings.monteCarloMs},
-                      {"refinement", r.timings.refineMs}, {"final_render", finalMs}, {"statistics", statsMs},
+                      {"refinement", r.timings.refineMs}, {"full_size", r.timings.fullSizeMs}, {"final_render", finalMs}, {"statistics", statsMs},
                       {"total", msSince(t0)}}},
       {"device", ctx.driverDescription()}};
   if (!quiet) {

@@ -47,6 +47,7 @@ FieldImage FieldRenderer::render(const Params& params, const Window& window, boo
   const int W = window.width, H = window.height;
   Impl& m = *impl_;
   if (!m.pass || m.pass->maxWidth() < W || m.pass->maxHeight() < H) m.pass = std::make_unique<PptbfPass>(ctx_, W, H);
+  if (general_) m.pass->setVariants(PptbfPass::Variants::General);
   const size_t bytes = size_t(W) * size_t(H) * sizeof(float);
   if (m.readField.size() < bytes) m.readField = vk::Buffer(ctx_, bytes, vk::MemoryUse::Readback);
   if (withLabels && m.readLabel.size() < bytes) m.readLabel = vk::Buffer(ctx_, bytes, vk::MemoryUse::Readback);

@@ -43,12 +43,16 @@ class FieldRenderer {
   double lastDeviceMs() const { return deviceMs_; }
   // The pass (e.g. to choose its variants in tests); made by the first render().
   PptbfPass* pass();
+  // Render with the general shader only (no specialized variant's JIT compile at its first use:
+  // for renders of many different files on a CPU device).
+  void useGeneralShader(bool general) { general_ = general; }
 
  private:
   struct Impl;
   vk::Context& ctx_;
   std::unique_ptr<Impl> impl_;
   double deviceMs_ = 0;
+  bool general_ = false;
 };
 
 }  // namespace spt::pptbf
