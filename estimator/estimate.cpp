@@ -233,6 +233,15 @@ pptbf::Window windowOrigin(uint64_t seed, int w) {
   return o;
 }
 
+// 0/1 per pixel: `field` thresholded over itself at the foreground fraction `fraction` (the
+// database's convention).
+std::vector<uint8_t> ownThresholdBinary(const std::vector<float>& field, float fraction) {
+  const pptbf::ThresholdStats st = pptbf::computeThresholdStats(field, fraction);
+  std::vector<uint8_t> out(field.size());
+  for (size_t i = 0; i < out.size(); ++i) out[i] = pptbf::binaryAt(field[i], st) ? 1 : 0;
+  return out;
+}
+
 // Step 6 (estimate.h): the best kFullSizeFinalists distinct finalists, the best database match and
 // the references rendered at the exemplar's resolution over its whole extent — the final render's
 // window (origin 0, 0) and quantized scale —, thresholded over that window at the exemplar's
@@ -248,10 +257,7 @@ void scoreAtFullSize(vk::Context& ctx, const Evaluator& ev, const PackedImage& e
   auto fullSize = [&](Candidate& c) {
     const auto ts = Clock::now();
     const pptbf::Window w{0.0, 0.0, quantizeEstimateScale(c.scale), exemplar.width, exemplar.height};
-    const pptbf::FieldImage img = renderer.render(c.params, w, false);
-    const pptbf::ThresholdStats st = pptbf::computeThresholdStats(img.value, coverage);
-    std::vector<uint8_t> px(img.value.size());
-    for (size_t i = 0; i < px.size(); ++i) px[i] = pptbf::binaryAt(img.value[i], st) ? 1 : 0;
+    const std::vector<uint8_t> px = ownThresholdBinary(renderer.render(c.params, w, false).value, coverage);
     c.fullSizeObjective = ev.objectiveOfWorkingImage(downsampleBinary(packBinary(px, exemplar.width, exemplar.height), g));
     c.windowsObjective = c.objective;
     c.objective = 0.5 * (*c.windowsObjective + *c.fullSizeObjective);
@@ -593,11 +599,7 @@ FinalStructure finalStructure(vk::Context& ctx, const Candidate& c, int width, i
 
 std::vector<uint8_t> renderOwnThreshold(vk::Context& ctx, const pptbf::Params& params, double scale, int width, int height) {
   pptbf::FieldRenderer renderer(ctx);
-  const pptbf::FieldImage img = renderer.render(params, pptbf::Window{0.0, 0.0, scale, width, height}, false);
-  const pptbf::ThresholdStats st = pptbf::computeThresholdStats(img.value, params.threshold);
-  std::vector<uint8_t> out(img.value.size());
-  for (size_t i = 0; i < out.size(); ++i) out[i] = pptbf::binaryAt(img.value[i], st) ? 1 : 0;
-  return out;
+  return ownThresholdBinary(renderer.render(params, pptbf::Window{0.0, 0.0, scale, width, height}, false).value, params.threshold);
 }
 
 }  // namespace spt::estimator
