@@ -263,6 +263,9 @@ TEST(PptbfGpu, PointSetCacheNeverChangesAPixel) {
       const std::vector<float> without = render(w, false, false);  // the general shader, in place
       ASSERT_EQ(with, without) << f.name << " (tiling " << tiling << ") at " << w.ox << "," << w.oy;
       ASSERT_EQ(render(w, false), without) << f.name << ": the specialized in-place pass differs";
+      // The general mode with the caches: the shared general cache-only variant and its fix-up.
+      ASSERT_EQ(render(w, true, false), without) << f.name << ": the general cache-only pass differs";
+      EXPECT_TRUE(pass.lastPointCache().used) << f.name;
       cached += used;
       bordered += borders;
       // The border cache is for cellular windows of at most 32 sectors (2^nexp, nexp = arity).

@@ -144,6 +144,7 @@ struct PptbfPass::Impl {
     std::vector<Variant> wanted;
     if (variants == Variants::General) {
       wanted.push_back(general);
+      if (cacheEnabled) wanted.push_back(generalCacheOnlyVariant(!cellular || borderSectorCount() <= kMaxBorderSectors));
     } else {
       for (const Variant& v : {cacheOnlyVariantFor(u), inPlaceVariantFor(u)})
         wanted.push_back(variants == Variants::Specialized && !ctx.programIsWarm(programKey(v)) &&
@@ -323,7 +324,8 @@ PptbfPass::Impl::Choice PptbfPass::Impl::choosePipelines(bool useCache) {
   usedFallback = false;
   const Variant general{};
   if (variants == Variants::General) {
-    c.main = &mainPipeline(general);
+    c.main = &mainPipeline(useCache ? generalCacheOnlyVariant(u.wblend == 0.0f || borderPoints > 0) : general);
+    if (useCache) c.fixup = &mainPipeline(general);
     return c;
   }
   const bool cellular = u.wblend != 0.0f;

@@ -64,4 +64,16 @@ inline Variant cacheOnlyVariantFor(const gpu::Uniforms& u) {
 }
 inline Variant inPlaceVariantFor(const gpu::Uniforms& u) { return specializedFor(u, false, false); }
 
+// The general shader without the in-place point process and border march: every file's
+// switches from the uniforms, only cache reads compiled in (its misses go to the general
+// shader's fix-up pass). Shared by all files, so one JIT compile serves any number of them: the
+// general mode's main pass wherever the caches are filled (the estimator's and database's many
+// files). On lavapipe the masked distribute() a cache hit skips still costs its time otherwise.
+inline Variant generalCacheOnlyVariant(bool borderCache) {
+  Variant r;
+  r.cacheOnly = true;
+  r.borderCache = borderCache;
+  return r;
+}
+
 }  // namespace spt::pptbf
