@@ -151,10 +151,6 @@ struct PptbfPass::Impl {
                                  ctx.programIsWarm(programKey(general))
                              ? general
                              : v);
-      // A fallback to the general shader also uses the shared cache-only variant when it is warm.
-      const Variant shared = generalCacheOnlyVariant(!cellular || borderSectorCount() <= kMaxBorderSectors);
-      if (cacheEnabled && wanted.front().key() == general.key() && ctx.programIsWarm(programKey(shared)))
-        wanted.insert(wanted.begin() + 1, shared);
     }
     const uint32_t key = wanted.front().key() * 31u + wanted.back().key() + (cellular ? 7u : 0u);
     if (key == prefetched) return;
@@ -339,17 +335,8 @@ PptbfPass::Impl::Choice PptbfPass::Impl::choosePipelines(bool useCache) {
     return variants == Variants::Specialized && !mainPipes.count(v.key()) && !ctx.programIsWarm(programKey(v)) &&
            ctx.programIsWarm(programKey(general));
   };
-  if (cold(main)) {
+  if (cold(main)) {  // the general shader computes cache misses in place: no fix-up pass
     usedFallback = true;
-    // The shared general cache-only variant where the caches are filled and it is warm (the
-    // warm-up compiles it), with the general shader as its fix-up; else the general shader alone
-    // (it computes cache misses in place: no fix-up pass).
-    const Variant shared = generalCacheOnlyVariant(!cellular || borderPoints > 0);
-    if (useCache && (mainPipes.count(shared.key()) || ctx.programIsWarm(programKey(shared)))) {
-      c.main = &mainPipeline(shared);
-      c.fixup = &mainPipeline(general);
-      return c;
-    }
     c.main = &mainPipeline(general);
     return c;
   }
@@ -455,7 +442,7 @@ void PptbfPass::recordWarmUp(VkCommandBuffer cmd, bool specialized, bool shared)
   std::vector<Variant> wanted;
   if (specialized)
     wanted = {inPlaceVariantFor(m.u), cacheOnlyVariantFor(m.u)};
-  if (shared) wanted.push_back(Variant{}), wanted.push_back(generalCacheOnlyVariant(true));
+  if (shared) wanted.push_back(Variant{});
   vk::recordUpdate(cmd, m.uniforms, &m.u, sizeof m.u);
   for (const Variant& v : wanted) {
     Impl::Pipeline& p = m.mainPipeline(v);
