@@ -134,11 +134,7 @@ class Evaluator {
   double objectiveOfWorkingImage(const PackedImage& im) const {
     const PackedImage one[1] = {im};
     const DescriptorValue d = describeOnDevice(ctx_, db_.design(), int(db_.header.imageSize), one)[0];
-    const std::vector<float> v = index_.vectorOf(d.bytes.data());
-    double s = 0;
-    for (size_t k = 0; k < v.size(); ++k) s += double(v[k] - target_[k]) * double(v[k] - target_[k]);
-    const AreaDistribution a = tiledAreas(im);
-    return std::sqrt(s) + gw_ * (granulometryDistance(a[0], areas_[0]) + granulometryDistance(a[1], areas_[1]));
+    return objectiveOf(d, tiledAreas(im));
   }
 
   int evaluations() const { return evaluations_; }
@@ -174,12 +170,8 @@ class Evaluator {
       const size_t f = starts[done];
       for (size_t i = 0; i < r.descriptors.size(); ++i) {
         Candidate& c = cs[f + i];
-        const std::vector<float> v = index_.vectorOf(r.descriptors[i].bytes.data());
-        double s = 0;
-        for (size_t k = 0; k < v.size(); ++k) s += double(v[k] - target_[k]) * double(v[k] - target_[k]);
-        const AreaDistribution a = componentAreas(r.binaries[i]);
-        const double gran = granulometryDistance(a[0], areas_[0]) + granulometryDistance(a[1], areas_[1]);
-        c.objective = valid[f + i] ? std::sqrt(s) + gw_ * gran : std::numeric_limits<double>::infinity();
+        c.objective = valid[f + i] ? objectiveOf(r.descriptors[i], componentAreas(r.binaries[i]))
+                                   : std::numeric_limits<double>::infinity();
         c.coverage = r.descriptors[i].coverage();
       }
       evaluations_ += int(r.descriptors.size());
@@ -187,6 +179,14 @@ class Evaluator {
   }
 
  private:
+  // J (estimate.h) of a binary with descriptor d and component-area distribution a.
+  double objectiveOf(const DescriptorValue& d, const AreaDistribution& a) const {
+    const std::vector<float> v = index_.vectorOf(d.bytes.data());
+    double s = 0;
+    for (size_t k = 0; k < v.size(); ++k) s += double(v[k] - target_[k]) * double(v[k] - target_[k]);
+    return std::sqrt(s) + gw_ * (granulometryDistance(a[0], areas_[0]) + granulometryDistance(a[1], areas_[1]));
+  }
+
   // The component-area distribution of `im`, averaged over tiles of the candidates' window size
   // (component areas depend on the window).
   AreaDistribution tiledAreas(const PackedImage& im) const {

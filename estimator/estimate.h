@@ -43,11 +43,11 @@ class Context;
 namespace spt::estimator {
 
 inline constexpr int kWorkingSide = 96;    // the candidates' render window, at most (pixels)
-inline constexpr int kMinWorkingSide = 96;
+inline constexpr int kMinWorkingSide = 96;  // the exemplar's short side at the working factor, at least
 inline constexpr double kWorkingFeature = 16;  // feature size at the working resolution (pixels), about
 inline constexpr int kSweepRecords = 3;        // records whose tiling and window shape are swept
 inline constexpr double kGranulometryWeight = 1.0;  // J = descriptor distance + this · (G_bg + G_fg)
-inline constexpr int kFinalWindows = 4;     // windows the finalists (and the reported distances) are scored in  // the exemplar's short side at the working factor, at least
+inline constexpr int kFinalWindows = 4;     // windows the finalists (and the reported distances) are scored in
 inline constexpr int kFullSizeFinalists = 6;  // finalists rendered at the exemplar's size (step 6)
 inline constexpr int kMinExemplarSide = 32;
 inline constexpr int kMaxExemplarSide = 4096;
