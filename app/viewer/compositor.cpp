@@ -62,7 +62,8 @@ bool Compositor::canKeep(int width, int height, bool bgra, const ViewParams& par
          haveParams_ && params == lastParams_;
 }
 
-void Compositor::begin(VkCommandBuffer cmd, int width, int height, bool bgra, const ViewParams& params, bool clear) {
+void Compositor::begin(VkCommandBuffer cmd, int width, int height, bool bgra, const ViewParams& params, bool clear,
+                       bool viewShot) {
   const size_t bytes = size_t(width) * size_t(height) * 4;
   if (!view_.valid() || view_.size() < bytes) {
     // Grown to 1.25× the need, so that dragging the window's edge does not regrow every frame;
@@ -75,6 +76,9 @@ void Compositor::begin(VkCommandBuffer cmd, int width, int height, bool bgra, co
   height_ = height;
   bgra_ = bgra;
   conversions_ = copies_ = resamples_ = 0;
+  fineLayer_ = false;
+  viewShot_ = viewShot;
+  direct_.clear();
   // Earlier frames' reads and the tiles' passes and copies first.
   vk::transferBarrier(cmd);
   vk::computeBarrier(cmd);
@@ -145,9 +149,10 @@ void Compositor::displaysReady(VkCommandBuffer cmd) {
 void Compositor::layerBarrier(VkCommandBuffer cmd) {
   vk::computeBarrier(cmd);
   vk::transferBarrier(cmd);
+  fineLayer_ = true;
 }
 
-void Compositor::draw(VkCommandBuffer cmd, const ViewCamera& cam, const TileDraw& d) {
+void Compositor::draw(VkCommandBuffer cmd, const ViewCamera& cam, const TileDraw& d, bool redraw) {
   glm::ivec4 r = d.clip;
   r.x = std::max(r.x, 0);
   r.y = std::max(r.y, 0);
@@ -163,6 +168,24 @@ void Compositor::draw(VkCommandBuffer cmd, const ViewCamera& cam, const TileDraw
     const int64_t iax = int64_t(ax), iay = int64_t(ay);
     const int x0 = int(std::max<int64_t>(r.x, -iax)), x1 = int(std::min<int64_t>(r.z, d.size - iax));
     if (x1 <= x0) return;
+    if (fineLayer_) {
+      // Display row size − 1 − j = (size − iay − H) + y: the rows run down the screen with y.
+      const int64_t rowOfY0 = int64_t(d.size) - iay - height_;
+      const int y0 = int(std::max<int64_t>(r.y, -rowOfY0)), y1 = int(std::min<int64_t>(r.w, d.size - rowOfY0));
+      if (y1 <= y0) return;
+      VkBufferImageCopy c{};
+      c.bufferOffset = VkDeviceSize(((rowOfY0 + y0) * d.size + (x0 + iax)) * 4);
+      c.bufferRowLength = uint32_t(d.size);
+      c.bufferImageHeight = uint32_t(d.size);
+      c.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+      c.imageOffset = {x0, y0, 0};
+      c.imageExtent = {uint32_t(x1 - x0), uint32_t(y1 - y0), 1};
+      direct_.emplace_back(d.slot->display.handle(), c);
+      ++copies_;
+      if (!viewShot_) return;
+    } else if (!redraw) {
+      return;
+    }
     regions_.clear();
     for (int y = r.y; y < r.w; ++y) {
       const int64_t j = iay + (height_ - 1 - y);
@@ -176,9 +199,10 @@ void Compositor::draw(VkCommandBuffer cmd, const ViewCamera& cam, const TileDraw
     }
     if (regions_.empty()) return;
     vkCmdCopyBuffer(cmd, d.slot->display.handle(), view_.handle(), uint32_t(regions_.size()), regions_.data());
-    ++copies_;
+    if (!fineLayer_) ++copies_;
     return;
   }
+  if (!redraw) return;
   ResamplePush push{};
   push.rect = r;
   push.ax = float(ax);
@@ -211,6 +235,14 @@ void Compositor::copyToImage(VkCommandBuffer cmd, VkImage image) {
   region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
   region.imageExtent = {uint32_t(width_), uint32_t(height_), 1};
   vkCmdCopyBufferToImage(cmd, view_.handle(), image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+  if (direct_.empty()) return;
+  VkImageMemoryBarrier waw = toDst;  // the view's copy, then the fine tiles over it
+  waw.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+  waw.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0, nullptr,
+                       1, &waw);
+  for (const auto& [buffer, c] : direct_)
+    vkCmdCopyBufferToImage(cmd, buffer, image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &c);
 }
 
 void Compositor::copyToReadback(VkCommandBuffer cmd) {

@@ -6,6 +6,12 @@
 // copies, the others (previews, in-between scales) by shaders/view_resample.comp. The view buffer
 // is then copied into the swapchain image (Dear ImGui draws on top) and, for screenshots, into a
 // host-visible buffer: a screenshot is the view alone, exactly as shown.
+// The fine tiles shown 1:1 go straight from their displays into the swapchain image, one
+// strided region each, over the view buffer's copy: on lavapipe every region of a copy costs
+// ≈ 0.4 µs however small, and a view buffer of rows (buffers have no row pitch) took a region per
+// tile row — 8.4 k regions, 3.5 ms of a 1280×720 frame. The view buffer then holds the background,
+// the previews and the resampled tiles (kept across incremental frames); a frame with a view
+// screenshot also copies the 1:1 tiles into it, row by row, so that the screenshot has them.
 #include <glm/vec4.hpp>
 
 #include <array>
@@ -67,17 +73,24 @@ class Compositor {
   // Starts a frame of width × height: the view buffer large enough, the params if they changed
   // (every display is then remade), the view cleared to the background.
   // `clear`: false keeps last frame's pixels (an incremental frame redraws only what changed).
-  void begin(VkCommandBuffer cmd, int width, int height, bool bgra, const ViewParams& params, bool clear = true);
+  // `viewShot`: this frame's view buffer goes to the readback (copyToReadback): it gets the 1:1
+  // fine tiles too.
+  void begin(VkCommandBuffer cmd, int width, int height, bool bgra, const ViewParams& params, bool clear = true,
+             bool viewShot = false);
   // Whether the view buffer still holds the last frame as drawn (same size, buffer, params).
   bool canKeep(int width, int height, bool bgra, const ViewParams& params) const;
   // Records the conversion of the draw's slot if its display is stale; returns whether it did.
   // Call for every draw of the frame, then displaysReady(), then draw().
   bool prepare(VkCommandBuffer cmd, const TileDraw& d);
   void displaysReady(VkCommandBuffer cmd);
-  void draw(VkCommandBuffer cmd, const ViewCamera& cam, const TileDraw& d);
+  // `redraw`: whether the view buffer needs the draw again (false: an incremental frame kept it).
+  // A fine tile shown 1:1 (after layerBarrier) is drawn into the swapchain image every frame
+  // (copyToImage), whatever `redraw` says.
+  void draw(VkCommandBuffer cmd, const ViewCamera& cam, const TileDraw& d, bool redraw = true);
   // Between the previews and the fine tiles: the fine tiles win where both write.
   void layerBarrier(VkCommandBuffer cmd);
-  // After the draws: the view into `image` (left in TRANSFER_DST_OPTIMAL for the render pass).
+  // After the draws: the view buffer, then the 1:1 fine tiles, into `image` (left in
+  // TRANSFER_DST_OPTIMAL for the render pass).
   void copyToImage(VkCommandBuffer cmd, VkImage image);
   // After the draws: the view into the readback buffer (readbackRgb() once the sequence finished).
   void copyToReadback(VkCommandBuffer cmd);
@@ -103,10 +116,12 @@ class Compositor {
   vk::Buffer view_, readback_, params_, dummy_;
   uint64_t viewGeneration_ = 1, paramsGeneration_ = 0;
   int width_ = 0, height_ = 0, readWidth_ = 0, readHeight_ = 0;
-  bool bgra_ = false, readBgra_ = false, haveParams_ = false;
+  bool bgra_ = false, readBgra_ = false, haveParams_ = false, fineLayer_ = false, viewShot_ = false;
   ViewParams lastParams_{};
   int conversions_ = 0, copies_ = 0, resamples_ = 0;
   std::vector<VkBufferCopy> regions_;
+  // The 1:1 fine tiles of this frame, for copyToImage: display buffer and region.
+  std::vector<std::pair<VkBuffer, VkBufferImageCopy>> direct_;
 };
 
 }  // namespace spt::viewer

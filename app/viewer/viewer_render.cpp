@@ -176,7 +176,10 @@ void ViewerApp::render(ViewPlan& plan) {
       for (int dx = -1; dx <= 1; ++dx)
         if (auto it = index.find({k.tx + dx, k.ty + dy}); it != index.end()) fineToo[it->second] = true;
   }
-  compositor_->begin(seq, camera_.width, camera_.height, bgra, vp, !incremental);
+  // A view screenshot takes precedence this frame; a window screenshot waits for the next.
+  const bool shot = !screenshotPaths_.empty();
+  const bool windowShot = !shot && !windowShotPaths_.empty();
+  compositor_->begin(seq, camera_.width, camera_.height, bgra, vp, !incremental, shot);
   for (const TileDraw& d : plan.previews) compositor_->prepare(seq, d);
   for (const TileDraw& d : plan.fine) compositor_->prepare(seq, d);
   compositor_->displaysReady(seq);
@@ -184,16 +187,12 @@ void ViewerApp::render(ViewPlan& plan) {
   for (const TileDraw& d : plan.previews)
     if (redraw[size_t(d.position)]) compositor_->draw(seq, camera_, d);
   compositor_->layerBarrier(seq);  // the fine tiles win where a preview's rectangle reaches into them
-  for (const TileDraw& d : plan.fine)
-    if (fineToo[size_t(d.position)]) compositor_->draw(seq, camera_, d);
+  for (const TileDraw& d : plan.fine) compositor_->draw(seq, camera_, d, fineToo[size_t(d.position)]);
   lastDraws_ = std::move(draws);
   lastDrawnCamera_ = camera_;
   lastDrawnMode_ = mode_;
   haveLastDraws_ = true;
   frameTimestamps_->write(seq, 2);
-  // A view screenshot takes precedence this frame; a window screenshot waits for the next.
-  const bool shot = !screenshotPaths_.empty();
-  const bool windowShot = !shot && !windowShotPaths_.empty();
   if (shot) compositor_->copyToReadback(seq);
   compositor_->copyToImage(seq, swapchain_->image(image));
   frameTimestamps_->write(seq, 3);
