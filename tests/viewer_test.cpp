@@ -122,14 +122,17 @@ void expectShifted(const Rgb& a, const Rgb& b, int dx, int dy) {
 
 TEST_F(ViewerTest, PanShiftsTheViewExactlyInBinaryMode) {
   const fs::path d = dir();
-  view("wait-idle 90000\nscreenshot " + (d / "a.png").string() + "\ndrag 37 -21 3\nwait-idle 90000\nscreenshot " +
-           (d / "b.png").string() + "\nquit\n",
+  // The window's image right after the drag (panels hidden: the view alone) shows the fine tiles
+  // the compositor copies into it directly (compositor.h): it equals the view screenshot after.
+  view("wait-idle 90000\nscreenshot " + (d / "a.png").string() + "\ndrag 37 -21 3\nwait-idle 90000\nscreenshot-window " +
+           (d / "w.png").string() + "\nscreenshot " + (d / "b.png").string() + "\nquit\n",
        {"--size", "320x240", "--preset", "cells/stones_seg_scrop", "--origin", "100,-60"});
-  const Rgb a = readRgb(d / "a.png"), b = readRgb(d / "b.png");
+  const Rgb a = readRgb(d / "a.png"), b = readRgb(d / "b.png"), win = readRgb(d / "w.png");
   const double w = whiteFraction(a);
   EXPECT_GT(w, 0.2);
   EXPECT_LT(w, 0.9);
   expectShifted(a, b, 37, -21);
+  EXPECT_EQ(win.px, b.px);
 }
 
 TEST_F(ViewerTest, ScreenshotEqualsSptRenderInBinaryAndFieldModes) {
