@@ -19,6 +19,9 @@ layout(std430, set = 0, binding = kGuidanceBindingDistance) readonly buffer Dist
 layout(std430, set = 0, binding = kGuidanceBindingOut) writeonly buffer GuidanceOut { Guidance guidance[]; };
 layout(std430, set = 0, binding = kGuidanceBindingT) readonly buffer TransitionT { float transitionT[]; };
 layout(push_constant) uniform Push { GUIDANCE_PUSH_FIELDS(SPT_FIELD) } pc;
+// Whether the pass has a t buffer (GuidancePass made for a transition): a specialization
+// constant, since lavapipe runs both sides of a branch and the t read costs a storage load per lane.
+layout(constant_id = 0) const bool kTransition = true;
 
 Guidance guidancePixel(float f, float l, float sd, float lo, float hi) {
   Guidance g;
@@ -34,7 +37,7 @@ void main() {
   if (p.x >= pc.width || p.y >= pc.height) return;
   uint k = p.x + p.y * pc.width;
   float lo = pc.bandLo, hi = pc.bandHi;
-  if (pc.useT != 0u) {
+  if (kTransition && pc.useT != 0u) {
     float t = transitionT[k];
     vec3 sa = vec3(pc.thresholdA, pc.belowA, pc.aboveA), sb = vec3(pc.thresholdB, pc.belowB, pc.aboveB);
     lo = transitionBlend(pc.bandLo, pc.bandLoB, t, sa, sb);

@@ -30,7 +30,9 @@ StructureTiles::StructureTiles(vk::Context& ctx, TileCache& cache)
       previewReadback_(ctx, size_t(kPreviewStatsSize) * kPreviewStatsSize * sizeof(float), vk::MemoryUse::Readback),
       // First guesses until the timestamps say better: lavapipe ≈ 0.6 µs per PPTBF pixel on 2 cores.
       pptbfMsPerPixel_(ctx.isSoftware() ? 6e-4 : 2e-6),
-      structureMsPerPixel_(ctx.isSoftware() ? 6e-5 : 2e-7) {}
+      structureMsPerPixel_{} {
+  for (double& c : structureMsPerPixel_) c = ctx.isSoftware() ? 6e-5 : 2e-7;
+}
 
 StructureTiles::~StructureTiles() { drain(); }
 
@@ -102,8 +104,12 @@ void StructureTiles::poll() {
       // [0, 1]: the PPTBF bands; [1, 2]: the copies and the structure passes.
       const double a = f.timestamps->elapsedMs(0, 1), b = f.timestamps->elapsedMs(1, 2);
       if (f.pptbfPixels > 0 && a > 0) pptbfMsPerPixel_ = 0.7 * pptbfMsPerPixel_ + 0.3 * (a / double(f.pptbfPixels));
-      if (f.structurePixels > 0 && b > 0)
-        structureMsPerPixel_ = 0.7 * structureMsPerPixel_ + 0.3 * (b / double(f.structurePixels));
+      if (f.structurePixels > 0 && b > 0 && f.structureStages < 8) {
+        double& c = structureMsPerPixel_[f.structureStages];
+        const double m = b / double(f.structurePixels);
+        c = structureMeasured_[f.structureStages] ? 0.7 * c + 0.3 * m : m;
+        structureMeasured_[f.structureStages] = true;
+      }
       freeTimestamps_.push_back(std::move(f.timestamps));
     }
     if (f.done) f.done();
@@ -177,14 +183,23 @@ bool StructureTiles::needsWork(const Tile& t) const {
   return !upToDate(t);
 }
 
-double StructureTiles::structureCost(const Tile& t) const {
-  const double px = double(t.slot->pitch) * t.slot->pitch;
-  return t.key.kind == TileKind::Core ? px * structureMsPerPixel_ * 0.1 : px * structureMsPerPixel_;
+unsigned StructureTiles::structureStages(const Tile& t) const {
+  return t.slot->structure ? t.slot->structure->pending(settings_) : unsigned(structure::StructurePipeline::kThreshold);
 }
 
-void StructureTiles::recordStructure(vk::Sequence& seq, Tile& tile) {
+double StructureTiles::structureCost(const Tile& t) const {
+  const double px = double(t.slot->pitch) * t.slot->pitch;
+  if (t.key.kind == TileKind::Core) return px * structureMsPerPixel_[structure::StructurePipeline::kAll] * 0.1;
+  return px * structureMsPerPixel_[structureStages(t) & 7u];
+}
+
+void StructureTiles::recordStructure(InFlight& f, Tile& tile) {
+  vk::Sequence& seq = f.seq;
   Slot& slot = *tile.slot;
   const structure::StructureSettings s = settings_;
+  // Core tiles (threshold only, a tenth of the cost) are not timed by stage.
+  const unsigned stages = tile.key.kind == TileKind::Core ? kMixedStages : structureStages(tile);
+  f.structureStages = f.structureStages == kNoStages || f.structureStages == stages ? stages : kMixedStages;
   if (slot.threshold) {
     slot.threshold->record(seq, s.threshold);
   } else {
@@ -218,9 +233,9 @@ double StructureTiles::restructure(const std::vector<Tile*>& tiles, double budge
       f.emplace(begin());
       if (f->timestamps) f->timestamps->write(f->seq, 1);
     }
-    recordStructure(f->seq, *t);
+    cost += structureCost(*t);  // before recording: it asks what is pending
+    recordStructure(*f, *t);
     f->structurePixels += int64_t(t->slot->pitch) * t->slot->pitch;
-    cost += structureCost(*t);
     ++t->pendingSequences;
     done.push_back({t->key, t->serial});
   }
@@ -273,9 +288,9 @@ double StructureTiles::advanceTile(Tile& tile, double budgetMs, uint64_t frame) 
   }
   bool structured = false;
   if (tile.rowsSubmitted == tile.rows && threshold_) {
-    recordStructure(f.seq, tile);
+    cost += structureCost(tile);  // before recording: it asks what is pending
+    recordStructure(f, tile);
     f.structurePixels = int64_t(slot.pitch) * slot.pitch;
-    cost += structureCost(tile);
     structured = true;
   }
   const structure::StructureSettings s = settings_;

@@ -84,15 +84,22 @@ class StructureTiles {
 
 
  private:
+  static constexpr unsigned kNoStages = 0x100, kMixedStages = 0x200;
   struct InFlight {
     vk::Sequence seq;
     std::unique_ptr<vk::Timestamps> timestamps;
     int64_t pptbfPixels = 0, structurePixels = 0;
+    // The structure stages (StructurePipeline::Stage bits) every tile of the submission records,
+    // kMixedStages when they differ (its time then updates no estimate).
+    unsigned structureStages = kNoStages;
     std::function<void()> done;
   };
   InFlight begin();
   void submit(InFlight&& f);
-  void recordStructure(vk::Sequence& seq, Tile& tile);
+  // Records the tile's structure passes; notes their stages in `f`.
+  void recordStructure(InFlight& f, Tile& tile);
+  // The stages recordStructure would record for the tile now.
+  unsigned structureStages(const Tile& tile) const;
   void updateSettings();
   double structureCost(const Tile& tile) const;
 
@@ -113,7 +120,11 @@ class StructureTiles {
   std::deque<InFlight> inFlight_;
   std::vector<std::unique_ptr<vk::Timestamps>> freeTimestamps_;
   double pptbfMsPerPixel_;      // measured (exponential average)
-  double structureMsPerPixel_;  // of a Padded tile's structure stage, per padded pixel
+  // Of a Padded tile's structure passes per padded pixel, by the stages recorded (index: the
+  // Stage bits): a χ or ε change re-runs the guidance alone, ≈ 5× cheaper than all three, and
+  // one estimate for both made such a change take 5–6 frames.
+  double structureMsPerPixel_[8];
+  bool structureMeasured_[8] = {};  // the first measurement replaces the guess
 };
 
 }  // namespace spt::viewer

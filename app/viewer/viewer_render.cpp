@@ -98,13 +98,19 @@ void ViewerApp::schedule(ViewPlan& plan) {
   }
   // Cheap first (fields already there, new settings), then the previews, then the fine tiles,
   // then the ring around the view.
+  // The visible fine tiles of a threshold / χ / ε / label change all in one frame, unless the
+  // camera is being dragged: spread over frames of the editing budget, a χ change took 4–6
+  // frames (≈ 3 ms of guidance per padded tile on lavapipe, 18 tiles at 1280×720), each paying
+  // the frame's own ≈ 20 ms (panels, present), and the view showed old and new tiles side by side.
   {
-    std::vector<Tile*> stale;
+    std::vector<Tile*> fine, previews;
     for (const TileKey& k : plan.fineWanted)
-      if (Tile* t = cache_->find(k); t && t->fieldDone()) stale.push_back(t);
+      if (Tile* t = cache_->find(k); t && t->fieldDone()) fine.push_back(t);
     for (const TileKey& k : plan.previewWanted)
-      if (Tile* t = cache_->find(k); t && t->fieldDone()) stale.push_back(t);
-    left -= structure_->restructure(stale, left);
+      if (Tile* t = cache_->find(k); t && t->fieldDone()) previews.push_back(t);
+    const double restructureBudget = dragging_ ? left : std::max(left, ctx_->isSoftware() ? 90.0 : 16.0);
+    left -= structure_->restructure(fine, restructureBudget);
+    if (left > 0) left -= structure_->restructure(previews, left);
   }
   for (const TileKey& k : plan.previewWanted) work(k);
   if (!structure_->statsExact() && left > 0) left -= structure_->advanceStats(left);

@@ -17,7 +17,7 @@ GuidancePass::GuidancePass(vk::Context& ctx, const vk::Buffer& field, const vk::
                            {gpu::kGuidanceBindingDistance, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
                            {gpu::kGuidanceBindingOut, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
                            {gpu::kGuidanceBindingT, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER}}),
-                sizeof(gpu::GuidancePush)) {
+                sizeof(gpu::GuidancePush), {transition ? 1u : 0u}) {
   if (width <= 0 || height <= 0) throw std::invalid_argument("GuidancePass: empty size");
   const VkDeviceSize floats = VkDeviceSize(width) * VkDeviceSize(height) * 4;
   if (field.size() < floats || ell.size() < floats || distance.size() < floats)
