@@ -125,8 +125,12 @@ void Compositor::makeSets(Slot& slot) {
 bool Compositor::prepare(VkCommandBuffer cmd, const TileDraw& d) {
   Slot& s = *d.slot;
   makeSets(s);
-  if (s.displayMode == d.mode && s.displayContent == d.contentVersion && s.displayParams == paramsGeneration_ &&
-      s.displayBgra == bgra_ && s.displayLabels == d.nLabels)
+  // Only the field and texture-preview modes read the params (the field bytes' thresholds, the
+  // preview colours): a new parameter file resets the thresholds, and remaking every binary display
+  // for it cost 18 ms a frame, twice, right after each edit.
+  const bool readsParams = d.mode == kViewModeField || d.mode == kViewModeTexturePreview;
+  if (s.displayMode == d.mode && s.displayContent == d.contentVersion &&
+      (!readsParams || s.displayParams == paramsGeneration_) && s.displayBgra == bgra_ && s.displayLabels == d.nLabels)
     return false;
   TilePush push{s.size, s.pitch, s.pad, d.nLabels, bgra_ ? 1 : 0};
   tilePipeline(d.mode).dispatch(cmd, s.tileSet, &push, vk::groupsFor(uint32_t(s.size), kViewGroupX),
