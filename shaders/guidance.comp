@@ -33,8 +33,9 @@ Guidance guidancePixel(float f, float l, float sd, float lo, float hi) {
 }
 
 void main() {
-  uvec2 p = gl_GlobalInvocationID.xy;
-  if (p.x >= pc.width || p.y >= pc.height) return;
+  // The pixels [x0, x1) × [y0, y1) of the W × H buffers (GuidancePass::setRect).
+  uvec2 p = gl_GlobalInvocationID.xy + uvec2(pc.x0, pc.y0);
+  if (p.x >= pc.x1 || p.y >= pc.y1) return;
   uint k = p.x + p.y * pc.width;
   float lo = pc.bandLo, hi = pc.bandHi;
   if (kTransition && pc.useT != 0u) {

@@ -164,5 +164,26 @@ TEST(StructureGpu, ThresholdJumpFloodGuidanceChain) {
     inBand += g[k].chi == 0.0f;
   }
   EXPECT_NEAR(double(inBand) / double(n), 2 * epsilon, 0.01);
+
+  // A rectangle (the viewer's tile cores): a new χ changes exactly its pixels.
+  const int x0 = 17, y0 = 9, x1 = 131, y1 = 100;
+  guidance.setRect(x0, y0, x1, y1);
+  GuidanceParams second = params;
+  second.chi = 0.3f;
+  ctx.submit([&](vk::Sequence& cmd) { guidance.record(cmd, second); });
+  const std::vector<GuidancePixel> g2 = downloadVector<GuidancePixel>(ctx, guidance.guidance(), n);
+  const Grid<GuidancePixel> ref2 = proceduralGuidance(field, ell, refDistance, second);
+  int inside = 0;
+  for (int j = 0; j < H; ++j)
+    for (int i = 0; i < W; ++i) {
+      const std::size_t k = std::size_t(i) + std::size_t(j) * W;
+      const bool in = i >= x0 && i < x1 && j >= y0 && j < y1;
+      inside += in;
+      ASSERT_EQ(g2[k].chi, in ? ref2.data[k].chi : g[k].chi) << i << "," << j;
+      ASSERT_EQ(g2[k].label, g[k].label) << k;
+    }
+  EXPECT_EQ(inside, (x1 - x0) * (y1 - y0));
+  EXPECT_THROW(guidance.setRect(0, 0, W + 1, H), std::invalid_argument);
+  EXPECT_THROW(guidance.setRect(5, 5, 5, 9), std::invalid_argument);
   test::expectNoValidationErrors();
 }

@@ -52,6 +52,7 @@ std::unique_ptr<Slot> TileCache::makeSlot(TileKind kind) {
       s->label = vk::Buffer(ctx_, px * sizeof(float));
       s->structure =
           std::make_unique<structure::StructurePipeline>(ctx_, s->field, s->label, s->size, s->size, jfa_);
+      s->structure->setGuidanceCoreOnly();  // the display shows the core (a χ change: 0.6× the pixels)
       break;
     case TileKind::Texture:
       s->colour = vk::Buffer(ctx_, px * 16);

@@ -14,6 +14,6 @@ struct JfaStepPush { JFA_STEP_PUSH_FIELDS(SPT_FIELD) };
 struct JfaResolvePush { JFA_RESOLVE_PUSH_FIELDS(SPT_FIELD) };
 struct GuidancePush { GUIDANCE_PUSH_FIELDS(SPT_FIELD) };
 static_assert(sizeof(ThresholdPush) == 36 && sizeof(JfaInitPush) == 8 && sizeof(JfaStepPush) == 16 &&
-              sizeof(JfaResolvePush) == 12 && sizeof(GuidancePush) == 68);
+              sizeof(JfaResolvePush) == 12 && sizeof(GuidancePush) == 84);
 
 }  // namespace spt::structure::gpu

@@ -10,6 +10,8 @@ GuidancePass::GuidancePass(vk::Context& ctx, const vk::Buffer& field, const vk::
                            const vk::Buffer& distance, int width, int height, const vk::Buffer* transition)
     : width_(width),
       height_(height),
+      x1_(width),
+      y1_(height),
       guidance_(ctx, VkDeviceSize(width) * VkDeviceSize(height) * sizeof(GuidancePixel)),
       pipeline_(ctx, "guidance",
                 vk::named({{gpu::kGuidanceBindingField, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
@@ -35,10 +37,20 @@ void GuidancePass::record(VkCommandBuffer cmd, const GuidanceParams& p, const Ba
   const Band b = bandB ? *bandB : p.band;
   const gpu::GuidancePush push{uint32_t(width_), uint32_t(height_), p.nLabels, p.chi,     p.band.lo,
                                p.band.hi,        p.codeRange,        p.codePower, b.lo, b.hi, bandB ? 1u : 0u,
-                               sa.threshold,     sa.below,           sa.above,    sb.threshold, sb.below, sb.above};
-  pipeline_.dispatch(cmd, set_, &push, vk::groupsFor(width_, gpu::kStructureGroup),
-                     vk::groupsFor(height_, gpu::kStructureGroup));
+                               sa.threshold,     sa.below,           sa.above,    sb.threshold, sb.below, sb.above,
+                               uint32_t(x0_),    uint32_t(y0_),      uint32_t(x1_), uint32_t(y1_)};
+  pipeline_.dispatch(cmd, set_, &push, vk::groupsFor(uint32_t(x1_ - x0_), gpu::kStructureGroup),
+                     vk::groupsFor(uint32_t(y1_ - y0_), gpu::kStructureGroup));
   vk::computeBarrier(cmd);
+}
+
+void GuidancePass::setRect(int x0, int y0, int x1, int y1) {
+  if (x0 < 0 || y0 < 0 || x1 > width_ || y1 > height_ || x0 >= x1 || y0 >= y1)
+    throw std::invalid_argument("GuidancePass::setRect: an empty rectangle or one outside the buffers");
+  x0_ = x0;
+  y0_ = y0;
+  x1_ = x1;
+  y1_ = y1;
 }
 
 }  // namespace spt::structure

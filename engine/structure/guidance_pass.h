@@ -23,12 +23,17 @@ class GuidancePass {
   void record(VkCommandBuffer cmd, const GuidanceParams& params, const Band* bandB = nullptr,
               const pptbf::BlendSide& sideA = {}, const pptbf::BlendSide& sideB = {}) const;
 
+  // Computes only the pixels [x0, x1) × [y0, y1) from now on (default: all); the others keep
+  // what they held. The viewer's tiles show their core alone: their pad is the jump flood's.
+  void setRect(int x0, int y0, int x1, int y1);
+
   const vk::Buffer& guidance() const { return guidance_; }
   int width() const { return width_; }
   int height() const { return height_; }
 
  private:
   int width_, height_;
+  int x0_ = 0, y0_ = 0, x1_, y1_;
   bool hasT_ = false;
   vk::Buffer guidance_;
   vk::ComputePipeline pipeline_;

@@ -140,6 +140,9 @@ class StructurePipeline {
   // Records every pass regardless of what changed.
   unsigned recordAll(vk::Sequence& seq, const StructureSettings& settings);
   void invalidate() { state_.invalidate(); }
+  // The guidance of the core alone from now on (its pad keeps what it held): for outputs that
+  // show the core only (the viewer's tiles; the pad is there for the jump flood).
+  void setGuidanceCoreOnly() { guidance_.setRect(pad_, pad_, pad_ + width_, pad_ + height_); }
   // What record(settings) would record now.
   unsigned pending(const StructureSettings& settings) const;
 

@@ -38,6 +38,7 @@ SPT_CONST(int, kGuidanceBindingT, 4)         // storage: float t[W·H] of a tran
 #define GUIDANCE_PUSH_FIELDS(F) \
     F(uint, width) F(uint, height) F(int, nLabels) F(float, chi) F(float, bandLo) F(float, bandHi) \
     F(float, codeRange) F(float, codePower) F(float, bandLoB) F(float, bandHiB) F(uint, useT) \
-    F(float, thresholdA) F(float, belowA) F(float, aboveA) F(float, thresholdB) F(float, belowB) F(float, aboveB)
+    F(float, thresholdA) F(float, belowA) F(float, aboveA) F(float, thresholdB) F(float, belowB) F(float, aboveB) \
+    F(uint, x0) F(uint, y0) F(uint, x1) F(uint, y1)
 
 #endif
