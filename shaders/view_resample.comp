@@ -6,7 +6,8 @@
 #include "view_interface.h"
 
 layout(local_size_x = 32, local_size_y = 8) in;
-layout(std430, set = 0, binding = 0) readonly buffer Display { uint display[]; };
+// A texel buffer: on lavapipe a storage-buffer load is a loop over the lanes, a texel fetch one gather.
+layout(set = 0, binding = 0) uniform usamplerBuffer display;
 layout(std430, set = 0, binding = 1) writeonly buffer View { uint view[]; };
 layout(push_constant) uniform Push { VIEW_RESAMPLE_PUSH_FIELDS(SPT_FIELD) } pc;
 
@@ -16,5 +17,5 @@ void main() {
   int i = int(floor(pc.ax + float(s.x) * pc.b + 0.5));
   int j = int(floor(pc.ay + float(pc.viewHeight - 1 - s.y) * pc.b + 0.5));
   if (i < 0 || j < 0 || i >= pc.size || j >= pc.size) return;
-  view[uint(s.x) + uint(s.y) * uint(pc.viewWidth)] = display[uint(i) + uint(pc.size - 1 - j) * uint(pc.size)];
+  view[uint(s.x) + uint(s.y) * uint(pc.viewWidth)] = texelFetch(display, i + (pc.size - 1 - j) * pc.size).x;
 }

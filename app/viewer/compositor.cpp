@@ -36,7 +36,8 @@ Compositor::Compositor(vk::Context& ctx)
     : ctx_(ctx),
       tilePipelines_(kViewModeCount),
       resample_(ctx, "view_resample",
-                vk::named({{kResampleBindingDisplay, kSB}, {kResampleBindingView, kSB}}),
+                vk::named({{kResampleBindingDisplay, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER},
+                           {kResampleBindingView, kSB}}),
                 uint32_t(sizeof(ResamplePush))),
       params_(ctx, sizeof(ParamsBlock)),
       dummy_(ctx, 256) {

@@ -58,7 +58,9 @@ std::unique_ptr<Slot> TileCache::makeSlot(TileKind kind) {
       s->colour = vk::Buffer(ctx_, px * 16);
       break;
   }
-  s->display = vk::Buffer(ctx_, size_t(s->size) * s->size * 4);
+  // Also a texel buffer: view_resample.comp fetches it (one vector gather per fetch on lavapipe).
+  s->display = vk::Buffer(ctx_, size_t(s->size) * s->size * 4, vk::MemoryUse::Device,
+                          VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
   s->bytes = slotBytes(kind, pad_);
   return s;
 }
