@@ -328,8 +328,18 @@ void ViewerApp::frame() {
     return StructureTiles::showable(t);
   };
   ViewPlan plan = planView(in, *cache_, frame_, complete, showable);
-  schedule(plan);
-  render(plan);
+  // While nobody waits for a change (no edit pending, no interaction, no screenshot), this frame's
+  // tile work is submitted right after its draw instead of before it: the device (one queue; on
+  // lavapipe the same CPU cores) then runs it while the frame presents and the next one is
+  // prepared, where it had idled ≈ 25 % of a texture first view. A change keeps the order
+  // (work, then draw) so that its frame shows it at once.
+  const bool ahead = !interacting_ && events_.empty() && screenshotPaths_.empty() && windowShotPaths_.empty();
+  if (ahead) {
+    render(plan, [&] { schedule(plan); });
+  } else {
+    schedule(plan);
+    render(plan);
+  }
   structure_->poll();  // what finished before this frame's draw counts for this frame
 
   // Completeness, coverage, latencies, stats.

@@ -156,7 +156,7 @@ class ViewerApp {
   void handleInput();
   void handleResize();
   void schedule(ViewPlan& plan);
-  void render(ViewPlan& plan);
+  void render(ViewPlan& plan, const std::function<void()>& afterSubmit = {});
   void applyParams(const pptbf::Params& p, bool edited);
   void markEvent(const std::string& name, bool withPreview);
   void updateEvents(bool complete, bool covered);

@@ -133,11 +133,12 @@ void ViewerApp::schedule(ViewPlan& plan) {
   }
 }
 
-void ViewerApp::render(ViewPlan& plan) {
+void ViewerApp::render(ViewPlan& plan, const std::function<void()>& afterSubmit) {
   uint32_t image = 0;
   if (!swapchain_->acquire(image)) {
     ImGui::Render();
     swapchainStale_ = true;
+    if (afterSubmit) afterSubmit();
     return;
   }
   ViewParams vp;
@@ -213,6 +214,7 @@ void ViewerApp::render(ViewPlan& plan) {
   frameTimestamps_->write(seq, 4);
   const double tSubmit = nowMs();
   seq.submit();
+  if (afterSubmit) afterSubmit();
   seq.wait();
   waitMs_ = nowMs() - tSubmit;
   if (frameTimestamps_->supported())
