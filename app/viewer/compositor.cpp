@@ -127,8 +127,8 @@ bool Compositor::prepare(VkCommandBuffer cmd, const TileDraw& d) {
   Slot& s = *d.slot;
   makeSets(s);
   // Only the field and texture-preview modes read the params (the field bytes' thresholds, the
-  // preview colours): a new parameter file resets the thresholds, and remaking every binary display
-  // for it cost 18 ms a frame, twice, right after each edit.
+  // preview colours): a new parameter file resets the thresholds, which remade every binary
+  // display (18 ms at 1280×720) for nothing right after each edit.
   const bool readsParams = d.mode == kViewModeField || d.mode == kViewModeTexturePreview;
   if (s.displayMode == d.mode && s.displayContent == d.contentVersion &&
       (!readsParams || s.displayParams == paramsGeneration_) && s.displayBgra == bgra_ && s.displayLabels == d.nLabels)
