@@ -306,6 +306,51 @@ TEST_F(ViewerTest, ThresholdMovesTheCoverageAsSptRenderDoes) {
   }
 }
 
+// An edit's first frame shows its previews (view_planner.h): the new parameters at 1/8 of the
+// resolution over the whole view, drawn in that frame (the fine tiles come after its draw). Each
+// screen pixel shows the nearest pixel of the 8× coarser lattice; the preview's threshold is the
+// preview statistics window's (structure_tiles.h), so a few pixels near edges may differ from
+// spt render, which thresholds with the exact window.
+TEST_F(ViewerTest, AnEditsFirstFrameShowsItsPreviewOverTheWholeView) {
+  const fs::path d = dir();
+  const int W = 320, H = 240, ox = 104, oy = -64;  // the origin on the preview lattice (8 world units)
+  // (wait-frames: past the first frames, where a swapchain re-creation can skip a draw and so
+  // move the screenshot to the next frame.)
+  view("wait-idle 90000\nwait-frames 3\nset jittering 0.15\nscreenshot " + (d / "preview.png").string() +
+           "\nwait-idle 90000\nscreenshot " + (d / "fine.png").string() + "\nquit\n",
+       {"--size", std::to_string(W) + "x" + std::to_string(H), "--preset", "cells/stones_seg_scrop", "--origin",
+        std::to_string(ox) + "," + std::to_string(oy)});
+  pptbf::Params p = pptbf::parseParams(
+      io::readTextFile(fs::path(SPT_SOURCE_DIR) / "presets/cells/stones_seg_scrop_pptbf_params.txt"), "stones");
+  p.p[1] = 0.15f;  // jittering
+  const fs::path params = d / "edited.txt";
+  std::ofstream(params) << p.toText();
+  // The coarse lattice around the view: lattice point k at world 8k.
+  const int kx0 = ox / 8 - 1, ky0 = oy / 8 - 1, Wr = W / 8 + 3, Hr = H / 8 + 3;
+  const CliResult r = runSpt({"render", "--params", params.string(), "--size", std::to_string(Wr) + "x" + std::to_string(Hr),
+                              "--origin", std::to_string(8 * kx0) + "," + std::to_string(8 * ky0), "--scale", "8",
+                              "--binary", (d / "coarse.png").string()});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const Rgb preview = readRgb(d / "preview.png"), fine = readRgb(d / "fine.png"), coarse = readRgb(d / "coarse.png");
+  ASSERT_EQ(preview.width, W);
+  ASSERT_EQ(preview.height, H);
+  size_t differ = 0, differFine = 0;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const double wx = ox + x, wy = oy + (H - 1 - y);  // screen row 0 is the top
+      const int i = int(std::floor(wx / 8 + 0.5)) - kx0, j = int(std::floor(wy / 8 + 0.5)) - ky0;
+      differ += preview.at(x, y, 0) != coarse.at(i, Hr - 1 - j, 0);
+      differFine += preview.at(x, y, 0) != fine.at(x, y, 0);
+    }
+  const double n = double(W) * H;
+  EXPECT_LT(differ / n, 0.02) << "the preview is not the edited parameters' coarse render";
+  // It is the preview, not the fine view (which the other tests check against spt render).
+  EXPECT_GT(differFine / n, 0.01);
+  const double w = whiteFraction(preview);
+  EXPECT_GT(w, 0.1);
+  EXPECT_LT(w, 0.95);
+}
+
 // Resize, then minimize and restore under a window manager (support/window_manager.h: without
 // one, X11 has no minimized state and glfwIconifyWindow does nothing).
 TEST_F(ViewerTest, ResizeMinimizeRestoreKeepTheView) {

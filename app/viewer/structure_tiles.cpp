@@ -166,9 +166,16 @@ double StructureTiles::advanceStats(double budgetMs, bool previewOnly) {
   return cost + rows * w.width * pptbfMsPerPixel_;
 }
 
+void StructureTiles::waitPreviewThreshold() {
+  while (!threshold_ && previewSubmitted_ && !inFlight_.empty()) {
+    inFlight_.front().seq.wait();
+    poll();
+  }
+}
+
 bool StructureTiles::upToDate(const Tile& t) const {
   if (!threshold_ || !t.structured) return false;
-  if (t.key.kind == TileKind::Core) return t.settings.threshold == settings_.threshold;
+  if (isCoreLike(t.key.kind)) return t.settings.threshold == settings_.threshold;
   return t.settings == settings_;
 }
 
@@ -189,7 +196,7 @@ unsigned StructureTiles::structureStages(const Tile& t) const {
 
 double StructureTiles::structureCost(const Tile& t) const {
   const double px = double(t.slot->pitch) * t.slot->pitch;
-  if (t.key.kind == TileKind::Core) return px * structureMsPerPixel_[structure::StructurePipeline::kAll] * 0.1;
+  if (isCoreLike(t.key.kind)) return px * structureMsPerPixel_[structure::StructurePipeline::kAll] * 0.1;
   return px * structureMsPerPixel_[structureStages(t) & 7u];
 }
 
@@ -198,7 +205,7 @@ void StructureTiles::recordStructure(InFlight& f, Tile& tile) {
   Slot& slot = *tile.slot;
   const structure::StructureSettings s = settings_;
   // Core tiles (threshold only, a tenth of the cost) are not timed by stage.
-  const unsigned stages = tile.key.kind == TileKind::Core ? kMixedStages : structureStages(tile);
+  const unsigned stages = isCoreLike(tile.key.kind) ? kMixedStages : structureStages(tile);
   f.structureStages = f.structureStages == kNoStages || f.structureStages == stages ? stages : kMixedStages;
   if (slot.threshold) {
     slot.threshold->record(seq, s.threshold);
@@ -249,6 +256,65 @@ double StructureTiles::restructure(const std::vector<Tile*>& tiles, double budge
       t->structurePending = false;
       t->structured = true;
       t->settings = s;
+    }
+  };
+  submit(std::move(*f));
+  return cost;
+}
+
+double StructureTiles::recordWhole(const std::vector<Tile*>& tiles, uint64_t frame, double budgetMs) {
+  std::optional<InFlight> f;
+  double cost = 0;
+  struct Done {
+    TileKey key;
+    uint64_t serial;
+    int rows;
+    bool structured;
+  };
+  std::vector<Done> done;
+  for (Tile* tp : tiles) {
+    if (cost >= budgetMs) break;
+    Tile& tile = *tp;
+    if (tile.key.generation != generation_ || tile.rowsSubmitted > 0 || !needsWork(tile)) continue;
+    if (!tile.slot && !cache_.assignSlot(tile, frame)) continue;
+    if (!f) f.emplace(begin());
+    else vk::beforeTransferWrite(f->seq);  // the previous tile's reads of the pass's buffers
+    Slot& slot = *tile.slot;
+    const pptbf::Window w = tileWindow(tile.key, slot.pad);
+    tile.rows = w.height;
+    pass_->record(f->seq, w);
+    const size_t bytes = size_t(w.width) * w.height * sizeof(float);
+    vk::recordCopy(f->seq, pass_->field(), slot.field, bytes);
+    if (slot.label.valid()) vk::recordCopy(f->seq, pass_->label(), slot.label, bytes);
+    vk::transferBarrier(f->seq);
+    cost += double(w.width) * w.height * pptbfMsPerPixel_;
+    tile.rowsSubmitted = tile.rows;
+    tile.structured = false;
+    if (slot.structure) slot.structure->invalidate();
+    const bool structured = threshold_ != nullptr;
+    if (structured) {
+      cost += structureCost(tile);
+      recordStructure(*f, tile);
+    }
+    ++tile.pendingSequences;
+    tile.lastUsedFrame = std::max(tile.lastUsedFrame, frame);
+    done.push_back({tile.key, tile.serial, tile.rows, structured});
+  }
+  if (!f) return 0;
+  if (f->timestamps) f->timestamps->write(f->seq, 1);
+  f->structureStages = kMixedStages;
+  const structure::StructureSettings s = settings_;
+  f->done = [this, done, s] {
+    for (const Done& d : done) {
+      Tile* t = cache_.find(d.key);
+      if (!t || t->serial != d.serial) continue;
+      --t->pendingSequences;
+      t->rowsDone = std::max(t->rowsDone, d.rows);
+      if (d.structured) {
+        t->structurePending = false;
+        t->structured = true;
+        t->settings = s;
+      }
     }
   };
   submit(std::move(*f));

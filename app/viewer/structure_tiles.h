@@ -62,9 +62,17 @@ class StructureTiles {
   // Records and submits up to `budgetMs` of the statistics windows (the preview one first, in one
   // small submission; then the exact one unless `previewOnly`); returns the estimated ms.
   double advanceStats(double budgetMs, bool previewOnly = false);
+  // Waits until the preview threshold submitted by advanceStats exists (its 100² window and what
+  // was queued before it), so that tiles recorded next get their binary in the same submission.
+  void waitPreviewThreshold();
   // Records and submits up to `budgetMs` of `tile`'s work (its PPTBF bands, then its structure;
   // or only its structure when the settings changed). The tile must be of the current generation.
   double advanceTile(Tile& tile, double budgetMs, uint64_t frame);
+  // Records the whole of every tile that needs its field (field and binary) in ONE submission, as
+  // previews want: on lavapipe a small tile's own submission, barriers and copies cost about as
+  // much as its pixels. Their times update no per-pixel estimate (coarse tiles cost more per
+  // pixel than the fine ones the estimates are for). Returns the estimated ms.
+  double recordWhole(const std::vector<Tile*>& tiles, uint64_t frame, double budgetMs = 1e300);
   // Re-runs the passes after the field (new threshold, χ, ε, labels) of tiles whose field is done,
   // as many as fit `budgetMs`, in ONE submission; returns the estimated ms.
   double restructure(const std::vector<Tile*>& tiles, double budgetMs);
@@ -74,6 +82,11 @@ class StructureTiles {
   bool upToDate(const Tile& tile) const;
   // Whether it has anything to show (structured once, possibly with older settings).
   static bool showable(const Tile& tile) { return tile.structured; }
+  // What a draw submitted now shows: structured, or its structure recorded in a submission already
+  // made (the same queue runs it before the draw, and the draw's barrier makes it visible).
+  static bool drawable(const Tile& tile) {
+    return tile.structured || (tile.structurePending && tile.rows > 0 && tile.rowsSubmitted == tile.rows);
+  }
   bool needsWork(const Tile& tile) const;
 
   int inFlight() const { return int(inFlight_.size()); }

@@ -10,6 +10,9 @@ int tileSize(TileKind kind) {
     case TileKind::Core: return 128;     // small: little waste at the view's edges (no padding to amortize)
     case TileKind::Padded: return 256;   // large: the padding costs (256 + 2·38)² / 256² = 1.68× the core
     case TileKind::Texture: return 256;  // one synthesis per tile (in parts): small windows pay the levels' padding
+    // Small: a preview is wanted at once after an edit, and tiles of 128² (1024² screen pixels)
+    // made a 1280×720 view compute ≈ 98 k preview pixels where it shows ≈ 14 k.
+    case TileKind::Preview: return 32;
   }
   return 128;
 }
@@ -25,7 +28,8 @@ TileCache::~TileCache() {
 size_t TileCache::slotBytes(TileKind kind, int pad) {
   const size_t t = size_t(tileSize(kind));
   switch (kind) {
-    case TileKind::Core: return t * t * (4 + 4 + 4);  // field, binary, display
+    case TileKind::Core:
+    case TileKind::Preview: return t * t * (4 + 4 + 4);  // field, binary, display
     case TileKind::Padded: {
       const size_t p = t + 2 * size_t(pad);
       return p * p * (4 + 4 + 4 + 8 + 4 + 16) + t * t * 4;  // field, ℓ, binary, 2 seed words, distance, guidance; display
@@ -44,6 +48,7 @@ std::unique_ptr<Slot> TileCache::makeSlot(TileKind kind) {
   const size_t px = size_t(s->pitch) * size_t(s->pitch);
   switch (kind) {
     case TileKind::Core:
+    case TileKind::Preview:
       s->field = vk::Buffer(ctx_, px * sizeof(float));
       s->threshold = std::make_unique<structure::ThresholdPass>(ctx_, s->field, s->size, s->size);
       break;

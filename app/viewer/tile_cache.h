@@ -25,10 +25,12 @@
 namespace spt::viewer {
 
 enum class TileKind : uint8_t {
-  Core,     // the PPTBF of the tile alone + its binary (field, binary modes; previews)
+  Core,     // the PPTBF of the tile alone + its binary (field, binary modes)
   Padded,   // the PPTBF of the tile grown by the jump-flood padding + the whole structure stage
   Texture,  // a window synthesized by the Synthesizer (texture mode)
+  Preview,  // a small Core tile at a coarser level: the magnified preview under missing fine tiles
 };
+inline bool isCoreLike(TileKind kind) { return kind == TileKind::Core || kind == TileKind::Preview; }
 int tileSize(TileKind kind);  // core pixels per side
 
 struct TileKey {

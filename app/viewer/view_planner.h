@@ -3,7 +3,7 @@
 //
 // Fine tiles: the mode's kind at the camera's level (texture: the synthesis scale), every one the
 // view touches, nearest to the view's centre first. Where a fine tile of the current generation
-// has nothing to show yet, the frame draws the best preview it has, magnified: a Core tile
+// has nothing to show yet, the frame draws the best preview it has, magnified: a Preview tile
 // kPreviewLevels coarser (current generation), else an older generation of the fine tile or of the
 // preview. Previews are drawn first, then (after a barrier) the fine tiles.
 #include <cstdint>
@@ -16,7 +16,7 @@
 
 namespace spt::viewer {
 
-inline constexpr int kPreviewLevels = 3;  // previews are 8× coarser: a 128² Core tile covers 1024² screen pixels
+inline constexpr int kPreviewLevels = 3;  // previews are 8× coarser: a 32² Preview tile covers 256² screen pixels
 
 struct PlanInputs {
   ViewCamera camera;

@@ -34,7 +34,7 @@ ViewPlan planView(const PlanInputs& in, TileCache& cache, uint64_t frame, Comple
   const uint64_t gen = texture ? in.textureGeneration : in.structureGeneration;
   const TileGeometry g = geometryOf(kind, level, in.textureScale);
   const int previewLevel = std::clamp(cam.level(), -3, 6) + kPreviewLevels;
-  const TileGeometry pg = geometryOf(TileKind::Core, previewLevel, 1.0);
+  const TileGeometry pg = geometryOf(TileKind::Preview, previewLevel, 1.0);
   const int fineMode = shaderMode(in.mode);
   const int previewMode = in.mode == ViewMode::Field ? gpu::kViewModeField
                           : texture                  ? gpu::kViewModeTexturePreview
@@ -76,12 +76,13 @@ ViewPlan planView(const PlanInputs& in, TileCache& cache, uint64_t frame, Comple
   };
   auto addPreviewsFor = [&](const glm::ivec4& rect, double wx0, double wy0, double wx1, double wy1, bool allowOld,
                             bool& covered) {
+    // The previews under the part of the fine tile inside the view (not under its overhang).
     int64_t px0, px1, py0, py1;
-    tileRange(wx0, wx1, pg, px0, px1);
-    tileRange(wy0, wy1, pg, py0, py1);
+    tileRange(std::max(wx0, x0), std::min(wx1, x1), pg, px0, px1);
+    tileRange(std::max(wy0, y0), std::min(wy1, y1), pg, py0, py1);
     for (int64_t py = py0; py <= py1; ++py)
       for (int64_t px = px0; px <= px1; ++px) {
-        const TileKey pk{TileKind::Core, previewLevel, px, py, in.structureGeneration};
+        const TileKey pk{TileKind::Preview, previewLevel, px, py, in.structureGeneration};
         Tile* p = cache.find(pk);
         if (!p || !showable(*p)) {
           if (!allowOld) {
@@ -93,7 +94,12 @@ ViewPlan planView(const PlanInputs& in, TileCache& cache, uint64_t frame, Comple
         }
         if (p && p->slot) {
           p->lastUsedFrame = frame;
-          plan.previews.push_back(push(*p, pg, previewMode, rect));
+          // Clipped to the preview's own rectangle too: a resample runs over its whole clip, and a
+          // fine position overlaps a few previews.
+          const glm::ivec4 pr = tileScreenRect(cam, pg.wx(px), pg.wy(py), pg.scale, pg.size);
+          const glm::ivec4 clip{std::max(rect.x, pr.x), std::max(rect.y, pr.y), std::min(rect.z, pr.z),
+                                std::min(rect.w, pr.w)};
+          if (clip.z > clip.x && clip.w > clip.y) plan.previews.push_back(push(*p, pg, previewMode, clip));
           covered = true;
         }
       }
@@ -141,7 +147,7 @@ ViewPlan planView(const PlanInputs& in, TileCache& cache, uint64_t frame, Comple
     tileRange(y0, y1, pg, py0, py1);
     for (int64_t py = py0 - 1; py <= py1 + 1; ++py)
       for (int64_t px = px0 - 1; px <= px1 + 1; ++px)
-        plan.prefetch.push_back({TileKind::Core, previewLevel, px, py, in.structureGeneration});
+        plan.prefetch.push_back({TileKind::Preview, previewLevel, px, py, in.structureGeneration});
   }
   return plan;
 }

@@ -325,7 +325,7 @@ void ViewerApp::frame() {
   };
   auto showable = [&](const Tile& t) {
     if (t.key.kind == TileKind::Texture) return t.textureDone;
-    return StructureTiles::showable(t);
+    return StructureTiles::drawable(t);
   };
   ViewPlan plan = planView(in, *cache_, frame_, complete, showable);
   // While nobody waits for a change (no edit pending, no interaction, no screenshot), this frame's
@@ -336,8 +336,18 @@ void ViewerApp::frame() {
   const bool ahead = !interacting_ && events_.empty() && screenshotPaths_.empty() && windowShotPaths_.empty();
   if (ahead) {
     render(plan, [&] { schedule(plan); });
+  } else if (!dragging_ && !plan.previewWanted.empty() && plan.fine.empty()) {
+    // A new generation with nothing of it on screen (an edit, the first view): its previews alone
+    // (a 32² tile each, about the view's pixels at 1/8 resolution), with the preview threshold,
+    // then the draw that shows them; the rest of the frame's work after the draw.
+    schedulePreviews(plan);
+    plan = planView(in, *cache_, frame_, complete, showable);
+    render(plan, [&] { schedule(plan); });
   } else {
     schedule(plan);
+    // Planned again: what the work just submitted completes (previews of an edit, the new
+    // generation's tiles) is drawn by this frame, not the next (one frame less per change).
+    plan = planView(in, *cache_, frame_, complete, showable);
     render(plan);
   }
   structure_->poll();  // what finished before this frame's draw counts for this frame

@@ -156,6 +156,7 @@ class ViewerApp {
   void handleInput();
   void handleResize();
   void schedule(ViewPlan& plan);
+  double schedulePreviews(const ViewPlan& plan);
   void render(ViewPlan& plan, const std::function<void()>& afterSubmit = {});
   void applyParams(const pptbf::Params& p, bool edited);
   void markEvent(const std::string& name, bool withPreview);

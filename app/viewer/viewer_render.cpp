@@ -112,7 +112,16 @@ void ViewerApp::schedule(ViewPlan& plan) {
     left -= structure_->restructure(fine, restructureBudget);
     if (left > 0) left -= structure_->restructure(previews, left);
   }
-  for (const TileKey& k : plan.previewWanted) work(k);
+  {
+    std::vector<Tile*> previews;
+    for (const TileKey& k : plan.previewWanted) {
+      Tile& t = cache_->get(k);
+      t.lastUsedFrame = frame_;
+      previews.push_back(&t);
+    }
+    if (left > 0) left -= structure_->recordWhole(previews, frame_, left);
+    for (Tile* t : previews) work(t->key);  // the binary of those whose field came earlier
+  }
   if (!structure_->statsExact() && left > 0) left -= structure_->advanceStats(left);
   for (const TileKey& k : plan.fineWanted) work(k);
   bool allSubmitted = true;
@@ -133,13 +142,31 @@ void ViewerApp::schedule(ViewPlan& plan) {
   }
 }
 
+double ViewerApp::schedulePreviews(const ViewPlan& plan) {
+  double cost = 0;
+  if (!structure_->statsReady()) cost += structure_->advanceStats(budgetMs(), true);
+  structure_->waitPreviewThreshold();
+  std::vector<Tile*> tiles;
+  for (const TileKey& k : plan.previewWanted) {
+    Tile& t = cache_->get(k);
+    t.lastUsedFrame = frame_;
+    tiles.push_back(&t);
+  }
+  return cost + structure_->recordWhole(tiles, frame_);
+}
+
 void ViewerApp::render(ViewPlan& plan, const std::function<void()>& afterSubmit) {
   uint32_t image = 0;
-  if (!swapchain_->acquire(image)) {
-    ImGui::Render();
+  const bool haveImage = swapchain_->acquire(image);
+  if (!haveImage) {
     swapchainStale_ = true;
-    if (afterSubmit) afterSubmit();
-    return;
+    // A view screenshot does not need the window's image: it is still taken this frame, so that
+    // what it shows does not depend on the window system (the work after this draw would be in it).
+    if (screenshotPaths_.empty()) {
+      ImGui::Render();
+      if (afterSubmit) afterSubmit();
+      return;
+    }
   }
   ViewParams vp;
   if (const auto* th = structure_->threshold()) vp.fieldThreshold = fieldThresholds(th->stats());
@@ -201,16 +228,21 @@ void ViewerApp::render(ViewPlan& plan, const std::function<void()>& afterSubmit)
   haveLastDraws_ = true;
   frameTimestamps_->write(seq, 2);
   if (shot) compositor_->copyToReadback(seq);
-  compositor_->copyToImage(seq, swapchain_->image(image));
-  frameTimestamps_->write(seq, 3);
-  VkRenderPassBeginInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
-  rp.renderPass = swapchain_->renderPass();
-  rp.framebuffer = swapchain_->framebuffer(image);
-  rp.renderArea.extent = swapchain_->extent();
-  vkCmdBeginRenderPass(seq, &rp, VK_SUBPASS_CONTENTS_INLINE);
-  imgui_->render(seq);
-  vkCmdEndRenderPass(seq);
-  if (windowShot) compositor_->copyImageToReadback(seq, swapchain_->image(image));
+  if (haveImage) {
+    compositor_->copyToImage(seq, swapchain_->image(image));
+    frameTimestamps_->write(seq, 3);
+    VkRenderPassBeginInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+    rp.renderPass = swapchain_->renderPass();
+    rp.framebuffer = swapchain_->framebuffer(image);
+    rp.renderArea.extent = swapchain_->extent();
+    vkCmdBeginRenderPass(seq, &rp, VK_SUBPASS_CONTENTS_INLINE);
+    imgui_->render(seq);
+    vkCmdEndRenderPass(seq);
+    if (windowShot) compositor_->copyImageToReadback(seq, swapchain_->image(image));
+  } else {
+    ImGui::Render();
+    frameTimestamps_->write(seq, 3);
+  }
   frameTimestamps_->write(seq, 4);
   const double tSubmit = nowMs();
   seq.submit();
@@ -237,7 +269,7 @@ void ViewerApp::render(ViewPlan& plan, const std::function<void()>& afterSubmit)
     (shot ? screenshotPaths_ : windowShotPaths_).clear();
   }
   const double tPresent = nowMs();
-  if (!swapchain_->present(image)) swapchainStale_ = true;
+  if (haveImage && !swapchain_->present(image)) swapchainStale_ = true;
   presentMs_ = nowMs() - tPresent;
 }
 
