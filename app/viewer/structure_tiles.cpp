@@ -30,6 +30,7 @@ StructureTiles::StructureTiles(vk::Context& ctx, TileCache& cache)
       previewReadback_(ctx, size_t(kPreviewStatsSize) * kPreviewStatsSize * sizeof(float), vk::MemoryUse::Readback),
       // First guesses until the timestamps say better: lavapipe ≈ 0.6 µs per PPTBF pixel on 2 cores.
       pptbfMsPerPixel_(ctx.isSoftware() ? 6e-4 : 2e-6),
+      previewMsPerTile_(ctx.isSoftware() ? 3.0 : 0.05),
       structureMsPerPixel_{} {
   for (double& c : structureMsPerPixel_) c = ctx.isSoftware() ? 6e-5 : 2e-7;
 }
@@ -109,6 +110,11 @@ void StructureTiles::poll() {
         const double m = b / double(f.structurePixels);
         c = structureMeasured_[f.structureStages] ? 0.7 * c + 0.3 * m : m;
         structureMeasured_[f.structureStages] = true;
+      }
+      if (f.previewTiles > 0) {
+        const double m = f.timestamps->elapsedMs(0, 2) / f.previewTiles;
+        if (m > 0) previewMsPerTile_ = previewMeasured_ ? 0.7 * previewMsPerTile_ + 0.3 * m : m;
+        previewMeasured_ = true;
       }
       freeTimestamps_.push_back(std::move(f.timestamps));
     }
@@ -287,13 +293,15 @@ double StructureTiles::recordWhole(const std::vector<Tile*>& tiles, uint64_t fra
     vk::recordCopy(f->seq, pass_->field(), slot.field, bytes);
     if (slot.label.valid()) vk::recordCopy(f->seq, pass_->label(), slot.label, bytes);
     vk::transferBarrier(f->seq);
-    cost += double(w.width) * w.height * pptbfMsPerPixel_;
+    const bool preview = tile.key.kind == TileKind::Preview;
+    cost += preview ? previewMsPerTile_ : double(w.width) * w.height * pptbfMsPerPixel_;
+    f->previewTiles += preview ? 1 : 0;
     tile.rowsSubmitted = tile.rows;
     tile.structured = false;
     if (slot.structure) slot.structure->invalidate();
     const bool structured = threshold_ != nullptr;
     if (structured) {
-      cost += structureCost(tile);
+      if (!preview) cost += structureCost(tile);
       recordStructure(*f, tile);
     }
     ++tile.pendingSequences;

@@ -102,6 +102,7 @@ class StructureTiles {
     vk::Sequence seq;
     std::unique_ptr<vk::Timestamps> timestamps;
     int64_t pptbfPixels = 0, structurePixels = 0;
+    int previewTiles = 0;  // recordWhole: the Preview tiles of the submission (timed as a whole)
     // The structure stages (StructurePipeline::Stage bits) every tile of the submission records,
     // kMixedStages when they differ (its time then updates no estimate).
     unsigned structureStages = kNoStages;
@@ -133,6 +134,11 @@ class StructureTiles {
   std::deque<InFlight> inFlight_;
   std::vector<std::unique_ptr<vk::Timestamps>> freeTimestamps_;
   double pptbfMsPerPixel_;      // measured (exponential average)
+  // A whole Preview tile (field and binary) in a recordWhole submission: coarse pixels cost ≈ 4×
+  // fine ones (few per point-set key: evaluated in place) and a small tile's fixed commands as much
+  // again, so the per-pixel estimate would let prefetched previews overrun their budget 4-6×.
+  double previewMsPerTile_;
+  bool previewMeasured_ = false;
   // Of a Padded tile's structure passes per padded pixel, by the stages recorded (index: the
   // Stage bits): a χ or ε change re-runs the guidance alone, ≈ 5× cheaper than all three, and
   // one estimate for both made such a change take 5–6 frames.

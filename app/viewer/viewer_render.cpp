@@ -84,6 +84,10 @@ void ViewerApp::schedule(ViewPlan& plan) {
     }
     Tile& t = cache_->get(key);
     t.lastUsedFrame = frame_;
+    if (key.kind == TileKind::Preview && t.rowsSubmitted == 0) {
+      if (left > 0) left -= structure_->recordWhole({&t}, frame_, left);
+      return;
+    }
     while (left > 0.5 && structure_->needsWork(t)) {
       const double c = structure_->advanceTile(t, left, frame_);
       if (c <= 0) break;
@@ -138,7 +142,17 @@ void ViewerApp::schedule(ViewPlan& plan) {
   // queue on a CPU device): then only a little per frame.
   if (allSubmitted) {
     left = std::min(left, interacting_ ? 4.0 : 25.0);
-    for (const TileKey& k : plan.prefetch) work(k);
+    std::vector<Tile*> previews;  // after the fine ring, in one submission
+    for (const TileKey& k : plan.prefetch) {
+      if (k.kind != TileKind::Preview) {
+        work(k);
+        continue;
+      }
+      Tile& t = cache_->get(k);
+      t.lastUsedFrame = frame_;
+      previews.push_back(&t);
+    }
+    if (left > 0) left -= structure_->recordWhole(previews, frame_, left);
   }
 }
 
