@@ -404,8 +404,7 @@ void ViewerApp::markEvent(const std::string& name, bool withPreview) {
   lastInteractionMs_ = nowMs();  // short frames while the change comes in (its preview first)
 }
 
-void ViewerApp::updateEvents(bool complete, bool covered) {
-  const double now = nowMs();
+void ViewerApp::updateEvents(bool complete, bool covered, double now) {  // now: when the frame was shown
   for (auto it = events_.begin(); it != events_.end();) {
     if (it->preview && covered) {
       if (stats_) stats_->event(it->name + ":preview", now - it->startMs);

@@ -342,7 +342,14 @@ void ViewerApp::frame() {
     // then the draw that shows them; the rest of the frame's work after the draw.
     schedulePreviews(plan);
     plan = planView(in, *cache_, frame_, complete, showable);
-    render(plan, [&] { schedule(plan); });
+    if (events_.empty()) {
+      render(plan, [&] { schedule(plan); });  // the first view: the device draws while the work is recorded
+    } else {
+      // An edit waits for this frame: its fine tiles are recorded after the present (with a new
+      // shader variant that records its pipelines: 70 ms and more on lavapipe, which delayed it).
+      render(plan);
+      schedule(plan);
+    }
   } else {
     schedule(plan);
     // Planned again: what the work just submitted completes (previews of an edit, the new
@@ -382,7 +389,9 @@ void ViewerApp::frame() {
     unfilled = std::max(unfilled, now - since);
   }
   uncoveredSince_ = std::move(stillUncovered);
-  updateEvents(viewComplete_, coveredCurrent);
+  // A change's latency ends when the frame that shows it is presented (not after the work this
+  // frame records behind it).
+  updateEvents(viewComplete_, coveredCurrent, presentedAtMs_ >= t0 ? presentedAtMs_ : nowMs());
   if (stats_) {
     FrameStats f;
     f.frame = frame_;

@@ -160,7 +160,7 @@ class ViewerApp {
   void render(ViewPlan& plan, const std::function<void()>& afterSubmit = {});
   void applyParams(const pptbf::Params& p, bool edited);
   void markEvent(const std::string& name, bool withPreview);
-  void updateEvents(bool complete, bool covered);
+  void updateEvents(bool complete, bool covered, double shownMs);  // shownMs: when this frame was presented
   void updateTexture();
   // The parameter file commands and the texture session read: the preset / file, or (edited)
   // the current set saved in the cache directory.
@@ -207,6 +207,7 @@ class ViewerApp {
   std::map<std::pair<int64_t, int64_t>, double> uncoveredSince_;  // per visible tile position
   double unfilledMs_ = 0;
   double waitMs_ = 0, presentMs_ = 0, scheduledMs_ = 0;  // of the last frame (stats)
+  double presentedAtMs_ = -1;  // when the last frame was presented (nowMs); -1 before the first
   std::array<double, 4> framePhaseMs_{};  // device: clear, draws, copy, ImGui
   // Last frame's draws per view position, for incremental frames (same camera: only positions
   // whose draws changed are drawn again).

@@ -285,6 +285,7 @@ void ViewerApp::render(ViewPlan& plan, const std::function<void()>& afterSubmit)
   const double tPresent = nowMs();
   if (haveImage && !swapchain_->present(image)) swapchainStale_ = true;
   presentMs_ = nowMs() - tPresent;
+  presentedAtMs_ = nowMs();
 }
 
 
