@@ -80,10 +80,9 @@ class StructureTiles {
   bool complete(const Tile& tile) const;
   // Structured with the settings in use now (possibly the preview threshold's).
   bool upToDate(const Tile& tile) const;
-  // Whether it has anything to show (structured once, possibly with older settings).
-  static bool showable(const Tile& tile) { return tile.structured; }
-  // What a draw submitted now shows: structured, or its structure recorded in a submission already
-  // made (the same queue runs it before the draw, and the draw's barrier makes it visible).
+  // Whether a draw submitted now has something of it to show: structured once (possibly with
+  // older settings), or its structure recorded in a submission already made (the same queue runs
+  // it before the draw, and the draw's barrier makes it visible).
   static bool drawable(const Tile& tile) {
     return tile.structured || (tile.structurePending && tile.rows > 0 && tile.rowsSubmitted == tile.rows);
   }
