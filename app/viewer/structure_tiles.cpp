@@ -230,15 +230,27 @@ void StructureTiles::recordStructure(InFlight& f, Tile& tile) {
   });
 }
 
+std::function<void()> StructureTiles::completion(std::vector<TileDone> done, const structure::StructureSettings& s) {
+  return [this, done = std::move(done), s] {
+    for (const TileDone& d : done) {
+      Tile* t = cache_.find(d.key);
+      if (!t || t->serial != d.serial) continue;
+      --t->pendingSequences;
+      t->rowsDone = std::max(t->rowsDone, d.rows);
+      if (d.structured) {
+        t->structurePending = false;
+        t->structured = true;
+        t->settings = s;
+      }
+    }
+  };
+}
+
 double StructureTiles::restructure(const std::vector<Tile*>& tiles, double budgetMs) {
   if (!threshold_) return 0;
   std::optional<InFlight> f;
   double cost = 0;
-  struct Done {
-    TileKey key;
-    uint64_t serial;
-  };
-  std::vector<Done> done;
+  std::vector<TileDone> done;
   for (Tile* t : tiles) {
     if (cost >= budgetMs) break;
     if (!t->slot || t->key.generation != generation_ || !t->fieldDone() || t->structurePending || upToDate(*t)) continue;
@@ -250,20 +262,10 @@ double StructureTiles::restructure(const std::vector<Tile*>& tiles, double budge
     recordStructure(*f, *t);
     f->structurePixels += int64_t(t->slot->pitch) * t->slot->pitch;
     ++t->pendingSequences;
-    done.push_back({t->key, t->serial});
+    done.push_back({t->key, t->serial, 0, true});
   }
   if (!f) return 0;
-  const structure::StructureSettings s = settings_;
-  f->done = [this, done, s] {
-    for (const Done& d : done) {
-      Tile* t = cache_.find(d.key);
-      if (!t || t->serial != d.serial) continue;
-      --t->pendingSequences;
-      t->structurePending = false;
-      t->structured = true;
-      t->settings = s;
-    }
-  };
+  f->done = completion(std::move(done), settings_);
   submit(std::move(*f));
   return cost;
 }
@@ -271,13 +273,7 @@ double StructureTiles::restructure(const std::vector<Tile*>& tiles, double budge
 double StructureTiles::recordWhole(const std::vector<Tile*>& tiles, uint64_t frame, double budgetMs) {
   std::optional<InFlight> f;
   double cost = 0;
-  struct Done {
-    TileKey key;
-    uint64_t serial;
-    int rows;
-    bool structured;
-  };
-  std::vector<Done> done;
+  std::vector<TileDone> done;
   for (Tile* tp : tiles) {
     if (cost >= budgetMs) break;
     Tile& tile = *tp;
@@ -311,20 +307,7 @@ double StructureTiles::recordWhole(const std::vector<Tile*>& tiles, uint64_t fra
   if (!f) return 0;
   if (f->timestamps) f->timestamps->write(f->seq, 1);
   f->structureStages = kMixedStages;
-  const structure::StructureSettings s = settings_;
-  f->done = [this, done, s] {
-    for (const Done& d : done) {
-      Tile* t = cache_.find(d.key);
-      if (!t || t->serial != d.serial) continue;
-      --t->pendingSequences;
-      t->rowsDone = std::max(t->rowsDone, d.rows);
-      if (d.structured) {
-        t->structurePending = false;
-        t->structured = true;
-        t->settings = s;
-      }
-    }
-  };
+  f->done = completion(std::move(done), settings_);
   submit(std::move(*f));
   return cost;
 }
@@ -367,18 +350,7 @@ double StructureTiles::advanceTile(Tile& tile, double budgetMs, uint64_t frame) 
     f.structurePixels = int64_t(slot.pitch) * slot.pitch;
     structured = true;
   }
-  const structure::StructureSettings s = settings_;
-  f.done = [this, key, serial, r1, structured, s] {
-    Tile* t = cache_.find(key);
-    if (!t || t->serial != serial) return;
-    --t->pendingSequences;
-    t->rowsDone = std::max(t->rowsDone, r1);
-    if (structured) {
-      t->structurePending = false;
-      t->structured = true;
-      t->settings = s;
-    }
-  };
+  f.done = completion({{key, serial, r1, structured}}, settings_);
   ++tile.pendingSequences;
   tile.lastUsedFrame = std::max(tile.lastUsedFrame, frame);
   submit(std::move(f));

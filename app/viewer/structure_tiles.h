@@ -109,6 +109,16 @@ class StructureTiles {
   };
   InFlight begin();
   void submit(InFlight&& f);
+  // What a finished submission did to one of its tiles: its field rows [0, rows) are done, and
+  // (structured) its structure passes ran with the settings of the submission.
+  struct TileDone {
+    TileKey key;
+    uint64_t serial;
+    int rows;
+    bool structured;
+  };
+  // The completion of a submission over `done` recorded with settings `s` (f.done).
+  std::function<void()> completion(std::vector<TileDone> done, const structure::StructureSettings& s);
   // Records the tile's structure passes; notes their stages in `f`.
   void recordStructure(InFlight& f, Tile& tile);
   // The stages recordStructure would record for the tile now.
