@@ -10,7 +10,7 @@
 namespace spt::viewer {
 namespace {
 constexpr int kStatsSize = 400;  // structure::referenceStatisticsWindow()
-constexpr int kPreviewStatsSize = 100;  // the same window at 4 world units per pixel
+constexpr int kPreviewStatsSize = 50;  // the same window at 8 world units per pixel
 constexpr int kMinRows = 8;
 }  // namespace
 

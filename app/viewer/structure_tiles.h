@@ -50,8 +50,9 @@ class StructureTiles {
   double chi() const { return chi_; }
   int labels() const { return nLabels_; }
 
-  // A threshold exists: first a preview one, from the statistics window subsampled 4× (16× fewer
-  // PPTBF pixels), then the exact one (REF's 400² window, as spt render).
+  // A threshold exists: first a preview one, from the statistics window subsampled 8× (50², at the
+  // previews' 8 world units per pixel: 64× fewer PPTBF pixels), then the exact one (REF's 400²
+  // window, as spt render).
   bool statsReady() const { return threshold_ != nullptr; }
   bool statsExact() const { return exact_; }
   const structure::StructureThreshold* threshold() const { return threshold_.get(); }
@@ -62,7 +63,7 @@ class StructureTiles {
   // Records and submits up to `budgetMs` of the statistics windows (the preview one first, in one
   // small submission; then the exact one unless `previewOnly`); returns the estimated ms.
   double advanceStats(double budgetMs, bool previewOnly = false);
-  // Waits until the preview threshold submitted by advanceStats exists (its 100² window and what
+  // Waits until the preview threshold submitted by advanceStats exists (its 50² window and what
   // was queued before it), so that tiles recorded next get their binary in the same submission.
   void waitPreviewThreshold();
   // Records and submits up to `budgetMs` of `tile`'s work (its PPTBF bands, then its structure;
