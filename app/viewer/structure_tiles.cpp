@@ -270,6 +270,20 @@ double StructureTiles::restructure(const std::vector<Tile*>& tiles, double budge
   return cost;
 }
 
+void StructureTiles::recordField(InFlight& f, Tile& tile, const pptbf::Window& w, int r0, int r1, bool timed) {
+  Slot& slot = *tile.slot;
+  pass_->record(f.seq, w, r0, r1);
+  if (timed && f.timestamps) f.timestamps->write(f.seq, 1);
+  const size_t row = size_t(w.width) * sizeof(float), bytes = size_t(r1 - r0) * row;
+  vk::recordCopy(f.seq, pass_->field(), slot.field, bytes, r0 * row, r0 * row);
+  if (slot.label.valid()) vk::recordCopy(f.seq, pass_->label(), slot.label, bytes, r0 * row, r0 * row);
+  vk::transferBarrier(f.seq);
+  tile.rowsSubmitted = r1;
+  // The field is rewritten: the structure outputs no longer match it.
+  tile.structured = false;
+  if (slot.structure) slot.structure->invalidate();
+}
+
 double StructureTiles::recordWhole(const std::vector<Tile*>& tiles, uint64_t frame, double budgetMs) {
   std::optional<InFlight> f;
   double cost = 0;
@@ -281,20 +295,12 @@ double StructureTiles::recordWhole(const std::vector<Tile*>& tiles, uint64_t fra
     if (!tile.slot && !cache_.assignSlot(tile, frame)) continue;
     if (!f) f.emplace(begin());
     else vk::beforeTransferWrite(f->seq);  // the previous tile's reads of the pass's buffers
-    Slot& slot = *tile.slot;
-    const pptbf::Window w = tileWindow(tile.key, slot.pad);
+    const pptbf::Window w = tileWindow(tile.key, tile.slot->pad);
     tile.rows = w.height;
-    pass_->record(f->seq, w);
-    const size_t bytes = size_t(w.width) * w.height * sizeof(float);
-    vk::recordCopy(f->seq, pass_->field(), slot.field, bytes);
-    if (slot.label.valid()) vk::recordCopy(f->seq, pass_->label(), slot.label, bytes);
-    vk::transferBarrier(f->seq);
+    recordField(*f, tile, w, 0, w.height, false);
     const bool preview = tile.key.kind == TileKind::Preview;
     cost += preview ? previewMsPerTile_ : double(w.width) * w.height * pptbfMsPerPixel_;
     f->previewTiles += preview ? 1 : 0;
-    tile.rowsSubmitted = tile.rows;
-    tile.structured = false;
-    if (slot.structure) slot.structure->invalidate();
     const bool structured = threshold_ != nullptr;
     if (structured) {
       if (!preview) cost += structureCost(tile);
@@ -328,18 +334,9 @@ double StructureTiles::advanceTile(Tile& tile, double budgetMs, uint64_t frame) 
     int rows = int(budgetMs / (pptbfMsPerPixel_ * w.width));
     rows = std::clamp(rows / kMinRows * kMinRows, kMinRows, tile.rows - r0);
     r1 = r0 + rows;
-    pass_->record(f.seq, w, r0, r1);
-    if (f.timestamps) f.timestamps->write(f.seq, 1);
-    const size_t row = size_t(w.width) * sizeof(float);
-    vk::recordCopy(f.seq, pass_->field(), slot.field, rows * row, r0 * row, r0 * row);
-    if (slot.label.valid()) vk::recordCopy(f.seq, pass_->label(), slot.label, rows * row, r0 * row, r0 * row);
-    vk::transferBarrier(f.seq);
+    recordField(f, tile, w, r0, r1, true);
     f.pptbfPixels = int64_t(rows) * w.width;
     cost += f.pptbfPixels * pptbfMsPerPixel_;
-    tile.rowsSubmitted = r1;
-    // The field is rewritten: the structure outputs no longer match it.
-    tile.structured = false;
-    if (slot.structure) slot.structure->invalidate();
   } else if (f.timestamps) {
     f.timestamps->write(f.seq, 1);
   }

@@ -120,6 +120,9 @@ class StructureTiles {
   };
   // The completion of a submission over `done` recorded with settings `s` (f.done).
   std::function<void()> completion(std::vector<TileDone> done, const structure::StructureSettings& s);
+  // Records rows [r0, r1) of the tile's PPTBF window `w` into its slot (timed: timestamp 1 after
+  // the PPTBF, before the copies).
+  void recordField(InFlight& f, Tile& tile, const pptbf::Window& w, int r0, int r1, bool timed);
   // Records the tile's structure passes; notes their stages in `f`.
   void recordStructure(InFlight& f, Tile& tile);
   // The stages recordStructure would record for the tile now.

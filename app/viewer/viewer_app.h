@@ -156,7 +156,9 @@ class ViewerApp {
   void handleInput();
   void handleResize();
   void schedule(ViewPlan& plan);
-  double schedulePreviews(const ViewPlan& plan);
+  // An edit's previews: the preview threshold (waited for) and every wanted preview, with its
+  // binary, in one submission (before the frame's draw).
+  void schedulePreviews(const ViewPlan& plan);
   void render(ViewPlan& plan, const std::function<void()>& afterSubmit = {});
   void applyParams(const pptbf::Params& p, bool edited);
   void markEvent(const std::string& name, bool withPreview);

@@ -156,9 +156,8 @@ void ViewerApp::schedule(ViewPlan& plan) {
   }
 }
 
-double ViewerApp::schedulePreviews(const ViewPlan& plan) {
-  double cost = 0;
-  if (!structure_->statsReady()) cost += structure_->advanceStats(budgetMs(), true);
+void ViewerApp::schedulePreviews(const ViewPlan& plan) {
+  if (!structure_->statsReady()) structure_->advanceStats(budgetMs(), true);
   structure_->waitPreviewThreshold();
   std::vector<Tile*> tiles;
   for (const TileKey& k : plan.previewWanted) {
@@ -166,7 +165,7 @@ double ViewerApp::schedulePreviews(const ViewPlan& plan) {
     t.lastUsedFrame = frame_;
     tiles.push_back(&t);
   }
-  return cost + structure_->recordWhole(tiles, frame_);
+  structure_->recordWhole(tiles, frame_);
 }
 
 void ViewerApp::render(ViewPlan& plan, const std::function<void()>& afterSubmit) {
