@@ -131,6 +131,40 @@ TEST(Transition, DeviceFollowsTheReferenceAcrossALinearMap) {
   test::expectNoValidationErrors();
 }
 
+// The side stages' options change no pixel: the per-side point-set caches (forced, off), the
+// specialized against the general variants, and the rows cut into several bands.
+TEST(Transition, SideCachesVariantsAndBandsChangeNoPixel) {
+  vk::Context& ctx = test::gpu();
+  const Params a = preset(kPairs[0].a), b = preset(kPairs[0].b);  // cellular : not cellular
+  const Window w{-75.0, 40.0, 1.0, 160, 136};
+  const std::vector<float> t = transitionField(parseTransition("linear:-90,0,110,0"), w);
+  size_t mid = 0;
+  for (float v : t) mid += v > 0.0f && v < 1.0f;
+  ASSERT_GT(mid, t.size() / 2);
+  TransitionPass pass(ctx, w.width, w.height);
+  pass.setParams(a, b);
+  const GpuOut base = renderGpu(pass, w, t);  // defaults
+  struct Case {
+    const char* name;
+    bool cache, forced;
+    PptbfPass::Variants variants;
+    int bandRows;
+  };
+  using V = PptbfPass::Variants;
+  const Case cases[] = {{"cache forced", true, true, V::SpecializedAlways, 0},
+                        {"no cache", false, false, V::SpecializedAlways, 0},
+                        {"general, cache forced", true, true, V::General, 0},
+                        {"bands of 64 rows", true, true, V::SpecializedAlways, 64}};
+  for (const Case& c : cases) {
+    pass.setSideOptions(c.cache, c.forced, c.variants, c.bandRows);
+    const GpuOut g = renderGpu(pass, w, t);
+    EXPECT_EQ(countDifferent(g.value, base.value), 0u) << c.name;
+    EXPECT_EQ(countDifferent(g.label, base.label), 0u) << c.name;
+  }
+  EXPECT_THROW(pass.setSideOptions(true, false, PptbfPass::Variants::Specialized, 100), std::invalid_argument);
+  test::expectNoValidationErrors();
+}
+
 namespace {
 
 // |f(t + δ) − f(t)| per pixel for a uniform t, and the field's range at t.

@@ -21,6 +21,7 @@ struct BenchTransitionArgs {
   std::string pairs = "cells/stones_seg_scrop:grains/whiteash_seg_scrop,lines/phasor_seg_scrop:dots/TexturesCom_MetalRivets0059_1_S_seg_scrop";
   std::string sizes = "256,512";
   int repeat = 3;
+  std::string sideVariants = "auto";
   std::string json;
 };
 
@@ -56,8 +57,8 @@ void runBenchTransition(const BenchTransitionArgs& a, const Globals& g) {
   }
   vk::Context ctx(contextOptions(g));
   nlohmann::json records = nlohmann::json::array();
-  std::printf("%-70s %6s %10s %10s %10s %12s %12s %12s %8s %8s %8s %8s\n", "pair", "size", "A ms", "B ms", "in-place",
-              "t=0.5 ms", "linear ms", "narrow ms", "ratio", "lin/one", "nar/one", "/inplace");
+  std::printf("%-70s %6s %10s %10s %10s %12s %12s %12s %8s %8s %8s %8s\n", "pair", "size", "A ms", "B ms", "A+B ms",
+              "t=0.5 ms", "linear ms", "narrow ms", "ratio", "lin/one", "nar/one", "/(A+B)");
   for (size_t i = 0; i < pairs.size(); ++i)
     for (int s : sizes) {
       const pptbf::Window w{0.0, 0.0, 400.0 / s, s, s};
@@ -66,14 +67,12 @@ void runBenchTransition(const BenchTransitionArgs& a, const Globals& g) {
       const double msA = deviceMs(ctx, a.repeat, [&](vk::Sequence& seq) { plain.record(seq, w); });
       plain.setParams(pairs[i].second);
       const double msB = deviceMs(ctx, a.repeat, [&](vk::Sequence& seq) { plain.record(seq, w); });
-      // The same evaluation as the transition's sides: in place (no per-key cache), general shader.
-      plain.setPointCacheEnabled(false);
-      plain.setVariants(pptbf::PptbfPass::Variants::General);
-      const double msBInPlace = deviceMs(ctx, a.repeat, [&](vk::Sequence& seq) { plain.record(seq, w); });
-      plain.setParams(pairs[i].first);
-      const double msAInPlace = deviceMs(ctx, a.repeat, [&](vk::Sequence& seq) { plain.record(seq, w); });
       pptbf::TransitionPass tp(ctx, s, s);
       tp.setParams(pairs[i].first, pairs[i].second);
+      if (a.sideVariants != "auto")
+        tp.setSideOptions(true, false,
+                          a.sideVariants == "general" ? pptbf::PptbfPass::Variants::General
+                                                      : pptbf::PptbfPass::Variants::SpecializedAlways);
       const std::vector<float> half(size_t(s) * s, 0.5f);
       const double msHalf = deviceMs(ctx, a.repeat, [&](vk::Sequence& seq) { tp.record(seq, w, half); });
       // A linear map across the middle half of the window: a quarter A, a half band, a quarter B.
@@ -83,19 +82,20 @@ void runBenchTransition(const BenchTransitionArgs& a, const Globals& g) {
       const std::vector<float> narrow = pptbf::transitionField(pptbf::parseTransition("linear:180,0,220,0"), w);
       const double msNarrow = deviceMs(ctx, a.repeat, [&](vk::Sequence& seq) { tp.record(seq, w, narrow); });
       const double one = std::max(msA, msB);  // one evaluation: the dearer side
-      const double oneInPlace = std::max(msAInPlace, msBInPlace);
+      // Both sides' plain evaluations: what the transition would cost if each side cost one
+      // evaluation of its own (its caches and variants; the cellular windows also march in place).
+      const double sum = msA + msB;
       std::printf("%-70s %6d %10.1f %10.1f %10.1f %12.1f %12.1f %12.1f %8.2f %8.2f %8.2f %8.2f\n", names[i].c_str(), s,
-                  msA, msB, oneInPlace, msHalf, msLin, msNarrow, msHalf / one, msLin / one, msNarrow / one,
-                  msHalf / oneInPlace);
+                  msA, msB, sum, msHalf, msLin, msNarrow, msHalf / one, msLin / one, msNarrow / one, msHalf / sum);
       records.push_back({{"pair", names[i]}, {"size", s}, {"plain_a_ms", msA}, {"plain_b_ms", msB},
                          {"transition_half_ms", msHalf}, {"transition_linear_ms", msLin},
                          {"ratio_half_to_one", msHalf / one}, {"ratio_linear_to_one", msLin / one},
-                         {"ratio_half_to_sum", msHalf / (msA + msB)},
-                         {"plain_in_place_general_ms", oneInPlace}, {"transition_narrow_ms", msNarrow},
-                         {"ratio_narrow_to_one", msNarrow / one}, {"ratio_half_to_in_place", msHalf / oneInPlace}});
+                         {"ratio_half_to_sum", msHalf / sum}, {"transition_narrow_ms", msNarrow},
+                         {"ratio_narrow_to_one", msNarrow / one}});
     }
   if (!a.json.empty())
-    writeJsonReport(a.json, {{"benchmark", "transition"}, {"device", ctx.deviceName()}, {"records", records}});
+    writeJsonReport(a.json, {{"benchmark", "transition"}, {"device", ctx.deviceName()}, {"side_variants", a.sideVariants},
+                             {"records", records}});
 }
 
 }  // namespace
@@ -107,6 +107,11 @@ void addBenchTransition(CLI::App& bench, Globals& g) {
   cmd->add_option("--pairs", a->pairs, "Comma-separated A:B preset pairs")->capture_default_str();
   cmd->add_option("--sizes", a->sizes, "Comma-separated square sizes")->capture_default_str();
   cmd->add_option("--repeat", a->repeat, "Timed runs per case (median; one extra warm-up run)")->capture_default_str();
+  cmd->add_option("--side-variants", a->sideVariants,
+                  "The side stages' shaders: auto (specialized per side, or the general ones where those are warm "
+                  "and the specialized never ran here), general, specialized (compiled if need be)")
+      ->check(CLI::IsMember({"auto", "general", "specialized"}))
+      ->capture_default_str();
   cmd->add_option("--json", a->json, "Write the records as JSON to this file");
   cmd->callback([a, &g] { runBenchTransition(*a, g); });
 }

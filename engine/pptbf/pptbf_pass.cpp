@@ -1,6 +1,7 @@
 #include "engine/pptbf/pptbf_pass.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -52,6 +53,26 @@ const std::vector<VkDescriptorType>& mainBindings() {
 
 std::string programKey(const Variant& v) {
   return vk::ComputePipeline::programKey("pptbf", mainBindings(), uint32_t(sizeof(Push)), v.specConstants());
+}
+
+// pptbf_side.comp: pptbf.comp's bindings (the uniforms become the pair's storage buffer; the
+// border cache is bound but not read) and the transition's.
+const std::vector<VkDescriptorType>& sideBindings() {
+  static const std::vector<VkDescriptorType> b = vk::named({
+      {kPptbfBindingUniforms, kSB}, {kPptbfBindingTables, kTB}, {kPptbfBindingBlocks, kTB},
+      {kPptbfBindingField, kSB}, {kPptbfBindingLabel, kSB}, {kPptbfBindingCellRects, kTB},
+      {kPptbfBindingPointSets, kTB}, {kPptbfBindingBorders, kTB}, {kPptbfBindingMisses, kSB},
+      {kSideBindingT, kSB}, {kSideBindingSides, kSB}, {kSideBindingGeometryOut, kSB}, {kSideBindingGeometryIn, kTB}});
+  return b;
+}
+std::vector<uint32_t> sideSpecConstants(const Variant& v, int stage) {
+  std::vector<uint32_t> s = v.specConstants();
+  s.resize(size_t(kSpecSideStage) + 1);
+  s[kSpecSideStage] = uint32_t(stage);
+  return s;
+}
+std::string sideProgramKey(const Variant& v, int stage) {
+  return vk::ComputePipeline::programKey("pptbf_side", sideBindings(), uint32_t(sizeof(Push)), sideSpecConstants(v, stage));
 }
 
 }  // namespace
@@ -113,6 +134,47 @@ struct PptbfPass::Impl {
   uint64_t generation = 1;  // bumped when a buffer is replaced
   std::map<uint32_t, Pipeline> mainPipes;
   Pipeline cells, bordersPipe;
+  // Transition side mode (setTransitionSide): the side (−1: off), the pair's uniforms (real
+  // jitters; `u` holds the side's own at jitter 1, for the cache pre-pass), the caller's buffers,
+  // and the stage pipelines by (variant, stage).
+  int side = -1;
+  Uniforms pair[2]{};
+  SideBuffers sideBuffers{};
+  std::array<VkBuffer, 4> sideHandles{};  // the buffers' handles the side sets were made over
+  std::map<uint64_t, Pipeline> sidePipes;
+  bool sideCacheUsed = false;  // the last stage's recordPointCache result (reuseCache)
+  Pipeline& sidePipeline(const Variant& v, int stage) {
+    Pipeline& p = sidePipes[uint64_t(v.key()) << 8 | uint64_t(stage)];
+    if (!p.pipe)
+      p.pipe = std::make_unique<vk::ComputePipeline>(ctx, "pptbf_side", sideBindings(), uint32_t(sizeof(Push)),
+                                                     sideSpecConstants(v, stage));
+    if (p.generation != generation) {
+      const SideBuffers& sb = sideBuffers;
+      p.set = p.pipe->makeSet(vk::named(
+          {{kPptbfBindingUniforms, sb.pairUniforms}, {kPptbfBindingTables, &tables}, {kPptbfBindingBlocks, &blocks},
+           {kPptbfBindingField, &field}, {kPptbfBindingLabel, &label}, {kPptbfBindingCellRects, &cellRects},
+           {kPptbfBindingPointSets, &pointSets}, {kPptbfBindingBorders, &borders}, {kPptbfBindingMisses, &misses},
+           {kSideBindingT, sb.t}, {kSideBindingSides, sb.sides}, {kSideBindingGeometryOut, sb.geometry},
+           {kSideBindingGeometryIn, sb.geometry}}));
+      p.generation = generation;
+    }
+    return p;
+  }
+  // The side's variant: its own switches, cellular where either side is (its interpolated ω is not
+  // 0 inside the band), L2 where both are; the border cache never (the cells move with t).
+  Variant sideVariant(bool cacheOnly) const {
+    Variant v = specializedFor(u, cacheOnly, false);
+    v.cellular = pair[0].wblend != 0.0f || pair[1].wblend != 0.0f;
+    v.l2 = v.l2 && pair[0].wnorm == 2.0f && pair[0].fnorm == 2.0f && pair[1].wnorm == 2.0f && pair[1].fnorm == 2.0f;
+    return v;
+  }
+  Variant generalSideVariant(bool cacheOnly) const {
+    Variant v;
+    v.cacheOnly = cacheOnly;
+    v.inPlace = !cacheOnly;
+    v.borderCache = false;
+    return v;
+  }
 
   // ---- pipelines ----
   std::unique_ptr<vk::ComputePipeline> makeMain(const Variant& v) {
@@ -270,7 +332,7 @@ bool PptbfPass::Impl::recordPointCache(VkCommandBuffer cmd, const PlaneBlocks& p
   // A cellular window whose borders would be marched in place: the point sets alone save no time
   // there (measured at 18-62 pixels per key on four cellular files, ±5 %), and the in-place
   // variant, which the fix-up pass needs anyway, spares a third JIT-compiled variant.
-  if (!cacheForced && u.wblend != 0.0f && pixels < kMinPixelsPerBorderKey * plan.slots &&
+  if (!cacheForced && side < 0 && u.wblend != 0.0f && pixels < kMinPixelsPerBorderKey * plan.slots &&
       borderSectorCount() <= kMaxBorderSectors)
     return false;
   vk::recordUpdate(cmd, cellRects, plan.rects.data(), plan.rects.size() * sizeof(CellRect));
@@ -286,7 +348,7 @@ bool PptbfPass::Impl::recordPointCache(VkCommandBuffer cmd, const PlaneBlocks& p
   }
   vk::computeBarrier(cmd);
   lastCache.used = true;
-  recordBorders(cmd, plan.slots, pixels);
+  if (side < 0) recordBorders(cmd, plan.slots, pixels);  // a side's cells move with t: marched in place
   return true;
 }
 
@@ -407,6 +469,7 @@ void PptbfPass::setParams(const Params& params, NegativeKeys keys) {
   impl_->u = makeUniforms(params, keys);
   impl_->params = params;
   impl_->haveParams = true;
+  impl_->side = -1;  // a plain pass again (setTransitionSide sets it after this)
 }
 
 int PptbfPass::tilePixels() const { return impl_->tilePixels(); }
@@ -414,6 +477,7 @@ int PptbfPass::tilePixels() const { return impl_->tilePixels(); }
 void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, int rowEnd) {
   Impl& m = *impl_;
   if (!m.haveParams) throw std::logic_error("PptbfPass::record before setParams");
+  if (m.side >= 0) throw std::logic_error("PptbfPass::record on a transition side (recordTransitionStage)");
   if (window.width > m.maxW || window.height > m.maxH)
     throw std::invalid_argument("PptbfPass: window larger than the pass was created for");
   if (rowEnd < 0 || rowEnd > window.height) rowEnd = window.height;
@@ -430,6 +494,81 @@ void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, 
   const int chunk = int(std::max<int64_t>(m.tilePixels(), (bandPixels + kFixupChunks - 1) / kFixupChunks) + 63) / 64 * 64;
   m.recordTiles(cmd, *pipes.main, blocks, window, rowBegin, rowEnd, useCache, chunk);
   if (pipes.fixup) m.recordFixups(cmd, *pipes.fixup, blocks, window, rowBegin, rowEnd, chunk);
+  vk::computeBarrier(cmd);
+}
+
+void PptbfPass::setTransitionSide(int side, const Params& a, const Params& b, const SideBuffers& buffers,
+                                  NegativeKeys keys) {
+  Impl& m = *impl_;
+  if (side != 0 && side != 1) throw std::invalid_argument("PptbfPass::setTransitionSide: side must be 0 or 1");
+  if (!buffers.pairUniforms || !buffers.sides || !buffers.t || !buffers.geometry)
+    throw std::invalid_argument("PptbfPass::setTransitionSide: every buffer is needed");
+  setParams(side == 0 ? a : b, keys);
+  m.pair[0] = makeUniforms(a, keys);
+  m.pair[1] = makeUniforms(b, keys);
+  m.u.jitter = 1.0f;  // the cache pre-pass stores the raw points
+  // New descriptor sets when a buffer is another one (a grown buffer keeps its owner's address).
+  const std::array<VkBuffer, 4> handles{buffers.pairUniforms->handle(), buffers.sides->handle(), buffers.t->handle(),
+                                        buffers.geometry->handle()};
+  if (handles != m.sideHandles) ++m.generation;
+  m.sideHandles = handles;
+  m.side = side;
+  m.sideBuffers = buffers;
+  m.sideCacheUsed = false;
+}
+
+void PptbfPass::recordTransitionStage(VkCommandBuffer cmd, const Window& window, int stage, int rowBegin, int rowEnd,
+                                      const std::function<bool(int, int, int, int)>& needed, bool reuseCache) {
+  Impl& m = *impl_;
+  if (m.side < 0) throw std::logic_error("PptbfPass::recordTransitionStage before setTransitionSide");
+  if ((stage == kSideStageValue) != (m.side == 1) || stage < kSideStageGeometry || stage > kSideStageBlend)
+    throw std::logic_error("PptbfPass::recordTransitionStage: stage " + std::to_string(stage) + " is not side " +
+                           std::to_string(m.side) + "'s");
+  if (window.width > m.maxW || window.height > m.maxH)
+    throw std::invalid_argument("PptbfPass: window larger than the pass was created for");
+  if (rowEnd < 0 || rowEnd > window.height) rowEnd = window.height;
+  rowBegin = std::max(rowBegin, 0);
+  if (rowBegin >= rowEnd) return;
+
+  const PlaneBlocks blocks = m.recordWindow(cmd, window);
+  const bool useCache = reuseCache ? m.sideCacheUsed : m.recordPointCache(cmd, blocks, window, rowBegin, rowEnd);
+  m.sideCacheUsed = useCache;
+  // Specialized unless that variant was never compiled here and the general one was (as choosePipelines).
+  auto pick = [&](bool cacheOnly) -> Impl::Pipeline& {
+    const Variant v = m.variants == Variants::General ? m.generalSideVariant(cacheOnly) : m.sideVariant(cacheOnly);
+    const Variant g = m.generalSideVariant(cacheOnly);
+    const bool cold = m.variants == Variants::Specialized && !m.sidePipes.count(uint64_t(v.key()) << 8 | uint64_t(stage)) &&
+                      !m.ctx.programIsWarm(sideProgramKey(v, stage)) && m.ctx.programIsWarm(sideProgramKey(g, stage));
+    m.usedFallback = m.usedFallback || cold;
+    return m.sidePipeline(cold ? g : v, stage);
+  };
+  m.usedFallback = false;
+  Impl::Pipeline& main = pick(useCache);
+  Impl::Pipeline* fix = useCache ? &pick(false) : nullptr;
+  if (fix) vk::recordUpdate(cmd, m.misses, m.missHeaderReset.data(), kMissHeaderBytes);
+  const int64_t bandPixels = int64_t(window.width) * (rowEnd - rowBegin);
+  const int chunk = int(std::max<int64_t>(m.tilePixels(), (bandPixels + kFixupChunks - 1) / kFixupChunks) + 63) / 64 * 64;
+  constexpr int kSideTile = 64;  // tiles outside the band are skipped (on lavapipe a masked pixel costs its time)
+  for (int y = rowBegin; y < rowEnd; y += kSideTile)
+    for (int x = 0; x < window.width; x += kSideTile) {
+      const int w = std::min(kSideTile, window.width - x), h = std::min(kSideTile, rowEnd - y);
+      if (needed && !needed(x, y, w, h)) continue;
+      Push push = makePush(blocks, window, x, y, w, h);
+      push.useCache = useCache ? 1 : 0;
+      push.fixupChunk = chunk;
+      main.pipe->dispatch(cmd, main.set, &push, vk::groupsFor(uint32_t(w), kPptbfWorkgroupSize),
+                          vk::groupsFor(uint32_t(h), kPptbfWorkgroupSize));
+    }
+  if (fix) {
+    vk::computeToIndirectBarrier(cmd);
+    for (int c = 0; int64_t(c) * chunk < bandPixels; ++c) {
+      Push push = makePush(blocks, window, c, rowBegin, window.width, rowEnd - rowBegin);
+      push.useCache = 1;
+      push.fixupChunk = chunk;
+      push.fromList = 1;
+      fix->pipe->dispatchIndirect(cmd, fix->set, &push, m.misses, 16 + 12 * VkDeviceSize(c));
+    }
+  }
   vk::computeBarrier(cmd);
 }
 

@@ -11,6 +11,7 @@
 // flight together: each sees its own parameters, in submission order, and each must copy the
 // field out (or consume it) before the next one's commands overwrite it.
 #include <cstdint>
+#include <functional>
 #include <memory>
 
 #include "engine/pptbf/params.h"
@@ -69,6 +70,28 @@ class PptbfPass {
   void recordWarmUp(VkCommandBuffer cmd, bool specialized = true, bool shared = true);
   // The last record() ran the general shader where a specialized variant was wanted (not warm).
   bool lastUsedFallback() const;
+
+  // ---- Transition side mode (TransitionPass; shaders/pptbf_side.comp, docs/transitions.md §7) ----
+  // The pass becomes side `side` (0 = A, 1 = B) of the pair (a, b): its point-set cache is filled
+  // with the raw points (jitter 1; the stages jitter them per pixel), its variants are specialized
+  // to its side's switches (cellular where either side is, L2 where both are), and record() is
+  // refused. The buffers belong to the caller (TransitionPass) and must outlive the records:
+  // pairUniforms (gpu::Uniforms[2], storage), sides (PPTBF_TRANSITION_SIDE_FIELDS[2]), t (one
+  // float per window pixel) and geometry (storage and uniform texel, kSideGeomWords per band pixel).
+  struct SideBuffers {
+    const vk::Buffer* pairUniforms = nullptr;
+    const vk::Buffer* sides = nullptr;
+    const vk::Buffer* t = nullptr;
+    const vk::Buffer* geometry = nullptr;
+  };
+  void setTransitionSide(int side, const Params& a, const Params& b, const SideBuffers& buffers,
+                         NegativeKeys keys = NegativeKeys::Periodic);
+  // Records stage `stage` (gpu::kSideStage*; geometry and blend on side A, value on side B) over
+  // the 64×64 tiles of rows [rowBegin, rowEnd) that `needed(x, y, w, h)` accepts. `reuseCache`:
+  // this pass's previous stage filled the point-set cache for the same window and rows (the
+  // blend stage after the geometry stage), so it is not filled again.
+  void recordTransitionStage(VkCommandBuffer cmd, const Window& window, int stage, int rowBegin, int rowEnd,
+                             const std::function<bool(int, int, int, int)>& needed, bool reuseCache);
 
   struct PointCacheStats {
     bool used = false;  // the last record() filled and used the cache

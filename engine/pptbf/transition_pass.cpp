@@ -17,65 +17,69 @@ using namespace gpu;
 struct Side {
   PPTBF_TRANSITION_SIDE_FIELDS(SPT_FIELD)
 };
-static_assert(sizeof(Side) == 56);
+static_assert(sizeof(Side) == 48);
 struct TransitionPush {
   PPTBF_TRANSITION_PUSH_FIELDS(SPT_FIELD)
 };
-static_assert(sizeof(TransitionPush) == 40);
+static_assert(sizeof(TransitionPush) == 16);
 
-constexpr VkDescriptorType kTB = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
 constexpr VkDescriptorType kSB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-constexpr int kTileW = 64, kTileH = 64;  // pixels per dispatch (both sides run per pixel; band or copy-only)
+constexpr int kTile = 64;                   // the side stages' tiles: one outside the band is skipped
+constexpr size_t kMaxGeometryBytes = size_t(64) << 20;  // a record's rows go through the stages in bands of this
+constexpr uint32_t kComposeGroups = 65535;  // compose dispatch: at most this many 64-pixel groups
 
 }  // namespace
 
 struct TransitionPass::Impl {
   Impl(vk::Context& c, int w, int h)
       : ctx(c), maxW(w), maxH(h),
-        uniforms(c, 2 * sizeof(Uniforms)),
-        tables(c, sizeof(Tables), vk::MemoryUse::Device, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT),
-        blocks(c, 2 * size_t(w + h + 4) * sizeof(BlockEntry), vk::MemoryUse::Device,
-               VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT),
+        pairUniforms(c, 2 * sizeof(Uniforms)),
         sides(c, 2 * sizeof(Side)),
         t(c, size_t(w) * h * sizeof(float)),
         field(c, size_t(w) * h * sizeof(float)),
         label(c, size_t(w) * h * sizeof(float)),
         plainField(c, 2 * size_t(w) * h * sizeof(float)),
         plainLabel(c, 2 * size_t(w) * h * sizeof(float)),
-        blendPipe(makePipe(c, true)), copyPipe(makePipe(c, false)) {
-    const Tables tb = makeTables();
-    vk::upload(c, tables, &tb, sizeof tb);
-    makeSet();
-  }
-  static vk::ComputePipeline makePipe(vk::Context& c, bool withBlend) {
-    return vk::ComputePipeline(c, "pptbf_transition",
-                               vk::named({{kPptbfBindingUniforms, kSB}, {kPptbfBindingTables, kTB},
-                                          {kPptbfBindingBlocks, kTB}, {kPptbfBindingField, kSB},
-                                          {kPptbfBindingLabel, kSB}, {kTransitionBindingT, kSB},
-                                          {kTransitionBindingSides, kSB}, {kTransitionBindingPlainField, kSB},
-                                          {kTransitionBindingPlainLabel, kSB}}),
-                               uint32_t(sizeof(TransitionPush)), {withBlend ? 1u : 0u});
-  }
-  void makeSet() {
-    const auto buffers = vk::named({{kPptbfBindingUniforms, &uniforms}, {kPptbfBindingTables, &tables},
-                                    {kPptbfBindingBlocks, &blocks}, {kPptbfBindingField, &field},
-                                    {kPptbfBindingLabel, &label}, {kTransitionBindingT, &t},
-                                    {kTransitionBindingSides, &sides}, {kTransitionBindingPlainField, &plainField},
-                                    {kTransitionBindingPlainLabel, &plainLabel}});
-    blendSet = blendPipe.makeSet(buffers);
-    copySet = copyPipe.makeSet(buffers);
+        composePipe(c, "pptbf_transition",
+                    vk::named({{kTransitionBindingT, kSB}, {kTransitionBindingPlainField, kSB},
+                               {kTransitionBindingPlainLabel, kSB}, {kTransitionBindingBandField, kSB},
+                               {kTransitionBindingBandLabel, kSB}, {kTransitionBindingField, kSB},
+                               {kTransitionBindingLabel, kSB}}),
+                    uint32_t(sizeof(TransitionPush))) {
+    for (int s = 0; s < 2; ++s) side[s] = std::make_unique<PptbfPass>(c, w, h);
+    composeSet = composePipe.makeSet(vk::named(
+        {{kTransitionBindingT, &t}, {kTransitionBindingPlainField, &plainField},
+         {kTransitionBindingPlainLabel, &plainLabel}, {kTransitionBindingBandField, &side[0]->field()},
+         {kTransitionBindingBandLabel, &side[0]->label()}, {kTransitionBindingField, &field},
+         {kTransitionBindingLabel, &label}}));
   }
   vk::Context& ctx;
   int maxW, maxH;
-  vk::Buffer uniforms, tables, blocks, sides, t, field, label, plainField, plainLabel;
-  // The sides' plain PPTBF where t is exactly 0 or 1 (made on first use).
-  std::unique_ptr<PptbfPass> plain[2];
-  vk::ComputePipeline blendPipe, copyPipe;  // with the interpolation; copy only
-  VkDescriptorSet blendSet = VK_NULL_HANDLE, copySet = VK_NULL_HANDLE;
+  vk::Buffer pairUniforms, sides, t, field, label, plainField, plainLabel;
+  vk::Buffer geometry;  // kSideGeomWords per pixel of a band of rows, grown on demand
+  // The sides' plain PPTBF where t is exactly 0 or 1 (made on first use), and the side stages
+  // (shaders/pptbf_side.comp): side[0] runs A's geometry and blend stages, side[1] B's value stage.
+  std::unique_ptr<PptbfPass> plain[2], side[2];
+  vk::ComputePipeline composePipe;
+  VkDescriptorSet composeSet = VK_NULL_HANDLE;
   Params a, b;
   NegativeKeys keys = NegativeKeys::Periodic;
   bool haveParams = false, blendEverywhere = false;
   BlendSide blend[2];
+  int bandRowsOverride = 0;  // setSideOptions
+
+  // Rows of one band of the stages (its geometry within kMaxGeometryBytes and the texel limit).
+  int bandRows(int width) const {
+    if (bandRowsOverride > 0) return bandRowsOverride;
+    const size_t perRow = size_t(kSideGeomWords) * size_t(width);
+    const size_t limit = std::min<size_t>(kMaxGeometryBytes / 4, ctx.limits().maxTexelBufferElements);
+    return std::max(1, int(limit / perRow) / kTile * kTile);
+  }
+  void growGeometry(size_t bytes) {
+    if (geometry.size() >= bytes) return;
+    if (geometry.size() > 0) ctx.retire(std::move(geometry));
+    geometry = vk::Buffer(ctx, bytes, vk::MemoryUse::Device, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
+  }
 };
 
 TransitionPass::TransitionPass(vk::Context& ctx, int maxWidth, int maxHeight) {
@@ -96,6 +100,17 @@ void TransitionPass::setParams(const Params& a, const Params& b, NegativeKeys ke
 }
 
 void TransitionPass::setBlendEverywhere(bool on) { impl_->blendEverywhere = on; }
+
+void TransitionPass::setSideOptions(bool pointCache, bool evenForFewPixels, PptbfPass::Variants variants,
+                                    int bandRows) {
+  if (bandRows < 0 || bandRows % kTile != 0)
+    throw std::invalid_argument("TransitionPass::setSideOptions: bandRows must be a multiple of 64 (0: by memory)");
+  impl_->bandRowsOverride = bandRows;
+  for (auto& s : impl_->side) {
+    s->setPointCacheEnabled(pointCache, evenForFewPixels);
+    s->setVariants(variants);
+  }
+}
 
 void TransitionPass::setBlendSides(const BlendSide& a, const BlendSide& b) {
   for (const BlendSide& s : {a, b})
@@ -118,21 +133,10 @@ void TransitionPass::record(VkCommandBuffer cmd, const Window& window, std::span
   rowBegin = std::max(rowBegin, 0);
   if (rowBegin >= rowEnd) return;
 
-  const Uniforms u[2] = {makeUniforms(m.a, m.keys), makeUniforms(m.b, m.keys)};
-  const PlaneBlocks pb[2] = {makePlaneBlocks(m.a, window), makePlaneBlocks(m.b, window)};
   const Params* ps[2] = {&m.a, &m.b};
-  std::vector<BlockEntry> table;
+  const Uniforms u[2] = {makeUniforms(m.a, m.keys), makeUniforms(m.b, m.keys)};
   Side sides[2]{};
   for (int s = 0; s < 2; ++s) {
-    sides[s].oxl = pb[s].oxl;
-    sides[s].oyl = pb[s].oyl;
-    sides[s].scale = pb[s].scale;
-    sides[s].columns = int32_t(table.size());
-    table.insert(table.end(), pb[s].columns.begin(), pb[s].columns.end());
-    sides[s].rows = int32_t(table.size());
-    table.insert(table.end(), pb[s].rows.begin(), pb[s].rows.end());
-    sides[s].periodX = pb[s].periodX;
-    sides[s].periodY = pb[s].periodY;
     sides[s].aniso = ps[s]->featureAniso();
     sides[s].phase = ps[s]->featurePhaseRadians();
     sides[s].thickness = ps[s]->featureThickness();
@@ -140,19 +144,9 @@ void TransitionPass::record(VkCommandBuffer cmd, const Window& window, std::span
     sides[s].blendBelow = m.blend[s].below;
     sides[s].blendAbove = m.blend[s].above;
   }
-  const size_t tableBytes = table.size() * sizeof(BlockEntry);
-  vk::beforeTransferWrite(cmd);  // earlier readers of the buffers
-  if (tableBytes > m.blocks.size()) {  // zoomed far out: more blocks than w + h + 4
-    if (tableBytes * 2 / 4 > m.ctx.limits().maxTexelBufferElements)
-      throw std::invalid_argument("TransitionPass: window too far zoomed out");
-    m.ctx.retire(std::move(m.blocks));
-    m.blocks = vk::Buffer(m.ctx, tableBytes * 2, vk::MemoryUse::Device, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
-    m.makeSet();
-  }
-  vk::recordUpdate(cmd, m.uniforms, u, sizeof u);
-  vk::recordUpdate(cmd, m.sides, sides, sizeof sides);
-  vk::recordUpdate(cmd, m.blocks, table.data(), tableBytes);
+  sides[0].everywhere = m.blendEverywhere ? 1 : 0;
   const size_t W = size_t(window.width);
+  vk::recordUpdate(cmd, m.pairUniforms, u, sizeof u);
   vk::recordUpdate(cmd, m.t, t.data() + size_t(rowBegin) * W, size_t(rowEnd - rowBegin) * W * sizeof(float),
                    size_t(rowBegin) * W * sizeof(float));
   // Rows with pixels at t = 0 (1): A's (B's) plain PPTBF by PptbfPass, copied beside the outputs.
@@ -174,27 +168,50 @@ void TransitionPass::record(VkCommandBuffer cmd, const Window& window, std::span
     vk::recordCopy(cmd, m.plain[s]->label(), m.plainLabel, rowBytes, rowOffset, size_t(s) * n * sizeof(float) + rowOffset);
   }
   if (plainSide[0] || plainSide[1]) vk::transferBarrier(cmd);
-  for (int y = rowBegin; y < rowEnd; y += kTileH)
-    for (int x = 0; x < window.width; x += kTileW) {
-      TransitionPush push{};
-      push.width = window.width;
-      push.height = window.height;
-      push.tileX = x;
-      push.tileY = y;
-      push.tileW = std::min(kTileW, window.width - x);
-      push.tileH = std::min(kTileH, rowEnd - y);
-      push.blendEverywhere = m.blendEverywhere ? 1 : 0;
-      // A tile without a pixel strictly inside (0, 1) only copies the plain fields.
-      bool band = m.blendEverywhere;
-      for (int yy = y; yy < y + push.tileH && !band; ++yy)
-        for (int xx = x; xx < x + push.tileW && !band; ++xx) {
-          const float v = t[size_t(yy) * W + size_t(xx)];
-          band = v != 0.0f && v != 1.0f;
-        }
-      (band ? m.blendPipe : m.copyPipe)
-          .dispatch(cmd, band ? m.blendSet : m.copySet, &push, vk::groupsFor(uint32_t(push.tileW), kPptbfWorkgroupSize),
-                    vk::groupsFor(uint32_t(push.tileH), kPptbfWorkgroupSize));
-    }
+
+  // The band: the tiles with a pixel strictly inside (0, 1), through the three side stages.
+  const int rows = m.bandRows(window.width);
+  const auto inBand = [&](int x, int y, int w, int h) {
+    if (m.blendEverywhere) return true;
+    for (int yy = y; yy < y + h; ++yy)
+      for (int xx = x; xx < x + w; ++xx) {
+        const float v = t[size_t(yy) * W + size_t(xx)];
+        if (v != 0.0f && v != 1.0f) return true;
+      }
+    return false;
+  };
+  for (int r0 = rowBegin; r0 < rowEnd; r0 += rows) {
+    const int r1 = std::min(rowEnd, r0 + rows);
+    std::vector<char> tiles;  // per 64×64 tile of the band, row-major from (0, r0)
+    bool any = false;
+    for (int y = r0; y < r1; y += kTile)
+      for (int x = 0; x < window.width; x += kTile) {
+        tiles.push_back(inBand(x, y, std::min(kTile, window.width - x), std::min(kTile, r1 - y)) ? 1 : 0);
+        any = any || tiles.back();
+      }
+    if (!any) continue;
+    const int tilesPerRow = (window.width + kTile - 1) / kTile;
+    const auto needed = [&](int x, int y, int, int) {
+      return tiles[size_t((y - r0) / kTile) * size_t(tilesPerRow) + size_t(x / kTile)] != 0;
+    };
+    const size_t bandPixels = W * size_t(r1 - r0);
+    m.growGeometry(bandPixels * size_t(kSideGeomWords) * 4);
+    sides[0].bandRow0 = r0;
+    sides[0].bandPixels = int32_t(bandPixels);
+    vk::recordUpdate(cmd, m.sides, sides, sizeof sides);
+    const PptbfPass::SideBuffers buffers{&m.pairUniforms, &m.sides, &m.t, &m.geometry};
+    for (int s = 0; s < 2; ++s) m.side[s]->setTransitionSide(s, m.a, m.b, buffers, m.keys);
+    m.side[0]->recordTransitionStage(cmd, window, kSideStageGeometry, r0, r1, needed, false);
+    m.side[1]->recordTransitionStage(cmd, window, kSideStageValue, r0, r1, needed, false);
+    m.side[0]->recordTransitionStage(cmd, window, kSideStageBlend, r0, r1, needed, true);
+  }
+
+  const uint32_t first = uint32_t(size_t(rowBegin) * W), count = uint32_t(size_t(rowEnd - rowBegin) * W);
+  for (uint32_t done = 0; done < count; done += kComposeGroups * 64u) {
+    TransitionPush push{int32_t(n), int32_t(first + done), int32_t(std::min(count - done, kComposeGroups * 64u)),
+                        m.blendEverywhere ? 1 : 0};
+    m.composePipe.dispatch(cmd, m.composeSet, &push, vk::groupsFor(uint32_t(push.count), 64));
+  }
   vk::computeBarrier(cmd);
 }
 

@@ -1,11 +1,12 @@
 #pragma once
 // TransitionPass: the PPTBF of the pair (A, B) at a per-pixel t on the GPU
 // (shaders/pptbf_transition.comp; the rules: docs/transitions.md). Created once for a maximum
-// window size; owns its pipelines (interpolating, copy-only), the two parameter sets, their block
-// tables, the t buffer, the output buffers and a PptbfPass per side: where t is exactly 0 (1) a
-// pixel is A's (B's) plain PPTBF from that pass (rendered for the rows with such pixels), and a
-// 64×64 tile with no pixel strictly inside (0, 1) only copies (on lavapipe both sides of every
-// branch run, so the interpolation costs its time wherever it is compiled in). Like PptbfPass, the parameters, window and t travel inside the command
+// window size; owns the t buffer, the output buffers, the side stages' geometry buffer, two
+// PptbfPasses for the plain renders (where t is exactly 0 (1) a pixel is A's (B's) plain PPTBF,
+// rendered for the rows with such pixels) and two in transition side mode: over the 64×64 tiles
+// with a pixel strictly inside (0, 1), A's geometry, B's value and A's value blended with B's,
+// each stage with its side's point-set cache and specialized variants (PptbfPass
+// recordTransitionStage; shaders/pptbf_side.comp); a compose pass assembles the output. Like PptbfPass, the parameters, window and t travel inside the command
 // buffer, and every record() starts with a barrier against earlier work on the buffers, so
 // sequences may be in flight together (each must consume the outputs before the next overwrites).
 #include <functional>
@@ -14,6 +15,7 @@
 
 #include "engine/pptbf/field_renderer.h"
 #include "engine/pptbf/params.h"
+#include "engine/pptbf/pptbf_pass.h"
 #include "engine/pptbf/plane.h"
 #include "engine/pptbf/reference.h"
 #include "engine/pptbf/transition.h"
@@ -37,6 +39,11 @@ class TransitionPass {
   // Tests: evaluate the interpolation even where t is exactly 0 or 1 (default: the plain PPTBF of
   // A or B there, from the sides' PptbfPass: the same pixels, at the cost of one optimized side).
   void setBlendEverywhere(bool on);
+  // The sides' point-set caches and shader variants (PptbfPass options; defaults: the cache for
+  // windows with enough pixels per key, specialized variants) and the rows of one band of the side
+  // stages (0: as many as 64 MB of geometry hold), for tests and benchmarks: the pixels are the
+  // same either way.
+  void setSideOptions(bool pointCache, bool evenForFewPixels, PptbfPass::Variants variants, int bandRows = 0);
   // Fills field(), label() and transition() for `window`; t holds width·height values in [0, 1]
   // (transitionField), index i + j·width. Rows [rowBegin, rowEnd) only (rowEnd < 0: to the top).
   void record(VkCommandBuffer cmd, const Window& window, std::span<const float> t, int rowBegin = 0, int rowEnd = -1);

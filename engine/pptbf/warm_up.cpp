@@ -39,10 +39,13 @@ WarmUpReport warmUpPrograms(const vk::ContextOptions& options, std::span<const P
     try {
       vk::Context ctx(options);  // its own queue: lavapipe compiles on the queue's thread
       if (id == threads - 1 && !files.empty() && !transitionTaken.exchange(true)) {
+        // The side stages' general programs (a pair whose specialized variants never ran here
+        // renders with them), cache-only and in place, and the compose pass.
         TransitionPass tp(ctx, 8, 8);
         tp.setParams(files[0], files[0]);
-        for (float tv : {0.5f, 1.0f}) {  // the interpolating variant, the copy-only one
-          const std::vector<float> t(64, tv);
+        const std::vector<float> t(64, 0.5f);
+        for (bool cache : {true, false}) {
+          tp.setSideOptions(cache, true, PptbfPass::Variants::General);
           vk::Sequence seq(ctx);
           tp.record(seq, Window{0.0, 0.0, 1.0, 8, 8}, t);
           seq.submit();

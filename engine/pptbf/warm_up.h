@@ -20,7 +20,8 @@ struct WarmUpReport {
 };
 // progress(done, total) after each variant. sharedOnly: only the programs every file shares (the
 // general shader, which renders any file until its own variants are warm, and the cache
-// pre-passes): seconds instead of minutes. Both include the transition shader (TransitionPass).
+// pre-passes): seconds instead of minutes. Both include the general programs of the transition's
+// side stages and its compose pass (TransitionPass).
 WarmUpReport warmUpPrograms(const vk::ContextOptions& options, std::span<const Params> files, int threads,
                             const std::function<void(size_t, size_t)>& progress = {}, bool sharedOnly = false);
 

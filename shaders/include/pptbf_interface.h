@@ -155,28 +155,53 @@ SPT_CONST(int, kThresholdBatchBindingBinary, 2)  // storage: uint[] one slice pe
     F(int, sectors)  /* borderSectors: cached sectors per point */
 
 
-// ---- pptbf_transition.comp: the PPTBF of the pair (A, B) at a per-pixel t (transition_pass.h) ----
-// Bindings: kPptbfBindingUniforms (storage, PptbfUniformsT[2]: A, B), kPptbfBindingTables,
-// kPptbfBindingBlocks (A's block table then B's), kPptbfBindingField, kPptbfBindingLabel, and:
-SPT_CONST(int, kTransitionBindingT, 5)      // storage: float t[width·height] (read)
-SPT_CONST(int, kTransitionBindingSides, 6)  // storage: PPTBF_TRANSITION_SIDE_FIELDS[2]
-SPT_CONST(int, kTransitionBindingPlainField, 7)  // storage: float[2·width·height], A's then B's plain field
-SPT_CONST(int, kTransitionBindingPlainLabel, 8)  // storage: the same for ℓ
-SPT_CONST(int, kTransitionBindingCount, 9)
-SPT_CONST(int, kTransitionSpecBlend, 0)  // bool: the interpolation is compiled in (false: copy only)
-// One side's plane constants (plane.h PlaneBlocks) and the parameters behind derived constants.
+// ---- pptbf_side.comp: one side of the PPTBF of a pair (A, B) at a per-pixel t, run by that
+// side's PptbfPass (transition_pass.h). The bindings of pptbf.comp (kPptbfBindingUniforms becomes
+// storage, PptbfUniformsT[2]: A's and B's sets; kPptbfBindingBorders unused), and:
+SPT_CONST(int, kSideBindingT, 9)             // storage: float t[width·height] (read)
+SPT_CONST(int, kSideBindingSides, 10)        // storage: PPTBF_TRANSITION_SIDE_FIELDS[2]
+SPT_CONST(int, kSideBindingGeometryOut, 11)  // storage: uint[kSideGeomWords · band pixels]
+SPT_CONST(int, kSideBindingGeometryIn, 12)   // texel: the same buffer
+SPT_CONST(int, kSpecSideStage, 8)            // int: which stage the variant runs
+SPT_CONST(int, kSideStageGeometry, 0)        // side A: its geometry into the geometry buffer
+SPT_CONST(int, kSideStageValue, 1)           // side B: its value at t
+SPT_CONST(int, kSideStageBlend, 2)           // side A: its value from its geometry, blended with B's
+// Words of a band pixel in the geometry buffer (each at word · band pixels + pixel).
+SPT_CONST(int, kSideGeomNpp, 0)       // A's neighbour count
+SPT_CONST(int, kSideGeomLabel, 1)     // A's ℓ
+SPT_CONST(int, kSideGeomCv, 2)        // A's cellular value
+SPT_CONST(int, kSideGeomD0A, 3)       // A's nearest ordered distance D_0
+SPT_CONST(int, kSideGeomD0B, 4)       // B's D_0
+SPT_CONST(int, kSideGeomValueB, 5)    // B's value at t
+SPT_CONST(int, kSideGeomLabelB, 6)    // B's ℓ
+SPT_CONST(int, kSideGeomRanks, 8)     // A's ranked points, 4 indices (8 bits) per word, 5 words
+SPT_CONST(int, kSideGeomKernels, 13)  // their kernel counts J, 4 per word, 5 words
+SPT_CONST(int, kSideGeomRadii, 18)    // their window radii, 18 words
+SPT_CONST(int, kSideGeomWords, 36)
+
+// ---- pptbf_transition.comp: the pair's output, per pixel: the plain render of A (B) where t is
+// exactly 0 (1), else the blend stage's (engine/pptbf/transition_pass.h).
+SPT_CONST(int, kTransitionBindingT, 0)           // storage: float t[width·height] (read)
+SPT_CONST(int, kTransitionBindingPlainField, 1)  // storage: float[2·width·height], A's then B's plain field
+SPT_CONST(int, kTransitionBindingPlainLabel, 2)  // storage: the same for ℓ
+SPT_CONST(int, kTransitionBindingBandField, 3)   // storage: the blend stage's field (side A's PptbfPass)
+SPT_CONST(int, kTransitionBindingBandLabel, 4)   // storage: its ℓ
+SPT_CONST(int, kTransitionBindingField, 5)       // storage: the output field
+SPT_CONST(int, kTransitionBindingLabel, 6)       // storage: the output ℓ
+SPT_CONST(int, kTransitionBindingCount, 7)
+// One side's parameters behind derived constants and its side of the blend; in sides[0], the
+// band's layout and whether the pixels at t = 0 or 1 are interpolated too (tests).
 #define PPTBF_TRANSITION_SIDE_FIELDS(F) \
-    F(float, oxl) F(float, oyl) F(float, scale) \
-    F(int, columns) F(int, rows)      /* first column / row entry of its block table */ \
-    F(float, periodX) F(float, periodY) \
     F(float, aniso)                   /* η (p18): pow2aniso = 2^η */ \
     F(float, phase)                   /* φ0 in radians: cosPhase, sinPhase */ \
     F(float, thickness)               /* τ (p25): thickExp = 1/(τ + 1e−4) */ \
     F(float, blendThreshold) F(float, blendBelow) F(float, blendAbove)  /* its side of transition_blend.glsl */ \
-    F(int, pad0)
-#define PPTBF_TRANSITION_PUSH_FIELDS(F) \
-    F(int, width) F(int, height) F(int, tileX) F(int, tileY) F(int, tileW) F(int, tileH) \
-    F(int, blendEverywhere)           /* 1: interpolate where t is 0 or 1 too (tests) */ \
+    F(int, everywhere)                /* 1: interpolate where t is 0 or 1 too */ \
+    F(int, bandRow0)                  /* first row of the band the geometry buffer holds */ \
+    F(int, bandPixels)                /* its pixels (width · rows) */ \
     F(int, pad0) F(int, pad1) F(int, pad2)
+#define PPTBF_TRANSITION_PUSH_FIELDS(F) \
+    F(int, pixels) F(int, first) F(int, count)  /* the window's pixels; this dispatch's */ \
+    F(int, everywhere)                /* 1: the blend stage's everywhere (tests) */
 
 #endif

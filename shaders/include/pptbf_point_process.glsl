@@ -319,6 +319,26 @@ void relax(int nrelax, float bx, float by, float bdx, float bdy) {
     }
 }
 
+// §4.7 the jitter blend of the P set (distribute's last step): pP* hold the points at jitter 1 (a
+// transition side's per-key cache stores them so, shaders/pptbf_side.comp) and leave at u.jitter;
+// with PPTBF_SEED_POSITIONS, pS* get them at u.seedJitter.
+void jitterPointSet() {
+    float jit = u.jitter;
+    for (int k = 0; k < pN; ++k) {
+#ifdef PPTBF_SEED_POSITIONS
+        float sj = u.seedJitter;
+        precise float sx = (pPx[k] * sj) + (pCx[k] * (1.0 - sj));
+        precise float sy = (pPy[k] * sj) + (pCy[k] * (1.0 - sj));
+        pSx[k] = sx;
+        pSy[k] = sy;
+#endif
+        precise float px = (pPx[k] * jit) + (pCx[k] * (1.0 - jit));
+        precise float py = (pPy[k] * jit) + (pCy[k] * (1.0 - jit));
+        pPx[k] = px;
+        pPy[k] = py;
+    }
+}
+
 // §4.7 distribute: point list (P set) of a tessellation key, optional relaxation, jitter blend.
 void distributeKey(ivec4 key) {
     pavementOfKey(key);
@@ -349,20 +369,7 @@ void distributeKey(ivec4 key) {
             }
         }
     }
-    float jit = u.jitter;
-    for (int k = 0; k < pN; ++k) {
-#ifdef PPTBF_SEED_POSITIONS
-        float sj = u.seedJitter;
-        precise float sx = (pPx[k] * sj) + (pCx[k] * (1.0 - sj));
-        precise float sy = (pPy[k] * sj) + (pCy[k] * (1.0 - sj));
-        pSx[k] = sx;
-        pSy[k] = sy;
-#endif
-        precise float px = (pPx[k] * jit) + (pCx[k] * (1.0 - jit));
-        precise float py = (pPy[k] * jit) + (pCy[k] * (1.0 - jit));
-        pPx[k] = px;
-        pPy[k] = py;
-    }
+    jitterPointSet();
 }
 
 // §4.7 distribute at (x, y).

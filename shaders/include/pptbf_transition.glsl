@@ -1,6 +1,7 @@
 // Interpolation of two PPTBFs A and B at t ∈ [0, 1] (paper §5.2; docs/transitions.md), mirroring
 // the transition section of engine/pptbf/reference.cpp. Needs the PPTBF_BATCH form of the
-// inputs (a global `u` the caller sets) and the shared math (pptbf_*.glsl).
+// inputs (a global `u` the caller sets) and the shared math (pptbf_*.glsl); run one side at a
+// time by shaders/pptbf_side.comp.
 //   seeds       the draws keyed by a point's position (J, α0, ℓ, the kernels) use the point at
 //               the side's own jitter (pSx), the geometry the point at the interpolated jitter:
 //               otherwise every point would redraw its kernels each time its moving position
@@ -67,25 +68,21 @@ PptbfUniformsT transitionUniforms(PptbfUniformsT s, PptbfUniformsT a, PptbfUnifo
 }
 
 // Per side (0 = A, 1 = B): model coordinates, neighbour count, label, cellular value, nearest
-// radius D_0, and per rank r its window radius, kernel count and (side A) point.
+// radius D_0, and per rank r its window radius and kernel count.
 vec2 tQ[2];
 int tNpp[2];
 float tLabel[2], tCv[2], tD0[2];
 float tRp[2][PPTBF_MAX_NEIGHBOURS];
 int tJ[2][PPTBF_MAX_NEIGHBOURS];
-float tPx[PPTBF_MAX_NEIGHBOURS], tPy[PPTBF_MAX_NEIGHBOURS], tCx[PPTBF_MAX_NEIGHBOURS], tCy[PPTBF_MAX_NEIGHBOURS],
-    tDx[PPTBF_MAX_NEIGHBOURS], tDy[PPTBF_MAX_NEIGHBOURS], tSx[PPTBF_MAX_NEIGHBOURS],
-    tSy[PPTBF_MAX_NEIGHBOURS];  // side A's, kept while B runs
 
-// §4–§5.3 the geometry of side s at model coordinates q (u = that side's uniforms). Leaves the
-// side's point set in pP*/mink.
+// §4–§5.3 the geometry of side s at model coordinates q (u = that side's uniforms) from the
+// side's point set the caller left in pP* (cached or distributed); ranks it into mink.
 void transitionGeometry(int s, vec2 q) {
     tQ[s] = q;
     tNpp[s] = 0;
     tLabel[s] = 0.0;
     tCv[s] = 0.0;
     tD0[s] = 0.0;
-    distribute(q.x, q.y);
     if (pN == 0) return;
     int npp = rankNeighbours(q.x, q.y);
     tNpp[s] = npp;
@@ -100,23 +97,6 @@ void transitionGeometry(int s, vec2 q) {
         tJ[s][r] = u.jmin + int(float(u.jmax - u.jmin) * (0.5 * prngNext() + 0.5));
         tRp[s][r] = windowRadius(q.x - pPx[k], q.y - pPy[k]);
         tD0[s] = r == 0 ? tRp[s][r] : min(tD0[s], tRp[s][r]);
-    }
-}
-
-// Side A's ranked points, kept (after its geometry) and put back (before its features) at
-// index r, so that mixture(r, …) reads them.
-void transitionKeepPoints() {
-    for (int r = 0; r < tNpp[0]; ++r) {
-        int k = mink[r];
-        tPx[r] = pPx[k]; tPy[r] = pPy[k]; tCx[r] = pCx[k]; tCy[r] = pCy[k]; tDx[r] = pDx[k]; tDy[r] = pDy[k];
-        tSx[r] = pSx[k]; tSy[r] = pSy[k];
-    }
-}
-void transitionRestorePoints() {
-    for (int r = 0; r < tNpp[0]; ++r) {
-        pPx[r] = tPx[r]; pPy[r] = tPy[r]; pCx[r] = tCx[r]; pCy[r] = tCy[r]; pDx[r] = tDx[r]; pDy[r] = tDy[r];
-        pSx[r] = tSx[r]; pSy[r] = tSy[r];
-        mink[r] = r;
     }
 }
 
