@@ -12,6 +12,9 @@
 // So each side costs about one optimized evaluation of its own, and no shader holds both sides'
 // code (on lavapipe every branch runs both of its sides, masked). Pixels at t = 0 or 1 are left
 // alone (TransitionPass copies the plain renders there) unless the sides say `everywhere`.
+// Where the band has one t (sides[0].uniformT ≥ 0), the cellular windows' borders come from the
+// side's border cache (pptbf_side_cells.comp, pptbf_side_borders.comp, kBorderCache); else
+// they are marched in place (the cells move with t from pixel to pixel).
 #extension GL_GOOGLE_include_directive : require
 
 #define PPTBF_CELLULAR kCellular
@@ -38,6 +41,7 @@ layout(std430, set = 0, binding = kPptbfBindingField) writeonly buffer FieldOut 
 layout(std430, set = 0, binding = kPptbfBindingLabel) writeonly buffer LabelOut { float labelOut[]; };
 layout(set = 0, binding = kPptbfBindingCellRects) uniform usamplerBuffer pptbfCellRectWords;
 layout(set = 0, binding = kPptbfBindingPointSets) uniform usamplerBuffer pptbfPointSetsIn;
+layout(set = 0, binding = kPptbfBindingBorders) uniform usamplerBuffer pptbfBordersIn;
 layout(std430, set = 0, binding = kPptbfBindingMisses) buffer PptbfMisses {
     uint missCount, missPad0, missPad1, missPad2;
     uint missArgs[3u * uint(kFixupChunks)];
@@ -55,6 +59,7 @@ layout(constant_id = kSpecShape) const int kShape = -1;
 layout(constant_id = kSpecL2) const bool kL2 = false;
 layout(constant_id = kSpecFreq) const int kFreq = -1;
 layout(constant_id = kSpecInPlace) const bool kInPlace = false;
+layout(constant_id = kSpecBorderCache) const bool kBorderCache = false;  // kCacheOnly: border misses go to the list
 layout(constant_id = kSpecSideStage) const int kStage = kSideStageGeometry;
 const int kSide = kStage == kSideStageValue ? 1 : 0;
 
@@ -74,12 +79,14 @@ ivec4 pptbfCellRect(int b) {
 }
 int pptbfCellRectBase(int b) { return int(texelFetch(pptbfCellRectWords, 8 * b + 4).x); }
 
+#define PPTBF_BORDER_CACHE_READER
 #include "pptbf_prng.glsl"
 #include "pptbf_point_process.glsl"
 #include "pptbf_window.glsl"
 #include "pptbf_feature.glsl"
 #include "pptbf_eval.glsl"
 #include "pptbf_point_cache.glsl"
+#include "pptbf_border_cache.glsl"
 #include "pptbf_transition.glsl"
 
 // The side's P set at (x, y) at this pixel's jitters: the cached raw points jittered, else
@@ -91,6 +98,10 @@ void sidePointSet(float x, float y, int block) {
         if (slot >= 0) {
             loadPointSet(slot);
             jitterPointSet();
+            if (pc.borderPoints > 0) {  // the band has one t: its borders are cached (pptbf_side_borders.comp)
+                gBorderSlot = slot;
+                gBorderCandidates = pointSetCandidates(slot);
+            }
             return;
         }
     }
@@ -100,6 +111,13 @@ void sidePointSet(float x, float y, int block) {
     } else {
         distribute(x, y);
     }
+}
+
+// Pixel idx to the fix-up pass's list (a key or a border the caches do not hold).
+void listMiss(uint idx) {
+    uint n = atomicAdd(missCount, 1u);
+    missPixel[n] = idx;
+    if (n % uint(kPptbfListGroupSize) == 0u) atomicAdd(missArgs[3u * (n / uint(pc.fixupChunk))], 1u);
 }
 
 uint gBand;  // this pixel's index in the band
@@ -168,16 +186,22 @@ void main() {
     vec2 q = modelCoordinates(i, j, block);
     sidePointSet(q.x, q.y, block);
     if (kCacheOnly && gMiss) {
-        uint n = atomicAdd(missCount, 1u);
-        missPixel[n] = idx;
-        if (n % uint(kPptbfListGroupSize) == 0u) atomicAdd(missArgs[3u * (n / uint(pc.fixupChunk))], 1u);
+        listMiss(idx);
         return;
     }
     if (kStage == kSideStageGeometry) {
         transitionGeometry(0, q);
+        if (kCacheOnly && gMiss) {  // a border the cache does not hold
+            listMiss(idx);
+            return;
+        }
         storeGeometry();
     } else if (kStage == kSideStageValue) {
         transitionGeometry(1, q);
+        if (kCacheOnly && gMiss) {
+            listMiss(idx);
+            return;
+        }
         precise float d0 = transitionLerpKept(geometryFloat(kSideGeomD0A), tD0[1], t);
         transitionWindows(1, d0 - tD0[1]);
         putGeometryFloat(kSideGeomD0B, tD0[1]);

@@ -132,36 +132,52 @@ TEST(Transition, DeviceFollowsTheReferenceAcrossALinearMap) {
 }
 
 // The side stages' options change no pixel: the per-side point-set caches (forced, off), the
-// specialized against the general variants, and the rows cut into several bands.
+// specialized against the general variants, and the rows cut into several bands; across a map
+// (borders marched in place) and at one t over the window (borders from the sides' border caches).
 TEST(Transition, SideCachesVariantsAndBandsChangeNoPixel) {
   vk::Context& ctx = test::gpu();
   const Params a = preset(kPairs[0].a), b = preset(kPairs[0].b);  // cellular : not cellular
   const Window w{-75.0, 40.0, 1.0, 160, 136};
-  const std::vector<float> t = transitionField(parseTransition("linear:-90,0,110,0"), w);
+  const std::vector<float> linear = transitionField(parseTransition("linear:-90,0,110,0"), w);
   size_t mid = 0;
-  for (float v : t) mid += v > 0.0f && v < 1.0f;
-  ASSERT_GT(mid, t.size() / 2);
-  TransitionPass pass(ctx, w.width, w.height);
-  pass.setParams(a, b);
-  const GpuOut base = renderGpu(pass, w, t);  // defaults
+  for (float v : linear) mid += v > 0.0f && v < 1.0f;
+  ASSERT_GT(mid, linear.size() / 2);
+  using V = PptbfPass::Variants;
   struct Case {
     const char* name;
     bool cache, forced;
-    PptbfPass::Variants variants;
+    V variants;
     int bandRows;
   };
-  using V = PptbfPass::Variants;
   const Case cases[] = {{"cache forced", true, true, V::SpecializedAlways, 0},
                         {"no cache", false, false, V::SpecializedAlways, 0},
                         {"general, cache forced", true, true, V::General, 0},
                         {"bands of 64 rows", true, true, V::SpecializedAlways, 64}};
-  for (const Case& c : cases) {
-    pass.setSideOptions(c.cache, c.forced, c.variants, c.bandRows);
-    const GpuOut g = renderGpu(pass, w, t);
-    EXPECT_EQ(countDifferent(g.value, base.value), 0u) << c.name;
-    EXPECT_EQ(countDifferent(g.label, base.label), 0u) << c.name;
+  for (const std::vector<float>& t : {linear, std::vector<float>(linear.size(), 0.37f)}) {
+    const bool one = t.front() == t.back();
+    TransitionPass pass(ctx, w.width, w.height);
+    pass.setParams(a, b);
+    const GpuOut base = renderGpu(pass, w, t);  // defaults
+    for (const Case& c : cases) {
+      pass.setSideOptions(c.cache, c.forced, c.variants, c.bandRows);
+      const GpuOut g = renderGpu(pass, w, t);
+      EXPECT_EQ(countDifferent(g.value, base.value), 0u) << c.name << (one ? ", one t" : ", linear map");
+      EXPECT_EQ(countDifferent(g.label, base.label), 0u) << c.name << (one ? ", one t" : ", linear map");
+      if (c.cache && c.bandRows == 0)  // each side's cells have borders (A's own, B's ω(t) ≠ 0)
+        for (int s = 0; s < 2; ++s) {
+          EXPECT_TRUE(pass.sideCacheStats(s).used) << c.name << " side " << s;
+          EXPECT_EQ(pass.sideCacheStats(s).borderEntries > 0, one) << c.name << " side " << s;
+        }
+    }
+    if (one) {  // and the reference, as DeviceFollowsTheReferenceAcrossALinearMap
+      const std::vector<float> r = renderTransitionField(a, b, w, t);
+      size_t off = 0;
+      for (size_t i = 0; i < r.size(); ++i)
+        off += !(std::fabs(base.value[i] - r[i]) <= 1e-4f * std::max(1.0f, std::fabs(r[i])));
+      EXPECT_LE(off, r.size() / 200);
+    }
+    EXPECT_THROW(pass.setSideOptions(true, false, V::Specialized, 100), std::invalid_argument);
   }
-  EXPECT_THROW(pass.setSideOptions(true, false, PptbfPass::Variants::Specialized, 100), std::invalid_argument);
   test::expectNoValidationErrors();
 }
 

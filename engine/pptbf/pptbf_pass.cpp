@@ -138,10 +138,12 @@ struct PptbfPass::Impl {
   // jitters; `u` holds the side's own at jitter 1, for the cache pre-pass), the caller's buffers,
   // and the stage pipelines by (variant, stage).
   int side = -1;
+  float uniformT = -1.0f;  // the band's one t (its borders cached at it), −1: t varies
   Uniforms pair[2]{};
   SideBuffers sideBuffers{};
   std::array<VkBuffer, 4> sideHandles{};  // the buffers' handles the side sets were made over
   std::map<uint64_t, Pipeline> sidePipes;
+  Pipeline sideCells[2], sideBorders[2];  // pptbf_side_cells/borders.comp (a band of one t), per side
   bool sideCacheUsed = false;  // the last stage's recordPointCache result (reuseCache)
   Pipeline& sidePipeline(const Variant& v, int stage) {
     Pipeline& p = sidePipes[uint64_t(v.key()) << 8 | uint64_t(stage)];
@@ -162,18 +164,54 @@ struct PptbfPass::Impl {
   }
   // The side's variant: its own switches, cellular where either side is (its interpolated ω is not
   // 0 inside the band), L2 where both are; the border cache never (the cells move with t).
-  Variant sideVariant(bool cacheOnly) const {
-    Variant v = specializedFor(u, cacheOnly, false);
+  // The border cache where the band's one t filled it (the blend stage never asks for a border).
+  bool sideBorderCache(bool cacheOnly, int stage) const {
+    return cacheOnly && borderPoints > 0 && stage != kSideStageBlend;
+  }
+  Variant sideVariant(bool cacheOnly, int stage) const {
+    Variant v = specializedFor(u, cacheOnly, sideBorderCache(cacheOnly, stage));
     v.cellular = pair[0].wblend != 0.0f || pair[1].wblend != 0.0f;
     v.l2 = v.l2 && pair[0].wnorm == 2.0f && pair[0].fnorm == 2.0f && pair[1].wnorm == 2.0f && pair[1].fnorm == 2.0f;
     return v;
   }
-  Variant generalSideVariant(bool cacheOnly) const {
+  Variant generalSideVariant(bool cacheOnly, int stage) const {
     Variant v;
     v.cacheOnly = cacheOnly;
     v.inPlace = !cacheOnly;
-    v.borderCache = false;
+    v.borderCache = sideBorderCache(cacheOnly, stage);
     return v;
+  }
+  bool sideCellular() const { return pair[0].wblend != 0.0f || pair[1].wblend != 0.0f; }
+  // The pre-passes of a side whose band has one t: the pair's uniforms and the sides bound.
+  Pipeline& sidePrepass(Pipeline& p, const char* shader, bool borders) {
+    if (!p.pipe) {
+      auto b = borders ? vk::named({{kPptbfBindingUniforms, kSB}, {kPptbfBindingTables, kTB},
+                                    {kBordersBindingPointSets, kTB}, {kBordersBindingBorders, kSB},
+                                    {kSideBordersBindingSides, kSB}})
+                       : vk::named({{kPptbfBindingUniforms, kSB}, {kPptbfBindingTables, kTB},
+                                    {kCellsBindingPointSets, kSB}, {kSideCellsBindingSides, kSB}});
+      p.pipe = std::make_unique<vk::ComputePipeline>(
+          ctx, shader, b, uint32_t(borders ? sizeof(BordersPush) : sizeof(CellsPush)),
+          std::vector<uint32_t>{uint32_t(side)});
+    }
+    if (p.generation != generation) {
+      p.set = borders ? p.pipe->makeSet(vk::named({{kPptbfBindingUniforms, sideBuffers.pairUniforms},
+                                                    {kPptbfBindingTables, &tables},
+                                                    {kBordersBindingPointSets, &pointSets},
+                                                    {kBordersBindingBorders, &this->borders},
+                                                    {kSideBordersBindingSides, sideBuffers.sides}}))
+                      : p.pipe->makeSet(vk::named({{kPptbfBindingUniforms, sideBuffers.pairUniforms},
+                                                    {kPptbfBindingTables, &tables},
+                                                    {kCellsBindingPointSets, &pointSets},
+                                                    {kSideCellsBindingSides, sideBuffers.sides}}));
+      p.generation = generation;
+    }
+    return p;
+  }
+  bool sideAtOneT() const { return side >= 0 && uniformT >= 0.0f; }
+  Pipeline& pointSetPrepass() { return sideAtOneT() ? sidePrepass(sideCells[side], "pptbf_side_cells", false) : cellsPipeline(); }
+  Pipeline& borderPrepass() {
+    return sideAtOneT() ? sidePrepass(sideBorders[side], "pptbf_side_borders", true) : bordersPipeline();
   }
 
   // ---- pipelines ----
@@ -336,7 +374,7 @@ bool PptbfPass::Impl::recordPointCache(VkCommandBuffer cmd, const PlaneBlocks& p
       borderSectorCount() <= kMaxBorderSectors)
     return false;
   vk::recordUpdate(cmd, cellRects, plan.rects.data(), plan.rects.size() * sizeof(CellRect));
-  Pipeline& pre = cellsPipeline();
+  Pipeline& pre = pointSetPrepass();
   const int S2 = plan.subdivision * plan.subdivision;
   for (const CellRect& r : plan.rects) {
     const int keys = r.w * r.h * S2;
@@ -348,24 +386,29 @@ bool PptbfPass::Impl::recordPointCache(VkCommandBuffer cmd, const PlaneBlocks& p
   }
   vk::computeBarrier(cmd);
   lastCache.used = true;
-  if (side < 0) recordBorders(cmd, plan.slots, pixels);  // a side's cells move with t: marched in place
+  // A side's cells move with t: its borders are cached only where its band has one t.
+  if (side < 0 || uniformT >= 0.0f) recordBorders(cmd, plan.slots, pixels);
   return true;
 }
 
 void PptbfPass::Impl::recordBorders(VkCommandBuffer cmd, int64_t slots, int64_t pixels) {
   borderPoints = borderSectors = 0;
-  if (u.wblend == 0.0f) return;  // no cellular window: no border is ever asked for
+  if (side < 0 ? u.wblend == 0.0f : !sideCellular()) return;  // no cellular window: no border is ever asked for
   const int sectors = borderSectorCount();
   const int points = kBorderCandidates;
   const int64_t invocations = slots * points * sectors;
   const size_t bytes = size_t(invocations) * kBorderEntryBytes;
   if (!cacheForced && pixels < kMinPixelsPerBorderKey * slots) return;
-  if (sectors < 1 || sectors > kMaxBorderSectors || bytes > kMaxBorderBytes ||
+  // More sectors than a candidate's mask tells apart (sectors ≥ 31 share a bit) are all cached:
+  // worth it for a transition side whose entries are few against its band's marches (three per
+  // pixel; a non-cellular side with many sectors and large cells, whose ω(t) is not 0).
+  const bool fewEntries = side >= 0 && invocations * 4 <= pixels;
+  if (sectors < 1 || (sectors > kMaxBorderSectors && !fewEntries) || bytes > kMaxBorderBytes ||
       bytes / 4 > ctx.limits().maxTexelBufferElements)
     return;
   if (bytes > borders.size())
     replace(borders, std::max(bytes, borders.size() * 2), VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
-  Pipeline& pre = bordersPipeline();
+  Pipeline& pre = borderPrepass();
   for (int64_t first = 0; first < invocations; first += kBordersPerDispatch) {
     BordersPush push{int32_t(first), int32_t(std::min<int64_t>(kBordersPerDispatch, invocations - first)), points,
                      sectors};
@@ -498,7 +541,7 @@ void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, 
 }
 
 void PptbfPass::setTransitionSide(int side, const Params& a, const Params& b, const SideBuffers& buffers,
-                                  NegativeKeys keys) {
+                                  NegativeKeys keys, float uniformT) {
   Impl& m = *impl_;
   if (side != 0 && side != 1) throw std::invalid_argument("PptbfPass::setTransitionSide: side must be 0 or 1");
   if (!buffers.pairUniforms || !buffers.sides || !buffers.t || !buffers.geometry)
@@ -513,6 +556,7 @@ void PptbfPass::setTransitionSide(int side, const Params& a, const Params& b, co
   if (handles != m.sideHandles) ++m.generation;
   m.sideHandles = handles;
   m.side = side;
+  m.uniformT = uniformT;
   m.sideBuffers = buffers;
   m.sideCacheUsed = false;
 }
@@ -535,8 +579,9 @@ void PptbfPass::recordTransitionStage(VkCommandBuffer cmd, const Window& window,
   m.sideCacheUsed = useCache;
   // Specialized unless that variant was never compiled here and the general one was (as choosePipelines).
   auto pick = [&](bool cacheOnly) -> Impl::Pipeline& {
-    const Variant v = m.variants == Variants::General ? m.generalSideVariant(cacheOnly) : m.sideVariant(cacheOnly);
-    const Variant g = m.generalSideVariant(cacheOnly);
+    const Variant v =
+        m.variants == Variants::General ? m.generalSideVariant(cacheOnly, stage) : m.sideVariant(cacheOnly, stage);
+    const Variant g = m.generalSideVariant(cacheOnly, stage);
     const bool cold = m.variants == Variants::Specialized && !m.sidePipes.count(uint64_t(v.key()) << 8 | uint64_t(stage)) &&
                       !m.ctx.programIsWarm(sideProgramKey(v, stage)) && m.ctx.programIsWarm(sideProgramKey(g, stage));
     m.usedFallback = m.usedFallback || cold;
@@ -555,6 +600,8 @@ void PptbfPass::recordTransitionStage(VkCommandBuffer cmd, const Window& window,
       if (needed && !needed(x, y, w, h)) continue;
       Push push = makePush(blocks, window, x, y, w, h);
       push.useCache = useCache ? 1 : 0;
+      push.borderPoints = useCache ? m.borderPoints : 0;
+      push.borderSectors = useCache ? m.borderSectors : 0;
       push.fixupChunk = chunk;
       main.pipe->dispatch(cmd, main.set, &push, vk::groupsFor(uint32_t(w), kPptbfWorkgroupSize),
                           vk::groupsFor(uint32_t(h), kPptbfWorkgroupSize));

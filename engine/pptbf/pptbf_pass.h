@@ -84,8 +84,10 @@ class PptbfPass {
     const vk::Buffer* t = nullptr;
     const vk::Buffer* geometry = nullptr;
   };
+  // uniformT ≥ 0: every pixel the stages compute has this t (and sides[0].uniformT says so): the
+  // cells' borders are cached at it (pptbf_side_cells/borders.comp), else marched in place.
   void setTransitionSide(int side, const Params& a, const Params& b, const SideBuffers& buffers,
-                         NegativeKeys keys = NegativeKeys::Periodic);
+                         NegativeKeys keys = NegativeKeys::Periodic, float uniformT = -1.0f);
   // Records stage `stage` (gpu::kSideStage*; geometry and blend on side A, value on side B) over
   // the 64×64 tiles of rows [rowBegin, rowEnd) that `needed(x, y, w, h)` accepts. `reuseCache`:
   // this pass's previous stage filled the point-set cache for the same window and rows (the

@@ -112,6 +112,11 @@ void TransitionPass::setSideOptions(bool pointCache, bool evenForFewPixels, Pptb
   }
 }
 
+PptbfPass::PointCacheStats TransitionPass::sideCacheStats(int side) const {
+  if (side != 0 && side != 1) throw std::invalid_argument("TransitionPass::sideCacheStats: side must be 0 or 1");
+  return impl_->side[side]->lastPointCache();
+}
+
 void TransitionPass::setBlendSides(const BlendSide& a, const BlendSide& b) {
   for (const BlendSide& s : {a, b})
     if (!(s.below > 0.0f) || !(s.above > 0.0f) || !std::isfinite(s.below) || !std::isfinite(s.above) ||
@@ -198,9 +203,20 @@ void TransitionPass::record(VkCommandBuffer cmd, const Window& window, std::span
     m.growGeometry(bandPixels * size_t(kSideGeomWords) * 4);
     sides[0].bandRow0 = r0;
     sides[0].bandPixels = int32_t(bandPixels);
+    // One t over every pixel the stages compute (`--t`, `spt morph`): the sides cache their
+    // cells' borders at it.
+    float one = -1.0f;
+    bool uniform = true;
+    for (size_t i = size_t(r0) * W; i < size_t(r1) * W && uniform; ++i) {
+      const float v = t[i];
+      if (!m.blendEverywhere && (v == 0.0f || v == 1.0f)) continue;
+      if (one < 0.0f) one = v;
+      uniform = v == one;
+    }
+    sides[0].uniformT = uniform ? one : -1.0f;
     vk::recordUpdate(cmd, m.sides, sides, sizeof sides);
     const PptbfPass::SideBuffers buffers{&m.pairUniforms, &m.sides, &m.t, &m.geometry};
-    for (int s = 0; s < 2; ++s) m.side[s]->setTransitionSide(s, m.a, m.b, buffers, m.keys);
+    for (int s = 0; s < 2; ++s) m.side[s]->setTransitionSide(s, m.a, m.b, buffers, m.keys, sides[0].uniformT);
     m.side[0]->recordTransitionStage(cmd, window, kSideStageGeometry, r0, r1, needed, false);
     m.side[1]->recordTransitionStage(cmd, window, kSideStageValue, r0, r1, needed, false);
     m.side[0]->recordTransitionStage(cmd, window, kSideStageBlend, r0, r1, needed, true);

@@ -44,6 +44,9 @@ class TransitionPass {
   // stages (0: as many as 64 MB of geometry hold), for tests and benchmarks: the pixels are the
   // same either way.
   void setSideOptions(bool pointCache, bool evenForFewPixels, PptbfPass::Variants variants, int bandRows = 0);
+  // The point-set and border caches side `side` (0 = A, 1 = B) filled in the last band of the
+  // last record() (tests: a band of one t caches the cellular borders, a map marches them).
+  PptbfPass::PointCacheStats sideCacheStats(int side) const;
   // Fills field(), label() and transition() for `window`; t holds width·height values in [0, 1]
   // (transitionField), index i + j·width. Rows [rowBegin, rowEnd) only (rowEnd < 0: to the top).
   void record(VkCommandBuffer cmd, const Window& window, std::span<const float> t, int rowBegin = 0, int rowEnd = -1);

@@ -40,17 +40,29 @@ WarmUpReport warmUpPrograms(const vk::ContextOptions& options, std::span<const P
       vk::Context ctx(options);  // its own queue: lavapipe compiles on the queue's thread
       if (id == threads - 1 && !files.empty() && !transitionTaken.exchange(true)) {
         // The side stages' general programs (a pair whose specialized variants never ran here
-        // renders with them), cache-only and in place, and the compose pass.
-        TransitionPass tp(ctx, 8, 8);
-        tp.setParams(files[0], files[0]);
-        const std::vector<float> t(64, 0.5f);
-        for (bool cache : {true, false}) {
-          tp.setSideOptions(cache, true, PptbfPass::Variants::General);
-          vk::Sequence seq(ctx);
-          tp.record(seq, Window{0.0, 0.0, 1.0, 8, 8}, t);
-          seq.submit();
-          seq.wait();
+        // renders with them): cache-only with and without the border cache (a band of one t, a
+        // map), in place, the pre-passes of a band of one t per side, and the compose pass; with
+        // a cellular file whose borders are cached.
+        size_t cellular = 0;
+        for (size_t i = 0; i < files.size(); ++i) {
+          const gpu::Uniforms u = gpu::makeUniforms(files[i]);
+          if (u.wblend != 0.0f && borderSectorCount(u) <= kMaxBorderSectors) {
+            cellular = i;
+            break;
+          }
         }
+        TransitionPass tp(ctx, 8, 8);
+        tp.setParams(files[cellular], files[cellular]);
+        std::vector<float> varying(64);
+        for (size_t i = 0; i < varying.size(); ++i) varying[i] = 0.1f + 0.8f * float(i) / 64.0f;
+        for (const std::vector<float>& t : {std::vector<float>(64, 0.5f), varying})
+          for (bool cache : {true, false}) {
+            tp.setSideOptions(cache, true, PptbfPass::Variants::General);
+            vk::Sequence seq(ctx);
+            tp.record(seq, Window{0.0, 0.0, 1.0, 8, 8}, t);
+            seq.submit();
+            seq.wait();
+          }
       }
       PptbfPass pass(ctx, 16, 16);
       bool first = true;

@@ -163,6 +163,9 @@ SPT_CONST(int, kSideBindingSides, 10)        // storage: PPTBF_TRANSITION_SIDE_F
 SPT_CONST(int, kSideBindingGeometryOut, 11)  // storage: uint[kSideGeomWords · band pixels]
 SPT_CONST(int, kSideBindingGeometryIn, 12)   // texel: the same buffer
 SPT_CONST(int, kSpecSideStage, 8)            // int: which stage the variant runs
+SPT_CONST(int, kSpecPrepassSide, 0)          // pptbf_side_cells/borders.comp: int, the side (0 = A, 1 = B)
+SPT_CONST(int, kSideCellsBindingSides, 3)    // pptbf_side_cells.comp: storage, the sides (after pptbf_cells' 0–2)
+SPT_CONST(int, kSideBordersBindingSides, 4)  // pptbf_side_borders.comp: the same (after pptbf_borders' 0–3)
 SPT_CONST(int, kSideStageGeometry, 0)        // side A: its geometry into the geometry buffer
 SPT_CONST(int, kSideStageValue, 1)           // side B: its value at t
 SPT_CONST(int, kSideStageBlend, 2)           // side A: its value from its geometry, blended with B's
@@ -199,7 +202,8 @@ SPT_CONST(int, kTransitionBindingCount, 7)
     F(int, everywhere)                /* 1: interpolate where t is 0 or 1 too */ \
     F(int, bandRow0)                  /* first row of the band the geometry buffer holds */ \
     F(int, bandPixels)                /* its pixels (width · rows) */ \
-    F(int, pad0) F(int, pad1) F(int, pad2)
+    F(float, uniformT)                /* the band's one t (−1: t varies): the pre-passes' t */ \
+    F(int, pad1) F(int, pad2)
 #define PPTBF_TRANSITION_PUSH_FIELDS(F) \
     F(int, pixels) F(int, first) F(int, count)  /* the window's pixels; this dispatch's */ \
     F(int, everywhere)                /* 1: the blend stage's everywhere (tests) */

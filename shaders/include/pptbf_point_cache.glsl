@@ -92,10 +92,9 @@ void borderCandidates(ivec4 key, out uvec2 cand, out uint sectors[kBorderCandida
     for (; c < kBorderCandidates; ++c) sectors[c] = 0u;
 }
 
-// Writes the current P set (after distributeKey) of `key` to `slot`.
-void storePointSet(int slot, ivec4 key) {
+// Writes the border candidates of the current P set of `key` to `slot`'s header.
+void storeCandidates(int slot, ivec4 key) {
     uint b = uint(slot) * kPointSlotFloats;
-    pptbfPointSets[b] = float(pN);
     uvec2 cand;
     uint sectors[kBorderCandidates];
     borderCandidates(key, cand, sectors);
@@ -106,6 +105,11 @@ void storePointSet(int slot, ivec4 key) {
         pptbfPointSets[b + 4u + 2u * uint(c)] = float(sectors[c] & 0xFFFFu);
         pptbfPointSets[b + 5u + 2u * uint(c)] = float(sectors[c] >> 16u);
     }
+}
+// Writes the current P set's points (and pN) to `slot`.
+void storePoints(int slot) {
+    uint b = uint(slot) * kPointSlotFloats;
+    pptbfPointSets[b] = float(pN);
     for (int k = 0; k < pN; ++k) {
         uint o = b + kPointSlotHeader + 6u * uint(k);
         pptbfPointSets[o] = pPx[k];
@@ -115,6 +119,11 @@ void storePointSet(int slot, ivec4 key) {
         pptbfPointSets[o + 4u] = pDx[k];
         pptbfPointSets[o + 5u] = pDy[k];
     }
+}
+// Writes the current P set (after distributeKey) of `key` to `slot`.
+void storePointSet(int slot, ivec4 key) {
+    storeCandidates(slot, key);
+    storePoints(slot);
 }
 
 #else

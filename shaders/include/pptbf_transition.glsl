@@ -22,50 +22,7 @@
 #ifndef PPTBF_TRANSITION_GLSL
 #define PPTBF_TRANSITION_GLSL
 #include "transition_blend.glsl"
-
-// (a·(1 − t)) + (b·t): exactly a at t = 0 and exactly b at t = 1 (finite a, b).
-float transitionMix(float a, float b, float t) {
-    precise float r = (a * (1.0 - t)) + (b * t);
-    return r;
-}
-float transitionLerpKept(float a, float b, float t) { return a == b ? a : transitionMix(a, b, t); }
-// A constant derived on the host from a parameter: the host's at the ends (and where A and B
-// share the parameter), `computed` (from the interpolated parameter) in between.
-float transitionDerived(float pa, float pb, float da, float db, float t, float computed) {
-    if (pa == pb || t == 0.0) return da;
-    if (t == 1.0) return db;
-    return computed;
-}
-
-// The uniforms side s (its own integer switches and coordinate constants) uses at t.
-// raw.xyz: the parameters behind derived constants: aniso η, phase φ0 (radians), thickness τ.
-PptbfUniformsT transitionUniforms(PptbfUniformsT s, PptbfUniformsT a, PptbfUniformsT b, vec4 rawA, vec4 rawB,
-                                  float t) {
-    PptbfUniformsT r = s;
-    r.jitter = transitionLerpKept(a.jitter, b.jitter, t);
-    r.seedJitter = s.jitter;  // the draws stay keyed by the side's own points
-    r.larp = transitionLerpKept(a.larp, b.larp, t);
-    r.wnorm = transitionLerpKept(a.wnorm, b.wnorm, t);
-    r.wsmooth = transitionLerpKept(a.wsmooth, b.wsmooth, t);
-    r.wblend = transitionLerpKept(a.wblend, b.wblend, t);
-    r.sigwcell = transitionLerpKept(a.sigwcell, b.sigwcell, t);
-    r.expSig = transitionDerived(a.sigwcell, b.sigwcell, a.expSig, b.expSig, t, exp(-1.0 * r.sigwcell));
-    r.fnorm = transitionLerpKept(a.fnorm, b.fnorm, t);
-    r.correl = transitionLerpKept(a.correl, b.correl, t);
-    r.sigcos = transitionLerpKept(a.sigcos, b.sigcos, t);
-    r.sigcosvar = transitionLerpKept(a.sigcosvar, b.sigcosvar, t);
-    r.curvature = transitionLerpKept(a.curvature, b.curvature, t);
-    r.orientation = transitionLerpKept(a.orientation, b.orientation, t);
-    float aniso = transitionLerpKept(rawA.x, rawB.x, t);
-    r.pow2aniso = transitionDerived(rawA.x, rawB.x, a.pow2aniso, b.pow2aniso, t, exp2(aniso));
-    float phase = transitionLerpKept(rawA.y, rawB.y, t);
-    r.cosPhase = transitionDerived(rawA.y, rawB.y, a.cosPhase, b.cosPhase, t, cos(phase));
-    r.sinPhase = transitionDerived(rawA.y, rawB.y, a.sinPhase, b.sinPhase, t, sin(phase));
-    precise float thick = transitionLerpKept(rawA.z, rawB.z, t);
-    precise float thickExp = 1.0 / (0.0001 + thick);
-    r.thickExp = transitionDerived(rawA.z, rawB.z, a.thickExp, b.thickExp, t, thickExp);
-    return r;
-}
+#include "pptbf_transition_uniforms.glsl"
 
 // Per side (0 = A, 1 = B): model coordinates, neighbour count, label, cellular value, nearest
 // radius D_0, and per rank r its window radius and kernel count.
