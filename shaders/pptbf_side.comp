@@ -87,6 +87,7 @@ int pptbfCellRectBase(int b) { return int(texelFetch(pptbfCellRectWords, 8 * b +
 #include "pptbf_eval.glsl"
 #include "pptbf_point_cache.glsl"
 #include "pptbf_border_cache.glsl"
+#define PPTBF_TRANSITION_SIDES  // transitionSideUniforms over `sides`
 #include "pptbf_transition.glsl"
 
 // The side's P set at (x, y) at this pixel's jitters: the cached raw points jittered, else
@@ -178,10 +179,7 @@ void main() {
     float t = transitionT[idx];
     if (sides[0].everywhere == 0 && (t == 0.0 || t == 1.0)) return;
     gBand = idx - uint(sides[0].bandRow0) * uint(pc.width);
-    PptbfUniformsT a = pptbfBatchUniforms[0], b = pptbfBatchUniforms[1];
-    vec4 rawA = vec4(sides[0].aniso, sides[0].phase, sides[0].thickness, 0.0);
-    vec4 rawB = vec4(sides[1].aniso, sides[1].phase, sides[1].thickness, 0.0);
-    u = transitionUniforms(kSide == 0 ? a : b, a, b, rawA, rawB, t);
+    u = transitionSideUniforms(kSide, t);
     int block;
     vec2 q = modelCoordinates(i, j, block);
     sidePointSet(q.x, q.y, block);

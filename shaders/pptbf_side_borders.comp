@@ -28,6 +28,7 @@ layout(constant_id = kSpecPrepassSide) const int kSide = 0;
 #include "pptbf_window.glsl"
 #include "pptbf_point_cache.glsl"
 #include "pptbf_border_cache.glsl"
+#define PPTBF_TRANSITION_SIDES
 #include "pptbf_transition_uniforms.glsl"
 
 void main() {
@@ -38,9 +39,7 @@ void main() {
     int fm = rest % pc.sectors, slot = rest / pc.sectors;
     int k = borderCandidatePoint(pointSetCandidates(slot), c);
     if (k < 0 || !candidateHasSector(slot, c, fm)) return;
-    PptbfUniformsT a = pptbfBatchUniforms[0], b = pptbfBatchUniforms[1];
-    u = transitionUniforms(kSide == 0 ? a : b, a, b, vec4(sides[0].aniso, sides[0].phase, sides[0].thickness, 0.0),
-                           vec4(sides[1].aniso, sides[1].phase, sides[1].thickness, 0.0), sides[0].uniformT);
+    u = transitionSideUniforms(kSide, sides[0].uniformT);
     loadPointSet(slot);
     jitterPointSet();
     float alpha0 = pointSectorRotation(k);

@@ -29,15 +29,14 @@ layout(constant_id = kSpecPrepassSide) const int kSide = 0;
 #include "pptbf_window.glsl"
 #define PPTBF_POINT_SETS_WRITER
 #include "pptbf_point_cache.glsl"
+#define PPTBF_TRANSITION_SIDES
 #include "pptbf_transition_uniforms.glsl"
 
 void main() {
     int n = int(gl_GlobalInvocationID.x);
     if (n >= pc.count) return;
     n += pc.first;
-    PptbfUniformsT a = pptbfBatchUniforms[0], b = pptbfBatchUniforms[1];
-    u = transitionUniforms(kSide == 0 ? a : b, a, b, vec4(sides[0].aniso, sides[0].phase, sides[0].thickness, 0.0),
-                           vec4(sides[1].aniso, sides[1].phase, sides[1].thickness, 0.0), sides[0].uniformT);
+    u = transitionSideUniforms(kSide, sides[0].uniformT);
     float jitter = u.jitter;
     u.jitter = 1.0;
     ivec4 key = keyOfSlot(n, pc.rect, pc.S);

@@ -55,8 +55,8 @@ std::string programKey(const Variant& v) {
   return vk::ComputePipeline::programKey("pptbf", mainBindings(), uint32_t(sizeof(Push)), v.specConstants());
 }
 
-// pptbf_side.comp: pptbf.comp's bindings (the uniforms become the pair's storage buffer; the
-// border cache is bound but not read) and the transition's.
+// pptbf_side.comp: pptbf.comp's bindings (the uniforms become the pair's storage buffer) and the
+// transition's.
 const std::vector<VkDescriptorType>& sideBindings() {
   static const std::vector<VkDescriptorType> b = vk::named({
       {kPptbfBindingUniforms, kSB}, {kPptbfBindingTables, kTB}, {kPptbfBindingBlocks, kTB},
@@ -162,15 +162,16 @@ struct PptbfPass::Impl {
     }
     return p;
   }
-  // The side's variant: its own switches, cellular where either side is (its interpolated ω is not
-  // 0 inside the band), L2 where both are; the border cache never (the cells move with t).
+  bool sideCellular() const { return pair[0].wblend != 0.0f || pair[1].wblend != 0.0f; }
   // The border cache where the band's one t filled it (the blend stage never asks for a border).
   bool sideBorderCache(bool cacheOnly, int stage) const {
     return cacheOnly && borderPoints > 0 && stage != kSideStageBlend;
   }
+  // The side's variant: its own switches, cellular where either side is (its interpolated ω is not
+  // 0 inside the band), L2 where both are.
   Variant sideVariant(bool cacheOnly, int stage) const {
     Variant v = specializedFor(u, cacheOnly, sideBorderCache(cacheOnly, stage));
-    v.cellular = pair[0].wblend != 0.0f || pair[1].wblend != 0.0f;
+    v.cellular = sideCellular();
     v.l2 = v.l2 && pair[0].wnorm == 2.0f && pair[0].fnorm == 2.0f && pair[1].wnorm == 2.0f && pair[1].fnorm == 2.0f;
     return v;
   }
@@ -181,7 +182,6 @@ struct PptbfPass::Impl {
     v.borderCache = sideBorderCache(cacheOnly, stage);
     return v;
   }
-  bool sideCellular() const { return pair[0].wblend != 0.0f || pair[1].wblend != 0.0f; }
   // The pre-passes of a side whose band has one t: the pair's uniforms and the sides bound.
   Pipeline& sidePrepass(Pipeline& p, const char* shader, bool borders) {
     if (!p.pipe) {
@@ -606,16 +606,7 @@ void PptbfPass::recordTransitionStage(VkCommandBuffer cmd, const Window& window,
       main.pipe->dispatch(cmd, main.set, &push, vk::groupsFor(uint32_t(w), kPptbfWorkgroupSize),
                           vk::groupsFor(uint32_t(h), kPptbfWorkgroupSize));
     }
-  if (fix) {
-    vk::computeToIndirectBarrier(cmd);
-    for (int c = 0; int64_t(c) * chunk < bandPixels; ++c) {
-      Push push = makePush(blocks, window, c, rowBegin, window.width, rowEnd - rowBegin);
-      push.useCache = 1;
-      push.fixupChunk = chunk;
-      push.fromList = 1;
-      fix->pipe->dispatchIndirect(cmd, fix->set, &push, m.misses, 16 + 12 * VkDeviceSize(c));
-    }
-  }
+  if (fix) m.recordFixups(cmd, *fix, blocks, window, rowBegin, rowEnd, chunk);
   vk::computeBarrier(cmd);
 }
 

@@ -50,4 +50,16 @@ PptbfUniformsT transitionUniforms(PptbfUniformsT s, PptbfUniformsT a, PptbfUnifo
     return r;
 }
 
+#ifdef PPTBF_TRANSITION_SIDES
+// Side `side`'s uniforms at t from the pair's (pptbfBatchUniforms[0..1]) and the sides' raw
+// parameters (the includer's `sides`, PPTBF_TRANSITION_SIDE_FIELDS[2]): the one call of the
+// stages and of their pre-passes.
+PptbfUniformsT transitionSideUniforms(int side, float t) {
+    PptbfUniformsT a = pptbfBatchUniforms[0], b = pptbfBatchUniforms[1];
+    vec4 rawA = vec4(sides[0].aniso, sides[0].phase, sides[0].thickness, 0.0);
+    vec4 rawB = vec4(sides[1].aniso, sides[1].phase, sides[1].thickness, 0.0);
+    return transitionUniforms(side == 0 ? a : b, a, b, rawA, rawB, t);
+}
+#endif
+
 #endif
