@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "app/viewer/tile_geometry.h"
 #include "engine/io/atomic_file.h"
 #include "engine/io/image_io.h"
 #include "engine/pptbf/params.h"
@@ -483,6 +485,64 @@ TEST_F(ViewerTest, BadScriptIsRefusedBeforeTheWindowOpens) {
   EXPECT_EQ(r.exitCode, 2);
   EXPECT_EQ(lineCount(r.err), 1) << r.err;
   EXPECT_NE(r.err.find(":2: unknown action 'fly'"), std::string::npos) << r.err;
+}
+
+// The planner asks for exactly the tiles the display shows (no window needed). The display's
+// rule, as view_resample.comp evaluates it per tile in f32: screen pixel x shows column
+// i = floor(ax + x·b + ½) of the tile whose ax = (ox − wx) / tileScale, b = camScale / tileScale,
+// when 0 ≤ i < size. Every pixel must be drawn by a planned tile, and (away from exact
+// half-pixel ties, where the slack may add one) every planned tile must show a pixel.
+TEST(ViewPlannerGeometry, TileRangeIsExactlyTheTilesThePixelsShow) {
+  using viewer::TileGeometry;
+  uint64_t state = 12345;
+  auto next = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return int64_t(state >> 33);
+  };
+  int exactCases = 0, cases = 0;
+  for (const double tileScale : {1.0, 0.5, 2.0, 267.0 / 512.0, 64.0, 0.125})
+    for (const double ratio : {1.0, 0.5, 2.0, 0.37, 1.5})
+      for (const int width : {1280, 333, 720})
+        for (int trial = 0; trial < 6; ++trial) {
+          const TileGeometry g{tileScale, 256};
+          ++cases;
+          const double camScale = tileScale * ratio;
+          // The camera keeps its origin on a multiple of its scale (view_camera.h); trial 0 is the
+          // default view's origin 0, on a tile corner.
+          const double ox = trial == 0 ? 0.0 : double(next() % 200001 - 100000) * camScale;
+          int64_t lo = 0, hi = 0;
+          viewer::tileRange(ox, ox + (width - 1) * camScale, g, lo, hi);
+          int64_t shownLo = INT64_MAX, shownHi = INT64_MIN;
+          bool tie = false;
+          for (int x = 0; x < width; ++x) {
+            const double u = (ox + x * camScale) / tileScale + 0.5;  // exact enough in double
+            const int64_t tile = int64_t(std::floor(std::floor(u) / g.size));
+            shownLo = std::min(shownLo, tile);
+            shownHi = std::max(shownHi, tile);
+            if (std::abs(u - std::round(u)) < 2e-3 && int64_t(std::round(u)) % g.size == 0) tie = true;
+            bool drawn = false;
+            for (int64_t t = lo; t <= hi && !drawn; ++t) {
+              const float ax = float((ox - g.wx(t)) / tileScale), b = float(camScale / tileScale);
+              const int i = int(std::floor(ax + float(x) * b + 0.5f));
+              drawn = i >= 0 && i < g.size;
+            }
+            ASSERT_TRUE(drawn) << "pixel " << x << " of a view at " << ox << " (scale " << camScale << ", tiles of "
+                               << tileScale << "): no planned tile in [" << lo << ", " << hi << "] draws it";
+          }
+          EXPECT_LE(lo, shownLo);
+          EXPECT_GE(hi, shownHi);
+          if (!tie) {
+            EXPECT_EQ(lo, shownLo) << "view at " << ox << ", scale " << camScale << ", tiles of " << tileScale;
+            EXPECT_EQ(hi, shownHi) << "view at " << ox << ", scale " << camScale << ", tiles of " << tileScale;
+            ++exactCases;
+          }
+        }
+  EXPECT_GT(exactCases, cases / 2);  // most views have no tie at a tile border
+  // The default view (origin 0, 1:1, 1280 wide) needs exactly the tiles its pixels fall in: 0 … 4.
+  int64_t lo = 0, hi = 0;
+  viewer::tileRange(0.0, 1279.0, TileGeometry{1.0, 256}, lo, hi);
+  EXPECT_EQ(lo, 0);
+  EXPECT_EQ(hi, 1279 / 256);
 }
 
 }  // namespace

@@ -3,25 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
-namespace spt::viewer {
+#include "app/viewer/tile_geometry.h"
 
-struct TileGeometry {
-  double scale;  // world units per tile pixel
-  int size;      // core pixels
-  double wx(int64_t tx) const { return double(tx) * size * scale; }
-  double wy(int64_t ty) const { return double(ty) * size * scale; }
-};
+namespace spt::viewer {
 
 inline TileGeometry geometryOf(TileKind kind, int level, double textureScale) {
   return {kind == TileKind::Texture ? textureScale : std::ldexp(1.0, level), tileSize(kind)};
-}
-
-// Tile index range [lo, hi] that world range [a, b] touches (half a tile pixel of slack: the
-// display rounds to the nearest tile pixel).
-inline void tileRange(double a, double b, const TileGeometry& g, int64_t& lo, int64_t& hi) {
-  const double span = g.size * g.scale;
-  lo = int64_t(std::floor((a - 0.5 * g.scale) / span));
-  hi = int64_t(std::floor((b + 0.5 * g.scale) / span));
 }
 
 template <class Complete, class Showable>
@@ -76,10 +63,12 @@ ViewPlan planView(const PlanInputs& in, TileCache& cache, uint64_t frame, Comple
   };
   auto addPreviewsFor = [&](const glm::ivec4& rect, double wx0, double wy0, double wx1, double wy1, bool allowOld,
                             bool& covered) {
-    // The previews under the part of the fine tile inside the view (not under its overhang).
+    // The previews under the part of the fine tile inside the view (not under its overhang): the
+    // screen pixels that show the tile's pixels [wx0, wx1] lie within half a tile pixel of them.
     int64_t px0, px1, py0, py1;
-    tileRange(std::max(wx0, x0), std::min(wx1, x1), pg, px0, px1);
-    tileRange(std::max(wy0, y0), std::min(wy1, y1), pg, py0, py1);
+    const double h = 0.5 * g.scale;
+    tileRange(std::max(wx0 - h, x0), std::min(wx1 + h, x1), pg, px0, px1);
+    tileRange(std::max(wy0 - h, y0), std::min(wy1 + h, y1), pg, py0, py1);
     for (int64_t py = py0; py <= py1; ++py)
       for (int64_t px = px0; px <= px1; ++px) {
         const TileKey pk{TileKind::Preview, previewLevel, px, py, in.structureGeneration};
