@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include <cstring>
+#include <memory>
+#include <vector>
 
 #include "engine/synthesis/recipe.h"
 #include "engine/synthesis/session.h"
@@ -49,6 +51,37 @@ TEST(SynthesisSession, TilesInFlightEqualTheWindowAtOnce) {
   EXPECT_EQ(tiles, 3 * 2);
   EXPECT_EQ(tiled, whole.result.coords);
   EXPECT_EQ(0, std::memcmp(guidance.data(), whole.guidance.data(), guidance.size() * sizeof(glm::vec4)));
+  test::expectNoValidationErrors();
+}
+
+// The viewer's texture jobs: a window recorded in many short parts (Synthesizer::record's split
+// with partPixels: the guidance's PPTBF in bands of rows, its structure passes apart, cuts between
+// correction sub-passes), submitted in order, gives the window of one submission bit for bit.
+TEST(SynthesisSession, AWindowInManyPartsEqualsItInOne) {
+  vk::Context& ctx = test::gpu();
+  auto reference = cellsBuilder().build(ctx);
+  const Rect w = reference->window();
+  const SessionTile whole = reference->run(w);
+  auto session = cellsBuilder().build(ctx);  // its own guidance cache: every level's PPTBF is rendered in bands
+  Synthesizer::Workspace ws(session->synthesizer());
+  std::vector<std::unique_ptr<vk::Sequence>> parts;
+  parts.push_back(std::make_unique<vk::Sequence>(ctx));
+  session->synthesizer().record(
+      *parts.back(), w, session->guidance(), ws, true, true,
+      [&](vk::Sequence&) -> vk::Sequence& {
+        parts.push_back(std::make_unique<vk::Sequence>(ctx));
+        return *parts.back();
+      },
+      2048);
+  const int levels = int(session->synthesizer().exemplar().levels);
+  EXPECT_GT(int(parts.size()), 4 * levels) << "cuts inside the levels, not only between them";
+  for (auto& p : parts) p->submit();
+  parts.back()->wait();
+  const SynthesisResult r = ws.result();
+  EXPECT_EQ(r.coords, whole.result.coords);
+  ASSERT_EQ(r.maps.size(), whole.result.maps.size());
+  for (size_t m = 0; m < r.maps.size(); ++m)
+    EXPECT_EQ(0, std::memcmp(r.maps[m].data(), whole.result.maps[m].data(), r.maps[m].size() * sizeof(glm::vec4)));
   test::expectNoValidationErrors();
 }
 

@@ -3,12 +3,20 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <stdexcept>
 
 #include "engine/io/image_io.h"
 #include "engine/vk/barriers.h"
 #include "engine/vk/context.h"
 
 namespace spt::viewer {
+namespace {
+// A job's parts hold at most about this many PPTBF pixels of work: a frame submits at least one
+// part, so the largest part bounds a frame while the user drags (uncut, a tile's finest guidance
+// was one part of ≈ 50 ms on lavapipe, 2 cores; a 2×2 job's ≈ 180 ms). While the user drags or
+// zooms: ≈ 8 ms parts; otherwise ≈ 40 ms (fewer submissions; the frame budget is 100 ms).
+constexpr long long kInteractivePartPixels = 16 * 1024, kPartPixels = 96 * 1024;
+}  // namespace
 
 TextureTiles::TextureTiles(vk::Context& ctx, TileCache& cache) : ctx_(ctx), cache_(cache) {}
 
@@ -100,7 +108,12 @@ std::optional<std::string> TextureTiles::poll() {
     InFlight f = std::move(inFlight_.front());
     inFlight_.pop_front();
     if (f.timestamps) {
-      jobDeviceMs_ += f.timestamps->elapsedMs(0, 1);
+      const double ms = f.timestamps->elapsedMs(0, 1);
+      jobDeviceMs_ += ms;
+      std::vector<double>& parts = partMs_[f.shape];
+      if (parts.size() <= size_t(f.index)) parts.resize(size_t(f.index) + 1, -1.0);
+      double& est = parts[size_t(f.index)];
+      est = est < 0 ? ms : 0.6 * est + 0.4 * ms;
       freeTimestamps_.push_back(std::move(f.timestamps));
     }
     if (f.done) f.done();
@@ -145,53 +158,95 @@ void TextureTiles::endPart(Part& p) {
   if (p.timestamps) p.timestamps->write(*p.seq, 1);
 }
 
-bool TextureTiles::startTile(Tile& tile, uint64_t frame) {
-  if (busy() || !needsWork(tile)) return false;
-  if (!tile.slot && !cache_.assignSlot(tile, frame)) return false;
+double TextureTiles::partEstimate(int index) const {
+  if (auto it = partMs_.find(jobShape_); it != partMs_.end() && size_t(index) < it->second.size() && it->second[size_t(index)] >= 0)
+    return it->second[size_t(index)];
+  return jobMs(int(jobKeys_.size())) / std::max(jobParts_, 1);
+}
+
+double TextureTiles::jobMs(int tiles) const {
+  if (auto it = jobMs_.find(tiles); it != jobMs_.end()) return it->second;
+  if (auto it = jobMs_.find(1); it != jobMs_.end()) return it->second * tiles;
+  return 150.0 * tiles;
+}
+
+bool TextureTiles::startJob(const std::vector<Tile*>& tiles, uint64_t frame, bool interactive) {
+  if (busy() || tiles.empty()) return false;
+  for (Tile* tl : tiles)
+    if (!needsWork(*tl)) return false;
+  int64_t tx0 = tiles[0]->key.tx, tx1 = tx0, ty0 = tiles[0]->key.ty, ty1 = ty0;
+  for (Tile* tl : tiles) {
+    tx0 = std::min(tx0, tl->key.tx), tx1 = std::max(tx1, tl->key.tx);
+    ty0 = std::min(ty0, tl->key.ty), ty1 = std::max(ty1, tl->key.ty);
+  }
+  if (size_t((tx1 - tx0 + 1) * (ty1 - ty0 + 1)) != tiles.size())
+    throw std::logic_error("texture tiles: a job's tiles must fill a rectangle");
+  for (Tile* tl : tiles)
+    if (!tl->slot && !cache_.assignSlot(*tl, frame)) return false;
   const int t = tileSize(TileKind::Texture);
-  const synthesis::Rect rect{int(tile.key.tx) * t, int(tile.key.ty) * t, t, t};
+  const synthesis::Rect rect{int(tx0) * t, int(ty0) * t, int(tx1 - tx0 + 1) * t, int(ty1 - ty0 + 1) * t};
   session_->synthesizer().record(*newPart().seq, rect, session_->guidance(), *workspace_, false, true,
                                  [this](vk::Sequence&) -> vk::Sequence& {
                                    endPart(parts_.back());
                                    return *newPart().seq;
-                                 });
-  // The first map (the exemplar's colour) of the window into the slot.
+                                 },
+                                 interactive ? kInteractivePartPixels : kPartPixels);
+  // The first map (the exemplar's colour) of each tile's part of the window into its slot: the
+  // window's maps are rows of rect.w vec4, bottom-up like the tiles'.
   vk::Sequence& last = *parts_.back().seq;
   vk::beforeTransferWrite(last);
-  vk::recordCopy(last, workspace_->maps(), tile.slot->colour, size_t(t) * t * 16);
+  jobKeys_.clear();
+  jobSerials_.clear();
+  for (Tile* tl : tiles) {
+    const size_t row = size_t(t) * 16;
+    if (tiles.size() == 1) {
+      vk::recordCopy(last, workspace_->maps(), tl->slot->colour, row * t);
+    } else {
+      copyRegions_.clear();
+      const size_t x = size_t(tl->key.tx - tx0) * t, y = size_t(tl->key.ty - ty0) * t;
+      for (int r = 0; r < t; ++r)
+        copyRegions_.push_back({((y + r) * size_t(rect.w) + x) * 16, size_t(r) * row, row});
+      vk::recordCopyRegions(last, workspace_->maps(), tl->slot->colour, copyRegions_);
+    }
+    jobKeys_.push_back(tl->key);
+    jobSerials_.push_back(tl->serial);
+    tl->textureSubmitted = true;
+    ++tl->pendingSequences;
+    tl->lastUsedFrame = std::max(tl->lastUsedFrame, frame);
+  }
   vk::transferBarrier(last);
   endPart(parts_.back());
-  jobKey_ = tile.key;
-  jobSerial_ = tile.serial;
   jobParts_ = int(parts_.size());
-  tile.textureSubmitted = true;
-  ++tile.pendingSequences;
-  tile.lastUsedFrame = std::max(tile.lastUsedFrame, frame);
+  jobShape_ = 2 * int(tiles.size()) + (interactive ? 1 : 0);
+  jobPartsSubmitted_ = 0;
   return true;
 }
 
 double TextureTiles::continueJob(double budgetMs) {
-  const double perPart = tileMs_ / std::max(jobParts_, 1);
+  const int n = int(jobKeys_.size());
   double used = 0;
-  while (!parts_.empty() && (used == 0 || used + perPart <= budgetMs)) {
-    InFlight f{std::move(*parts_.front().seq), std::move(parts_.front().timestamps), {}};
+  while (!parts_.empty()) {
+    const double est = partEstimate(jobPartsSubmitted_);
+    if (used > 0 && used + est > budgetMs) break;
+    InFlight f{std::move(*parts_.front().seq), std::move(parts_.front().timestamps), {}, jobShape_, jobPartsSubmitted_++};
     parts_.pop_front();
     const bool last = parts_.empty();
-    const TileKey key = jobKey_;
-    const uint64_t serial = jobSerial_;
-    f.done = [this, key, serial, last] {
+    f.done = [this, keys = jobKeys_, serials = jobSerials_, last, n] {
       if (!last) return;
-      tileMs_ = 0.6 * tileMs_ + 0.4 * jobDeviceMs_;
+      auto [it, fresh] = jobMs_.try_emplace(n, jobDeviceMs_);
+      if (!fresh) it->second = 0.6 * it->second + 0.4 * jobDeviceMs_;
       jobDeviceMs_ = 0;
-      Tile* tl = cache_.find(key);
-      if (!tl || tl->serial != serial) return;
-      --tl->pendingSequences;
-      tl->textureDone = true;
-      ++tl->contentVersion;
+      for (size_t i = 0; i < keys.size(); ++i) {
+        Tile* tl = cache_.find(keys[i]);
+        if (!tl || tl->serial != serials[i]) continue;
+        --tl->pendingSequences;
+        tl->textureDone = true;
+        ++tl->contentVersion;
+      }
     };
     f.seq.submit();
     inFlight_.push_back(std::move(f));
-    used += perPart;
+    used += est;
   }
   return used;
 }
@@ -202,10 +257,13 @@ void TextureTiles::dropJob() {
     if (p.timestamps) freeTimestamps_.push_back(std::move(p.timestamps));
   parts_.clear();  // unsubmitted: discarded (the engine's tracked state ignores them)
   jobDeviceMs_ = 0;
-  if (Tile* tl = cache_.find(jobKey_); tl && tl->serial == jobSerial_) {
-    --tl->pendingSequences;
-    tl->textureSubmitted = false;
-  }
+  for (size_t i = 0; i < jobKeys_.size(); ++i)
+    if (Tile* tl = cache_.find(jobKeys_[i]); tl && tl->serial == jobSerials_[i]) {
+      --tl->pendingSequences;
+      tl->textureSubmitted = false;
+    }
+  jobKeys_.clear();
+  jobSerials_.clear();
 }
 
 }  // namespace spt::viewer

@@ -14,10 +14,12 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <map>
 #include <future>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "app/viewer/tile_cache.h"
 #include "engine/synthesis/session.h"
@@ -60,18 +62,23 @@ class TextureTiles {
 
   // Adopts a finished build (its error, if any, is returned once) and applies finished tiles.
   std::optional<std::string> poll();
-  // A tile's synthesis is recorded at once, in parts (Synthesizer::record's split: the guidance of
-  // each level, each level's passes), and the parts are submitted over the following frames.
+  // A job is one synthesized window: one tile, or a rectangle of adjacent tiles (windows are
+  // seamless, so each tile cut from it equals that tile synthesized alone, and a larger window
+  // pays the levels' margins once: a 2×2 job costs ≈ 0.7× four single ones). It is recorded at
+  // once, in parts (Synthesizer::record's split: the guidance of each level, each level's passes),
+  // and the parts are submitted over the following frames.
   bool busy() const { return !parts_.empty(); }
-  const TileKey* jobTile() const { return parts_.empty() ? nullptr : &jobKey_; }
-  // Records `tile`'s synthesis (when no job is running); false if it cannot start.
-  bool startTile(Tile& tile, uint64_t frame);
+  std::vector<TileKey> jobTiles() const { return busy() ? jobKeys_ : std::vector<TileKey>{}; }
+  // Records the synthesis of `tiles` (when no job is running): one tile, or the tiles of a
+  // rectangle, each needing work; false if it cannot start. `interactive`: the user drags or
+  // zooms, so the job is cut into shorter parts.
+  bool startJob(const std::vector<Tile*>& tiles, uint64_t frame, bool interactive = false);
   // Submits the running job's next parts within `budgetMs` (at least one); returns their estimate.
   double continueJob(double budgetMs);
   // Drops the running job's parts not submitted yet (its tile left the view or is outdated).
   void dropJob();
   bool needsWork(const Tile& t) const { return ready() && t.key.generation == generation_ && !t.textureSubmitted; }
-  double estimatedTileMs() const { return tileMs_; }
+  double estimatedTileMs() const { return jobMs(1); }
   int inFlight() const { return int(inFlight_.size()); }
   void drain();
 
@@ -86,6 +93,7 @@ class TextureTiles {
     vk::Sequence seq;
     std::unique_ptr<vk::Timestamps> timestamps;
     std::function<void()> done;
+    int shape = 0, index = 0;  // the job's shape (jobShape_) and this part's index in it
   };
   void applySettings();
   void startBuild();
@@ -112,11 +120,20 @@ class TextureTiles {
   void endPart(Part& p);
   std::deque<Part> parts_;
   double jobDeviceMs_ = 0;  // of the finished parts of the job in flight
-  TileKey jobKey_{};
-  uint64_t jobSerial_ = 0;
+  std::vector<TileKey> jobKeys_;
+  std::vector<uint64_t> jobSerials_;
   int jobParts_ = 1;
   std::vector<std::unique_ptr<vk::Timestamps>> freeTimestamps_;
-  double tileMs_ = 150.0;
+  // Device ms of a job by its tile count (measured, a running mean; 150 ms a tile until then).
+  std::map<int, double> jobMs_;
+  double jobMs(int tiles) const;
+  // Device ms of each part of a job, by the job's shape (tile count and cut: 2·tiles +
+  // interactive) and the part's index (a job of a given shape is cut the same way each time; the
+  // parts differ 5× in cost): the budget's guide.
+  std::map<int, std::vector<double>> partMs_;
+  double partEstimate(int index) const;
+  int jobShape_ = 0, jobPartsSubmitted_ = 0;
+  std::vector<VkBufferCopy> copyRegions_;
 };
 
 }  // namespace spt::viewer

@@ -158,6 +158,7 @@ class ViewerApp {
   void schedule(ViewPlan& plan);
   // An edit's previews: the preview threshold (waited for) and every wanted preview, with its
   // binary, in one submission (before the frame's draw).
+  std::vector<Tile*> textureJob(Tile& first, const std::vector<TileKey>& pool);
   void schedulePreviews(const ViewPlan& plan);
   void render(ViewPlan& plan, const std::function<void()>& afterSubmit = {});
   void applyParams(const pptbf::Params& p, bool edited);

@@ -71,12 +71,12 @@ void ViewerApp::schedule(ViewPlan& plan) {
   } done{left, budget, scheduledMs_};
   // Order: the preview threshold, the previews, the exact threshold, the fine tiles.
   if (!structure_->statsReady()) left -= structure_->advanceStats(left, true);
-  auto work = [&](const TileKey& key) {
+  auto work = [&](const TileKey& key, const std::vector<TileKey>& pool) {
     if (key.kind == TileKind::Texture) {
       Tile& t = cache_->get(key);
       t.lastUsedFrame = frame_;
       // A synthesis is recorded in parts and submitted over frames, at least one part per frame.
-      while (left > 0 && (texture_->busy() || texture_->startTile(t, frame_))) {
+      while (left > 0 && (texture_->busy() || texture_->startJob(textureJob(t, pool), frame_, interacting_))) {
         left -= std::max(texture_->continueJob(left), 0.5);
         if (!texture_->busy()) break;
       }
@@ -95,9 +95,11 @@ void ViewerApp::schedule(ViewPlan& plan) {
     }
   };
   // A texture job whose tile is no longer wanted (left the view, or an older generation) stops.
-  if (const TileKey* job = texture_->jobTile()) {
-    const bool wanted = std::find(plan.fineWanted.begin(), plan.fineWanted.end(), *job) != plan.fineWanted.end() ||
-                        std::find(plan.prefetch.begin(), plan.prefetch.end(), *job) != plan.prefetch.end();
+  {
+    bool wanted = false;
+    for (const TileKey& job : texture_->jobTiles())
+      wanted = wanted || std::find(plan.fineWanted.begin(), plan.fineWanted.end(), job) != plan.fineWanted.end() ||
+               std::find(plan.prefetch.begin(), plan.prefetch.end(), job) != plan.prefetch.end();
     if (!wanted) texture_->dropJob();
   }
   // Cheap first (fields already there, new settings), then the previews, then the fine tiles,
@@ -124,10 +126,10 @@ void ViewerApp::schedule(ViewPlan& plan) {
       previews.push_back(&t);
     }
     if (left > 0) left -= structure_->recordWhole(previews, frame_, left);
-    for (Tile* t : previews) work(t->key);  // the binary of those whose field came earlier
+    for (Tile* t : previews) work(t->key, {});  // the binary of those whose field came earlier
   }
   if (!structure_->statsExact() && left > 0) left -= structure_->advanceStats(left);
-  for (const TileKey& k : plan.fineWanted) work(k);
+  for (const TileKey& k : plan.fineWanted) work(k, plan.fineWanted);
   bool allSubmitted = true;
   for (const TileKey& k : plan.fineWanted)
     if (Tile* t = cache_->find(k); !t || t->rowsSubmitted < t->rows || t->rows == 0) allSubmitted = false;
@@ -145,7 +147,7 @@ void ViewerApp::schedule(ViewPlan& plan) {
     std::vector<Tile*> previews;  // after the fine ring, in one submission
     for (const TileKey& k : plan.prefetch) {
       if (k.kind != TileKind::Preview) {
-        work(k);
+        work(k, plan.prefetch);
         continue;
       }
       Tile& t = cache_->get(k);
@@ -154,6 +156,33 @@ void ViewerApp::schedule(ViewPlan& plan) {
     }
     if (left > 0) left -= structure_->recordWhole(previews, frame_, left);
   }
+}
+
+std::vector<Tile*> ViewerApp::textureJob(Tile& first, const std::vector<TileKey>& pool) {
+  // While the user drags or zooms: one tile (short parts; the view moves on). Otherwise the
+  // largest rectangle of up to 2×2 tiles around `first` whose tiles are all in `pool` (the view's
+  // wanted tiles, or the ring's) and need work: one window pays the levels' margins once.
+  if (interacting_) return {&first};
+  auto usable = [&](int64_t tx, int64_t ty) -> Tile* {
+    const TileKey k{first.key.kind, first.key.level, tx, ty, first.key.generation};
+    if (std::find(pool.begin(), pool.end(), k) == pool.end()) return nullptr;
+    Tile& t = cache_->get(k);
+    return texture_->needsWork(t) ? &t : nullptr;
+  };
+  std::vector<Tile*> best{&first};
+  for (const glm::ivec2 size : {glm::ivec2(2, 2), glm::ivec2(2, 1), glm::ivec2(1, 2)})
+    for (int oy = 0; oy < size.y; ++oy)
+      for (int ox = 0; ox < size.x; ++ox) {
+        std::vector<Tile*> job;
+        for (int y = 0; y < size.y; ++y)
+          for (int x = 0; x < size.x; ++x) {
+            const int64_t tx = first.key.tx - ox + x, ty = first.key.ty - oy + y;
+            Tile* t = tx == first.key.tx && ty == first.key.ty ? &first : usable(tx, ty);
+            if (t) job.push_back(t);
+          }
+        if (job.size() == size_t(size.x * size.y) && job.size() > best.size()) best = job;
+      }
+  return best;
 }
 
 void ViewerApp::schedulePreviews(const ViewPlan& plan) {

@@ -36,6 +36,18 @@ class GuidanceSource {
   // (at least rect.area()·16 bytes) and make it visible to later compute reads. The
   // synthesizer calls it once per level per window, inside its own sequence.
   virtual void record(vk::Sequence& seq, int level, const Rect& rect, vk::Buffer& dst) = 0;
+  // As record(), free to cut its commands into several sequences (interactive callers, see
+  // Synthesizer::record): `split` takes the sequence recorded so far and returns the one to
+  // record the rest into; no part should hold much more than `partPixels` PPTBF pixels of work.
+  // Returns the sequence that holds the last commands. The commands, and so the results, are the
+  // same. By default: record() into seq, uncut.
+  using Split = std::function<vk::Sequence&(vk::Sequence& recorded)>;
+  virtual vk::Sequence& recordSplit(vk::Sequence& seq, int level, const Rect& rect, vk::Buffer& dst, const Split& split,
+                                    long long partPixels) {
+    (void)split, (void)partPixels;
+    record(seq, level, rect, dst);
+    return seq;
+  }
 };
 
 // Host function filling `out` (rect.area() values, layout above) for a level's rect.

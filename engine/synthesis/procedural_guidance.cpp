@@ -166,23 +166,45 @@ ProceduralGuidance::Entry& ProceduralGuidance::entry(int level, const Rect& rect
 }
 
 void ProceduralGuidance::record(vk::Sequence& seq, int level, const Rect& rect, vk::Buffer& dst) {
+  recordSplit(seq, level, rect, dst, {}, 0);
+}
+
+vk::Sequence& ProceduralGuidance::recordSplit(vk::Sequence& first, int level, const Rect& rect, vk::Buffer& dst,
+                                              const Split& split, long long partPixels) {
   if (level < 0 || level > 20 || rect.w <= 0 || rect.h <= 0)
     throw std::invalid_argument("procedural guidance: bad level or rectangle");
   const size_t bytes = size_t(rect.area()) * sizeof(glm::vec4);
   if (dst.size() < bytes) throw std::invalid_argument("procedural guidance: destination buffer too small");
+  vk::Sequence* part = &first;
   Entry& e = entry(level, rect);
   if (!e.rendered.assumed()) {
     const pptbf::Window w = structure::paddedWindow(levelWindow(level, rect), e.pipe.pad());
     if (e.tpass) {
       const std::vector<float> t = pptbf::transitionField(settings_.map, w);
-      e.tpass->record(seq, w, t);
+      e.tpass->record(*part, w, t);
     } else {
-      e.pass->record(seq, w);
+      // Bands of whole rows (the same commands as one record, split by rows: PptbfPass's row
+      // ranges give the same pixels). A coarse level's pixel costs more (its windows have few
+      // pixels per point-set key, so they skip the caches: ≈ 1.5 µs against 0.5 on lavapipe at
+      // levels 3–5): weighted 1 + level/2.
+      const double weight = 1.0 + 0.5 * level;
+      const int rows = split && partPixels > 0
+                           ? int(std::clamp<long long>((long long)(double(partPixels) / weight) / w.width, 8, w.height))
+                           : w.height;
+      for (int r0 = 0; r0 < w.height; r0 += rows) {
+        if (r0 > 0) part = &split(*part);
+        e.pass->record(*part, w, r0, std::min(r0 + rows, w.height));
+      }
+      // The structure passes (a dozen small dispatches: ≈ 6 ms on lavapipe at any size) in a
+      // part of their own when the last band is already a part's worth.
+      const long long lastBand = (long long)(w.height - (w.height - 1) / rows * rows) * w.width;
+      if (split && partPixels > 0 && 2.0 * weight * double(lastBand) >= double(partPixels)) part = &split(*part);
     }
     e.pipe.invalidate();
-    e.rendered.recorded(seq, true, false);
+    e.rendered.recorded(*part, true, false);  // the last band's sequence: rendered once it is submitted
     ++pptbfEvaluations_;
   }
+  vk::Sequence& seq = *part;
   if (e.pipe.record(seq, structureSettings()) != 0) ++structureRecords_;
   const PackPush push{uint32_t(rect.w), uint32_t(rect.h), uint32_t(e.pipe.paddedWidth()), uint32_t(e.pipe.pad()),
                       float(1 << level), settings_.code.range, settings_.code.power, float(settings_.nLabels)};
@@ -191,6 +213,7 @@ void ProceduralGuidance::record(vk::Sequence& seq, int level, const Rect& rect, 
   vk::beforeTransferWrite(seq);  // dst may still be read by earlier work
   vk::recordCopy(seq, e.packed, dst, bytes);
   vk::transferBarrier(seq);
+  return seq;
 }
 
 std::vector<glm::vec4> ProceduralGuidance::read(int level, const Rect& rect) {

@@ -92,6 +92,10 @@ class ProceduralGuidance : public GuidanceSource {
   structure::StructureSettings structureSettings() const;
 
   void record(vk::Sequence& seq, int level, const Rect& rect, vk::Buffer& dst) override;
+  // Cut: the PPTBF of a rect not rendered yet in bands of rows of about partPixels padded pixels
+  // (PptbfPass's row ranges), the structure passes and the pack after the last band.
+  vk::Sequence& recordSplit(vk::Sequence& seq, int level, const Rect& rect, vk::Buffer& dst, const Split& split,
+                            long long partPixels) override;
 
   // Submits and downloads the guidance of one level's rect (rect.area() vec4, bottom-up).
   std::vector<glm::vec4> read(int level, const Rect& rect);

@@ -295,8 +295,14 @@ void Synthesizer::Workspace::State::makeSets() {
   setsGeneration = syn.pipelineGeneration_;
 }
 
+namespace {
+// A correction sub-pass (two dispatches and their barriers) costs about this many PPTBF pixels on
+// its own on lavapipe (≈ 1.3 ms at a coarse level's few thousand pixels), whatever its size.
+constexpr double kSubPassOverhead = 3000.0;
+}  // namespace
+
 void Synthesizer::record(vk::Sequence& first, const Rect& window, GuidanceSource& guidance, Workspace& wsp,
-                         bool readBack, bool withMaps, const Split& split) {
+                         bool readBack, bool withMaps, const Split& split, long long partPixels) {
   vk::Sequence* part = &first;  // the sequence being recorded (a new one after each split)
   auto seq = [&]() -> vk::Sequence& { return *part; };
   auto cut = [&] {
@@ -335,8 +341,13 @@ void Synthesizer::record(vk::Sequence& first, const Rect& window, GuidanceSource
   if (ts) timestamps.reset(seq());
   ws.tsLevel.push_back(0);
   stamp(kGuidancePass);
+  const bool fine = split && partPixels > 0;  // cuts inside a level too
   for (int k = ex.levels - 1; k >= 0; --k) {
-    guidance.record(seq(), k, plan[k].rect, ws.level[k].guide);
+    if (fine)
+      part = &guidance.recordSplit(seq(), k, plan[k].rect, ws.level[k].guide,
+                                   [&](vk::Sequence& s) -> vk::Sequence& { return *(part = &split(s)); }, partPixels);
+    else
+      guidance.record(seq(), k, plan[k].rect, ws.level[k].guide);
     if (k > 0) cut();
   }
   vk::computeBarrier(seq());
@@ -376,8 +387,13 @@ void Synthesizer::record(vk::Sequence& first, const Rect& window, GuidanceSource
       vk::computeBarrier(seq());
       stamp(kUpsamplePass);
     }
+    double partWork = 0;  // PPTBF-pixel equivalents recorded since the last cut
     for (int pass = 0; pass < pl.passes; ++pass)
       for (int sub = 0; sub < kSubPasses; ++sub) {
+        if (fine && partWork >= double(partPixels)) {
+          cut();
+          partWork = 0;
+        }
         const glm::ivec2 par(kParityOrder[sub].x, kParityOrder[sub].y);
         const Rect& wr = pl.work[size_t(pass * kSubPasses + sub)];
         CorrectPush cp{origin(r), size(r), exSize, par, vr.lo, vr.hi, origin(wr), size(wr), k, pl.spacing, p.seed, pass,
@@ -391,6 +407,7 @@ void Synthesizer::record(vk::Sequence& first, const Rect& window, GuidanceSource
         commit_->dispatch(seq(), L.commitSet, &mp, cx, cy);
         vk::computeBarrier(seq());
         stamp(kCommitPass);
+        partWork += 0.45 * double(wr.area()) / 4.0 + kSubPassOverhead;
       }
     ws.tsLevel.push_back(uint32_t(ws.tsKind.size()) - 1);
   }

@@ -91,11 +91,14 @@ class Synthesizer {
   // Splitting (interactive callers: a CPU device runs one submission at a time and a window's
   // frame waits behind it): `split`, when given, is called between the guidance of two levels,
   // after the guidance, and between two levels' passes, with the sequence recorded so far; it
-  // returns the sequence to record the rest into (the caller submits the parts in order). The
+  // returns the sequence to record the rest into (the caller submits the parts in order). With
+  // `partPixels` > 0 it is also called inside a level's guidance (GuidanceSource::recordSplit:
+  // the PPTBF in bands) and between correction sub-passes, so that no part holds much more than
+  // about partPixels PPTBF pixels of work (a sub-pass's class pixel counts ≈ 0.45 of one). The
   // commands, and so the results, are the same.
   using Split = std::function<vk::Sequence&(vk::Sequence& recorded)>;
   void record(vk::Sequence& seq, const Rect& window, GuidanceSource& guidance, Workspace& ws, bool readBack = false,
-              bool withMaps = true, const Split& split = {});
+              bool withMaps = true, const Split& split = {}, long long partPixels = 0);
 
   // Convenience on the Synthesizer's own workspace: record + submit + download.
   SynthesisResult synthesize(const Rect& window, GuidanceSource& guidance, bool withMaps = true);

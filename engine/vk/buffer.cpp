@@ -94,6 +94,10 @@ void recordCopy(VkCommandBuffer cmd, const Buffer& src, const Buffer& dst, size_
   vkCmdCopyBuffer(cmd, src.handle(), dst.handle(), 1, &region);
 }
 
+void recordCopyRegions(VkCommandBuffer cmd, const Buffer& src, const Buffer& dst, const std::vector<VkBufferCopy>& regions) {
+  if (!regions.empty()) vkCmdCopyBuffer(cmd, src.handle(), dst.handle(), uint32_t(regions.size()), regions.data());
+}
+
 void upload(Context& ctx, Buffer& dst, const void* src, size_t bytes, size_t dstOffset) {
   if (bytes == 0) return;
   if (dst.mapped()) {

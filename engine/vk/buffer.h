@@ -3,6 +3,7 @@
 // memory and are never mapped; Upload/Readback buffers are host-visible, coherent and
 // persistently mapped. A buffer that recorded commands may still use is replaced, not freed:
 // Context::retire(std::move(buffer)).
+#include <vector>
 #include <vulkan/vulkan.h>
 
 #include <cstddef>
@@ -60,6 +61,8 @@ void recordUpdate(VkCommandBuffer cmd, const Buffer& dst, const void* src, size_
 // Records a copy of `bytes` from src to dst, followed by nothing (the caller places barriers).
 void recordCopy(VkCommandBuffer cmd, const Buffer& src, const Buffer& dst, size_t bytes,
                 size_t srcOffset = 0, size_t dstOffset = 0);
+// Records one copy of many regions (e.g. the rows of a sub-rectangle), followed by nothing.
+void recordCopyRegions(VkCommandBuffer cmd, const Buffer& src, const Buffer& dst, const std::vector<VkBufferCopy>& regions);
 }  // namespace spt::vk
 
 #include "engine/vk/barriers.h"
