@@ -64,7 +64,7 @@ class TextureTiles {
   std::optional<std::string> poll();
   // A job is one synthesized window: one tile, or a rectangle of adjacent tiles (windows are
   // seamless, so each tile cut from it equals that tile synthesized alone, and a larger window
-  // pays the levels' margins once: a 2×2 job costs ≈ 0.7× four single ones). It is recorded at
+  // pays the levels' margins once: a 2×2 job costs ≈ 0.7× four single ones, a 3×2 less again). It is recorded at
   // once, in parts (Synthesizer::record's split: the guidance of each level, each level's passes),
   // and the parts are submitted over the following frames.
   bool busy() const { return !parts_.empty(); }

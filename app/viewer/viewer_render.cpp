@@ -160,7 +160,7 @@ void ViewerApp::schedule(ViewPlan& plan) {
 
 std::vector<Tile*> ViewerApp::textureJob(Tile& first, const std::vector<TileKey>& pool) {
   // While the user drags or zooms: one tile (short parts; the view moves on). Otherwise the
-  // largest rectangle of up to 2×2 tiles around `first` whose tiles are all in `pool` (the view's
+  // largest rectangle of up to 3×2 tiles around `first` whose tiles are all in `pool` (the view's
   // wanted tiles, or the ring's) and need work: one window pays the levels' margins once.
   if (interacting_) return {&first};
   auto usable = [&](int64_t tx, int64_t ty) -> Tile* {
@@ -170,7 +170,10 @@ std::vector<Tile*> ViewerApp::textureJob(Tile& first, const std::vector<TileKey>
     return texture_->needsWork(t) ? &t : nullptr;
   };
   std::vector<Tile*> best{&first};
-  for (const glm::ivec2 size : {glm::ivec2(2, 2), glm::ivec2(2, 1), glm::ivec2(1, 2)})
+  // Largest first: 3×2 (768×512 texture pixels) made the first view of the default 1280×720 (5×3
+  // tiles) ≈ 0.93× the time of 2×2 groups in alternated runs, and 2×2 ≈ 0.65× of single tiles.
+  static constexpr glm::ivec2 kSizes[] = {{3, 2}, {2, 3}, {2, 2}, {3, 1}, {1, 3}, {2, 1}, {1, 2}};
+  for (const glm::ivec2 size : kSizes)
     for (int oy = 0; oy < size.y; ++oy)
       for (int ox = 0; ox < size.x; ++ox) {
         std::vector<Tile*> job;
