@@ -165,6 +165,47 @@ TEST_F(ViewerTest, ScreenshotEqualsSptRenderInBinaryAndFieldModes) {
 }
 
 // The copied command of a view, run, makes the screenshot of that view.
+// Between powers of two the fine tiles are resampled (compositor.h: one batched dispatch): view
+// pixel (x, y) shows the level's pixel (floor(X / t + ½), floor(Y / t + ½)) of world (X, Y) =
+// (ox + x·s, oy + (H − 1 − y)·s), t = 2^level, s the view's scale. Checked against spt render of
+// the level's pixels, sampled here on the host.
+TEST_F(ViewerTest, AViewBetweenPowersOfTwoIsTheLevelsPixelsNearest) {
+  const fs::path d = dir();
+  const int W = 300, H = 200;
+  for (const double s : {1.25, 3.0}) {
+    const double ox = -600, oy = 300;  // multiples of both scales: the camera keeps them
+    const double t = std::exp2(std::floor(std::log2(s) + 1e-9));
+    const std::string shot = (d / ("v" + std::to_string(int(s * 100)) + ".png")).string();
+    std::ostringstream origin;
+    origin << ox << "," << oy;
+    view("wait-idle 90000\nscreenshot " + shot + "\nquit\n",
+         {"--size", std::to_string(W) + "x" + std::to_string(H), "--preset", "cells/stones_seg_scrop", "--origin",
+          origin.str(), "--scale", std::to_string(s)});
+    auto level = [&](double w) { return int64_t(std::floor(w / t + 0.5)); };
+    const int64_t i0 = level(ox), i1 = level(ox + (W - 1) * s), j0 = level(oy), j1 = level(oy + (H - 1) * s);
+    const fs::path rb = d / "level.png";
+    std::ostringstream o, size;
+    o << double(i0) * t << "," << double(j0) * t;
+    size << (i1 - i0 + 1) << "x" << (j1 - j0 + 1);
+    const CliResult r = runSpt({"render", "--preset", "cells/stones_seg_scrop", "--size", size.str(), "--origin", o.str(),
+                                "--scale", std::to_string(t), "--binary", rb.string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const Rgb v = readRgb(shot), lv = readRgb(rb);
+    ASSERT_EQ(v.width, W);
+    size_t diff = 0;
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        const int64_t i = level(ox + x * s) - i0, j = level(oy + (H - 1 - y) * s) - j0;
+        const int row = int(lv.height - 1 - j);  // the PNG's top row is the highest level row
+        for (int c = 0; c < 3; ++c) diff += v.at(x, y, c) != lv.at(int(i), row, 0);
+      }
+    EXPECT_EQ(diff, 0u) << "scale " << s;
+    const double w = whiteFraction(v);
+    EXPECT_GT(w, 0.1);
+    EXPECT_LT(w, 0.95);
+  }
+}
+
 TEST_F(ViewerTest, CopiedCommandMakesTheView) {
   const fs::path d = dir();
   const CliResult r = view("drag -50 31 2\nzoom 2 10 20\nwait-idle 90000\nscreenshot " + (d / "v.png").string() +

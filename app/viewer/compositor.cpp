@@ -36,12 +36,15 @@ Compositor::Compositor(vk::Context& ctx)
     : ctx_(ctx),
       tilePipelines_(kViewModeCount),
       resample_(ctx, "view_resample",
-                vk::named({{kResampleBindingDisplay, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER},
+                vk::named({{kResampleBindingAtlas, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER},
+                           {kResampleBindingDraws, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER},
+                           {kResampleBindingGroups, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER},
                            {kResampleBindingView, kSB}}),
                 uint32_t(sizeof(ResamplePush))),
       params_(ctx, sizeof(ParamsBlock)),
       dummy_(ctx, 256) {
   tilePipelines_[kViewModeBinary] = makeTilePipeline(ctx, kViewModeBinary);
+  resample_.setTexelFormat(kResampleBindingDraws, VK_FORMAT_R32G32B32A32_UINT);
 }
 
 Compositor::~Compositor() {
@@ -49,6 +52,9 @@ Compositor::~Compositor() {
   ctx_.retire(std::move(readback_));
   ctx_.retire(std::move(params_));
   ctx_.retire(std::move(dummy_));
+  ctx_.retire(std::move(atlas_));
+  ctx_.retire(std::move(draws_));
+  ctx_.retire(std::move(groups_));
 }
 
 vk::ComputePipeline& Compositor::tilePipeline(int mode) {
@@ -77,6 +83,8 @@ void Compositor::begin(VkCommandBuffer cmd, int width, int height, bool bgra, co
   height_ = height;
   bgra_ = bgra;
   conversions_ = copies_ = resamples_ = 0;
+  batch_.clear();
+  atlasUsed_ = drawsUsed_ = groupsUsed_ = 0;  // the last frame's sequence has finished
   fineLayer_ = false;
   viewShot_ = viewShot;
   direct_.clear();
@@ -118,8 +126,6 @@ void Compositor::makeSets(Slot& slot) {
                                            {kTileBindingColour, orDummy(slot.colour)},
                                            {kTileBindingDisplay, &slot.display},
                                            {kTileBindingParams, &params_}}));
-  slot.resampleSet =
-      resample_.makeSet(vk::named({{kResampleBindingDisplay, &slot.display}, {kResampleBindingView, &view_}}));
   slot.setsGeneration = viewGeneration_;
 }
 
@@ -152,6 +158,7 @@ void Compositor::displaysReady(VkCommandBuffer cmd) {
 }
 
 void Compositor::layerBarrier(VkCommandBuffer cmd) {
+  flushResamples(cmd);
   vk::computeBarrier(cmd);
   vk::transferBarrier(cmd);
   fineLayer_ = true;
@@ -208,20 +215,85 @@ void Compositor::draw(VkCommandBuffer cmd, const ViewCamera& cam, const TileDraw
     return;
   }
   if (!redraw) return;
-  ResamplePush push{};
-  push.rect = r;
-  push.ax = float(ax);
-  push.ay = float(ay);
-  push.b = float(cam.scale / d.scale);
-  push.viewWidth = width_;
-  push.viewHeight = height_;
-  push.size = d.size;
-  resample_.dispatch(cmd, d.slot->resampleSet, &push, vk::groupsFor(uint32_t(r.z - r.x), kViewGroupX),
-                     vk::groupsFor(uint32_t(r.w - r.y), kViewGroupY));
-  ++resamples_;
+  batch_.push_back({&d.slot->display, d.size, r, float(ax), float(ay), float(cam.scale / d.scale)});
+}
+
+void Compositor::flushResamples(VkCommandBuffer cmd) {
+  if (batch_.empty()) return;
+  // Each display once in the atlas, after what this frame's earlier batch put there.
+  std::vector<std::pair<const vk::Buffer*, size_t>> placed;  // display, word offset
+  size_t atlasEnd = atlasUsed_;
+  std::vector<size_t> offsetOf(batch_.size());
+  std::vector<bool> copies(batch_.size(), false);  // the first draw of its display copies it
+  for (size_t k = 0; k < batch_.size(); ++k) {
+    const BatchDraw& b = batch_[k];
+    auto it = std::find_if(placed.begin(), placed.end(), [&](const auto& p) { return p.first == b.display; });
+    if (it == placed.end()) {
+      placed.push_back({b.display, atlasEnd});
+      it = placed.end() - 1;
+      atlasEnd += size_t(b.size) * size_t(b.size);
+      copies[k] = true;
+    }
+    offsetOf[k] = it->second;
+  }
+  drawWords_.clear();
+  groupWords_.clear();
+  for (size_t k = 0; k < batch_.size(); ++k) {
+    const BatchDraw& b = batch_[k];
+    const uint32_t gw = vk::groupsFor(uint32_t(b.rect.z - b.rect.x), kViewGroupX);
+    const uint32_t gh = vk::groupsFor(uint32_t(b.rect.w - b.rect.y), kViewGroupY);
+    const uint32_t first = uint32_t(groupsUsed_ + groupWords_.size());
+    auto bits = [](float f) {
+      uint32_t u;
+      std::memcpy(&u, &f, 4);
+      return u;
+    };
+    const uint32_t words[kResampleDrawTexels * 4] = {
+        uint32_t(b.rect.x), uint32_t(b.rect.y), uint32_t(b.rect.z), uint32_t(b.rect.w),
+        bits(b.ax),         bits(b.ay),         bits(b.b),          uint32_t(b.size),
+        uint32_t(offsetOf[k]), first,           gw,                 0u};
+    drawWords_.insert(drawWords_.end(), std::begin(words), std::end(words));
+    groupWords_.insert(groupWords_.end(), size_t(gw) * gh, uint32_t(drawsUsed_ + k));
+  }
+  // Grown with room to spare; a buffer this frame's earlier batch reads is retired, not reused
+  // (the offsets go on, so nothing is overwritten either way).
+  bool grown = false;
+  auto ensure = [&](vk::Buffer& buf, size_t bytes) {
+    if (buf.valid() && buf.size() >= bytes) return;
+    if (buf.valid()) ctx_.retire(std::move(buf));
+    buf = vk::Buffer(ctx_, bytes + bytes / 2 + 4096, vk::MemoryUse::Device, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
+    grown = true;
+  };
+  ensure(atlas_, atlasEnd * 4);
+  ensure(draws_, (drawsUsed_ + batch_.size()) * kResampleDrawTexels * 16);
+  ensure(groups_, (groupsUsed_ + groupWords_.size()) * 4);
+  if (grown || !batchSet_ || batchSetView_ != viewGeneration_) {
+    batchSet_ = resample_.makeSet(vk::named({{kResampleBindingAtlas, &atlas_},
+                                             {kResampleBindingDraws, &draws_},
+                                             {kResampleBindingGroups, &groups_},
+                                             {kResampleBindingView, &view_}}));
+    batchSetView_ = viewGeneration_;
+  }
+  for (size_t k = 0; k < batch_.size(); ++k)
+    if (copies[k])
+      vk::recordCopy(cmd, *batch_[k].display, atlas_, size_t(batch_[k].size) * size_t(batch_[k].size) * 4, 0,
+                     offsetOf[k] * 4);
+  vk::recordUpdate(cmd, draws_, drawWords_.data(), drawWords_.size() * 4, drawsUsed_ * kResampleDrawTexels * 16);
+  vk::recordUpdate(cmd, groups_, groupWords_.data(), groupWords_.size() * 4, groupsUsed_ * 4);  // ends with a barrier
+  const uint32_t total = uint32_t(groupWords_.size()), maxGroups = 65535;
+  for (uint32_t g0 = 0; g0 < total; g0 += maxGroups) {
+    const ResamplePush push{width_, height_, int(groupsUsed_ + g0), int(std::min(maxGroups, total - g0))};
+    resample_.dispatch(cmd, batchSet_, &push, std::min(maxGroups, total - g0));
+  }
+  resamples_ += int(batch_.size());
+  atlasUsed_ = atlasEnd;
+  drawsUsed_ += batch_.size();
+  groupsUsed_ += groupWords_.size();
+  batch_.clear();
 }
 
 void Compositor::copyToImage(VkCommandBuffer cmd, VkImage image) {
+  flushResamples(cmd);
   vk::computeBarrier(cmd);  // the resamples → the copy
   vk::transferBarrier(cmd);
   VkImageMemoryBarrier toDst{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
@@ -256,6 +328,7 @@ void Compositor::copyToReadback(VkCommandBuffer cmd) {
     if (readback_.valid()) ctx_.retire(std::move(readback_));
     readback_ = vk::Buffer(ctx_, bytes, vk::MemoryUse::Readback);
   }
+  flushResamples(cmd);
   vk::computeBarrier(cmd);
   vk::transferBarrier(cmd);
   vk::recordCopy(cmd, view_, readback_, bytes);

@@ -3,7 +3,8 @@
 // colour-mapped by mode into packed 8-bit pixels (shaders/view_tile.comp) — made once per change
 // of the tile or the mode. Every frame the view buffer is filled from the displays: tiles shown
 // 1:1 (the view's scale is the tile's, on its pixel lattice: every power-of-two zoom) by buffer
-// copies, the others (previews, in-between scales) by shaders/view_resample.comp. The view buffer
+// copies, the others (previews, in-between scales) by shaders/view_resample.comp, batched: the
+// draws before the layer barrier in one dispatch, those after it in another. The view buffer
 // is then copied into the swapchain image (Dear ImGui draws on top) and, for screenshots, into a
 // host-visible buffer: a screenshot is the view alone, exactly as shown.
 // The fine tiles shown 1:1 go straight from their displays into the swapchain image, one
@@ -37,7 +38,7 @@ struct ResamplePush {
   VIEW_RESAMPLE_PUSH_FIELDS(SPT_FIELD)
 };
 static_assert(sizeof(TilePush) == 5 * 4);
-static_assert(sizeof(ResamplePush) == 16 + 6 * 4);
+static_assert(sizeof(ResamplePush) == 4 * 4);
 }  // namespace gpu
 
 // The display constants every tile conversion reads.
@@ -87,12 +88,14 @@ class Compositor {
   // A fine tile shown 1:1 (after layerBarrier) is drawn into the swapchain image every frame
   // (copyToImage), whatever `redraw` says.
   void draw(VkCommandBuffer cmd, const ViewCamera& cam, const TileDraw& d, bool redraw = true);
-  // Between the previews and the fine tiles: the fine tiles win where both write.
+  // Between the previews and the fine tiles: the fine tiles win where both write. Records the
+  // previews' resample batch first.
   void layerBarrier(VkCommandBuffer cmd);
   // After the draws: the view buffer, then the 1:1 fine tiles, into `image` (left in
   // TRANSFER_DST_OPTIMAL for the render pass).
   void copyToImage(VkCommandBuffer cmd, VkImage image);
   // After the draws: the view into the readback buffer (readbackRgb() once the sequence finished).
+  // Like copyToImage, records the resample batch still pending first.
   void copyToReadback(VkCommandBuffer cmd);
   // RGB8, top row first, of the last copyToReadback.
   std::vector<uint8_t> readbackRgb() const;
@@ -108,6 +111,22 @@ class Compositor {
  private:
   vk::ComputePipeline& tilePipeline(int mode);
   void makeSets(Slot& slot);
+  // The resampled draws recorded since the last flush, in one dispatch: their displays copied
+  // into the atlas (each once), the draw and work-group tables updated after this frame's earlier
+  // batch (nothing a recorded dispatch reads is rewritten).
+  void flushResamples(VkCommandBuffer cmd);
+  struct BatchDraw {
+    const vk::Buffer* display;
+    int size;
+    glm::ivec4 rect;
+    float ax, ay, b;
+  };
+  std::vector<BatchDraw> batch_;
+  vk::Buffer atlas_, draws_, groups_;  // grown as needed (words, kResampleDrawTexels texels, words)
+  VkDescriptorSet batchSet_ = VK_NULL_HANDLE;
+  uint64_t batchSetView_ = 0;  // viewGeneration_ of batchSet_
+  size_t atlasUsed_ = 0, drawsUsed_ = 0, groupsUsed_ = 0;  // this frame's, in words / draws / groups
+  std::vector<uint32_t> drawWords_, groupWords_;
   vk::Context& ctx_;
   // One conversion pipeline per mode (specialization constant 0); the sets, made from the first,
   // fit them all (identically defined set layouts).

@@ -53,7 +53,7 @@ struct Slot {
   std::unique_ptr<structure::StructurePipeline> structure;  // Padded
   vk::Buffer display;       // the compositor's colour-mapped core (compositor.h), top row first
   // The compositor's descriptor sets over these buffers, and what the display holds.
-  VkDescriptorSet tileSet = VK_NULL_HANDLE, resampleSet = VK_NULL_HANDLE;
+  VkDescriptorSet tileSet = VK_NULL_HANDLE;
   uint64_t setsGeneration = 0;
   int displayMode = -1, displayLabels = 0;
   uint64_t displayContent = 0, displayParams = 0;

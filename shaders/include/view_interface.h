@@ -46,16 +46,24 @@ SPT_CONST(int, kViewFieldThresholds, 256)
     F(int, nLabels)   /* guidance mode: N; texture mode: the map's channel count */ \
     F(int, swapRB)    /* 1: the display is B, G, R, A in memory (the swapchain's order) */
 
-// ---- view_resample.comp: binding 0 = a tile's display (read), 1 = the view (write) ----
-SPT_CONST(int, kResampleBindingDisplay, 0)
-SPT_CONST(int, kResampleBindingView, 1)
-// Screen pixel (x, y) (y = 0 the top row) of [x0, x1) × [y0, y1) shows tile pixel
+// ---- view_resample.comp: every resampled draw of a batch in one dispatch ----
+// Binding 0: the drawn tiles' displays one after another (the atlas, one word per pixel); 1: the
+// draws, kResampleDrawTexels RGBA32 texels each; 2: per work group, the index of its draw; 3: the
+// view (write). Draw d (texels 3d .. 3d + 2):
+//   {rect.x0, rect.y0, rect.x1, rect.y1}, {ax, ay, b (float bits), size}, {atlas offset,
+//   first group, groups per row, 0}.
+// Work group firstGroup + k covers the 32×8 block (k mod groupsPerRow, k div groupsPerRow) of
+// the rect. Screen pixel (x, y) (y = 0 the top row) of [x0, x1) × [y0, y1) shows tile pixel
 //   i = floor(ax + x·b + 0.5),  j = floor(ay + (viewHeight − 1 − y)·b + 0.5)
 // (tile pixel (0, 0) = the bottom-left of the tile's core; display row size − 1 − j); outside
-// [0, size) the pixel is left alone.
+// [0, size) the pixel is left alone. (One dispatch for all: on lavapipe a dispatch costs
+// ≈ 0.15 ms of its own, and a pan into unseen plane drew 80–100 previews a frame.)
+SPT_CONST(int, kResampleBindingAtlas, 0)
+SPT_CONST(int, kResampleBindingDraws, 1)
+SPT_CONST(int, kResampleBindingGroups, 2)
+SPT_CONST(int, kResampleBindingView, 3)
+SPT_CONST(int, kResampleDrawTexels, 3)
 #define VIEW_RESAMPLE_PUSH_FIELDS(F) \
-    F(ivec4, rect) \
-    F(float, ax) F(float, ay) F(float, b) \
-    F(int, viewWidth) F(int, viewHeight) F(int, size)
+    F(int, viewWidth) F(int, viewHeight) F(int, firstGroup) F(int, groups)
 
 #endif
