@@ -49,6 +49,7 @@ Compositor::Compositor(vk::Context& ctx)
 
 Compositor::~Compositor() {
   ctx_.retire(std::move(view_));
+  ctx_.retire(std::move(scratch_));
   ctx_.retire(std::move(readback_));
   ctx_.retire(std::move(params_));
   ctx_.retire(std::move(dummy_));
@@ -103,6 +104,25 @@ void Compositor::begin(VkCommandBuffer cmd, int width, int height, bool bgra, co
     ++paramsGeneration_;  // every display depends on them (field bytes, preview colours)
   }
   if (clear) vkCmdFillBuffer(cmd, view_.handle(), 0, bytes, kBackground);
+}
+
+void Compositor::scroll(VkCommandBuffer cmd, int kx, int ky) {
+  const size_t bytes = size_t(width_) * size_t(height_) * 4;
+  if (!scratch_.valid() || scratch_.size() < bytes) {
+    if (scratch_.valid()) ctx_.retire(std::move(scratch_));
+    scratch_ = vk::Buffer(ctx_, view_.size());
+  }
+  vkCmdFillBuffer(cmd, scratch_.handle(), 0, bytes, kBackground);
+  vk::transferBarrier(cmd);
+  regions_.clear();
+  const int x0 = std::max(0, -kx), x1 = std::min(width_, width_ - kx);
+  for (int y = std::max(0, ky); y < std::min(height_, height_ + ky) && x1 > x0; ++y)
+    regions_.push_back({VkDeviceSize((size_t(y - ky) * width_ + size_t(x0 + kx)) * 4),
+                        VkDeviceSize((size_t(y) * width_ + size_t(x0)) * 4), VkDeviceSize(x1 - x0) * 4});
+  if (!regions_.empty()) vkCmdCopyBuffer(cmd, view_.handle(), scratch_.handle(), uint32_t(regions_.size()), regions_.data());
+  vk::transferBarrier(cmd);
+  vk::recordCopy(cmd, scratch_, view_, bytes);
+  vk::transferBarrier(cmd);
 }
 
 void Compositor::makeSets(Slot& slot) {

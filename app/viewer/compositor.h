@@ -78,6 +78,9 @@ class Compositor {
   // fine tiles too.
   void begin(VkCommandBuffer cmd, int width, int height, bool bgra, const ViewParams& params, bool clear = true,
              bool viewShot = false);
+  // After begin(clear = false): the view buffer's pixels shifted, new (x, y) = old (x + kx, y − ky),
+  // the background where nothing was (a pan by whole pixels; the draws then redo only the edges).
+  void scroll(VkCommandBuffer cmd, int kx, int ky);
   // Whether the view buffer still holds the last frame as drawn (same size, buffer, params).
   bool canKeep(int width, int height, bool bgra, const ViewParams& params) const;
   // Records the conversion of the draw's slot if its display is stale; returns whether it did.
@@ -133,6 +136,7 @@ class Compositor {
   std::vector<std::unique_ptr<vk::ComputePipeline>> tilePipelines_;
   vk::ComputePipeline resample_;
   vk::Buffer view_, readback_, params_, dummy_;
+  vk::Buffer scratch_;  // scroll()'s shifted copy
   uint64_t viewGeneration_ = 1, paramsGeneration_ = 0;
   int width_ = 0, height_ = 0, readWidth_ = 0, readHeight_ = 0;
   bool bgra_ = false, readBgra_ = false, haveParams_ = false, fineLayer_ = false, viewShot_ = false;

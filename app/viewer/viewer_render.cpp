@@ -224,9 +224,41 @@ void ViewerApp::render(ViewPlan& plan, const std::function<void()>& afterSubmit)
   // Incremental frame: the same camera and display as the last frame → only the positions whose
   // draws changed (a tile completed, a preview replaced) are drawn again, with the fine tiles
   // around them (a preview's rectangle may reach a pixel into its neighbours).
+  // Scrolled frame: the camera moved by whole screen pixels at the same scale and every fine tile
+  // is drawn 1:1 → the view buffer (previews, background) is shifted, and only the positions whose
+  // draws changed or that reach into the uncovered strips are drawn again. (A pan into unseen
+  // plane resampled the whole view's previews every frame: ≈ 7 ms of device time at 1280×720.)
+  // Not between powers of two: there the fine tiles are resampled too, and f32 rounding at a tie
+  // could keep a pixel a fresh frame would draw from the neighbour.
   const bool bgra = swapchain_->isBgra();
-  bool incremental = haveLastDraws_ && camera_ == lastDrawnCamera_ && mode_ == lastDrawnMode_ &&
-                     compositor_->canKeep(camera_.width, camera_.height, bgra, vp);
+  const bool keep = haveLastDraws_ && mode_ == lastDrawnMode_ && compositor_->canKeep(camera_.width, camera_.height, bgra, vp);
+  bool incremental = keep && camera_ == lastDrawnCamera_;
+  int kx = 0, ky = 0;  // new pixel (x, y) = old pixel (x + kx, y − ky)
+  if (keep && !incremental && camera_.scale == lastDrawnCamera_.scale && camera_.width == lastDrawnCamera_.width &&
+      camera_.height == lastDrawnCamera_.height) {
+    const double fx = (camera_.ox - lastDrawnCamera_.ox) / camera_.scale, fy = (camera_.oy - lastDrawnCamera_.oy) / camera_.scale;
+    bool oneToOne = fx == std::round(fx) && fy == std::round(fy) && std::abs(fx) < camera_.width && std::abs(fy) < camera_.height;
+    for (const TileDraw& d : plan.fine) {
+      const double ax = (camera_.ox - d.wx) / d.scale, ay = (camera_.oy - d.wy) / d.scale;
+      oneToOne = oneToOne && d.scale == camera_.scale && ax == std::floor(ax) && ay == std::floor(ay);
+    }
+    if (oneToOne) {
+      kx = int(fx);
+      ky = int(fy);
+      incremental = true;
+    }
+  }
+  const bool scrolled = kx != 0 || ky != 0;
+  auto exposed = [&](const glm::ivec4& r) {  // reaches into the strips the shift leaves uncovered
+    const int W = camera_.width, H = camera_.height;
+    const int ex0 = kx > 0 ? W - kx : 0, ex1 = kx < 0 ? -kx : 0;  // columns [ex0, W) or [0, ex1)
+    const int ey0 = ky > 0 ? ky : 0, ey1 = ky < 0 ? H + ky : H;    // rows [0, ey0) or [ey1, H)
+    return (kx > 0 && r.z > ex0) || (kx < 0 && r.x < ex1) || (ky > 0 && r.y < ey0) || (ky < 0 && r.w > ey1);
+  };
+  auto sameShifted = [&](const TileDraw& now, TileDraw last) {
+    last.clip += glm::ivec4(-kx, ky, -kx, ky);
+    return now.sameAs(last);
+  };
   std::vector<std::vector<const TileDraw*>> perPosition(plan.visiblePositions.size());
   for (const TileDraw& d : plan.previews) perPosition[size_t(d.position)].push_back(&d);
   for (const TileDraw& d : plan.fine) perPosition[size_t(d.position)].push_back(&d);
@@ -242,7 +274,10 @@ void ViewerApp::render(ViewPlan& plan, const std::function<void()>& afterSubmit)
     if (!incremental) continue;
     auto it = lastDraws_.find(key);
     bool same = it != lastDraws_.end() && it->second.size() == now.size();
-    for (size_t j = 0; same && j < now.size(); ++j) same = now[j].sameAs(it->second[j]);
+    for (size_t j = 0; same && j < now.size(); ++j) {
+      same = sameShifted(now[j], it->second[j]);
+      if (scrolled && same && exposed(now[j].clip)) same = false;
+    }
     redraw[i] = !same;
     if (!same && now.empty()) incremental = false;  // a place lost its content: clear and redraw all
   }
@@ -259,6 +294,7 @@ void ViewerApp::render(ViewPlan& plan, const std::function<void()>& afterSubmit)
   const bool shot = !screenshotPaths_.empty();
   const bool windowShot = !shot && !windowShotPaths_.empty();
   compositor_->begin(seq, camera_.width, camera_.height, bgra, vp, !incremental, shot);
+  if (incremental && scrolled) compositor_->scroll(seq, kx, ky);
   for (const TileDraw& d : plan.previews) compositor_->prepare(seq, d);
   for (const TileDraw& d : plan.fine) compositor_->prepare(seq, d);
   compositor_->displaysReady(seq);
