@@ -78,7 +78,6 @@ class TextureTiles {
   // Drops the running job's parts not submitted yet (its tile left the view or is outdated).
   void dropJob();
   bool needsWork(const Tile& t) const { return ready() && t.key.generation == generation_ && !t.textureSubmitted; }
-  double estimatedTileMs() const { return jobMs(1); }
   int inFlight() const { return int(inFlight_.size()); }
   void drain();
 
