@@ -1,7 +1,8 @@
 // Submissions in flight (engine/vk/sequence.h): two sequences recorded against the same
 // PptbfPass with different parameters and submitted together each get their own parameters, with
 // the validation layer's synchronization checks on; resources retired while a sequence may use
-// them outlive it; host state of a pass commits only when its recording is submitted.
+// them outlive it; host state of a pass commits only when its recording is submitted; timestamps
+// are read only when reading does not wait for later work.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -12,6 +13,7 @@
 #include "engine/vk/buffer.h"
 #include "engine/vk/context.h"
 #include "engine/vk/sequence.h"
+#include "engine/vk/timestamp_backlog.h"
 #include "support/gpu_env.h"
 #include "support/pptbf_fixtures.h"
 
@@ -172,4 +174,56 @@ TEST(Sequences, SynchronizationValidationReportsAMissingBarrier) {
     vk::recordCopy(s, a, b, 4096);  // read-after-write hazard
   });
   EXPECT_GT(ctx.validationErrorCount(), errors0);
+}
+
+// Timestamps of a finished submission wait in the backlog while later work runs where reading
+// them would block the host (lavapipe: every query read waits for the queue), and are read, in
+// order, once the queue is idle. The later work is held on the device by an event the host sets.
+TEST(Sequences, TimestampBacklogReadsOnlyWhenThatDoesNotWait) {
+  vk::Context& ctx = syncContext();
+  if (!ctx.hasTimestamps()) GTEST_SKIP() << "no device timestamps";
+  const uint32_t errors0 = ctx.validationErrorCount();
+  vk::TimestampBacklog<int> backlog(ctx, 2, 3);
+  std::vector<int> read;
+  auto drain = [&] { backlog.drain([&](const vk::Timestamps& ts, int id) {
+    EXPECT_GE(ts.elapsedMs(0, 1), 0.0);
+    read.push_back(id);
+  }); };
+  for (int id = 0; id < 5; ++id) {  // five finished submissions; the backlog keeps the last three
+    std::unique_ptr<vk::Timestamps> ts = backlog.take();
+    vk::Sequence seq(ctx);
+    ts->reset(seq);
+    ts->write(seq, 0);
+    ts->write(seq, 1);
+    seq.wait();
+    backlog.add(std::move(ts), id);
+  }
+  EXPECT_EQ(backlog.dropped(), 2u);
+  VkEventCreateInfo ei{VK_STRUCTURE_TYPE_EVENT_CREATE_INFO};
+  VkEvent event = VK_NULL_HANDLE;
+  ASSERT_EQ(vkCreateEvent(ctx.device(), &ei, nullptr, &event), VK_SUCCESS);
+  {
+    vk::Sequence held(ctx);
+    vkCmdWaitEvents(held, 1, &event, VK_PIPELINE_STAGE_HOST_BIT, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, nullptr, 0,
+                    nullptr, 0, nullptr);
+    held.submit();
+    EXPECT_FALSE(held.poll());
+    EXPECT_FALSE(ctx.queueIdle());
+    drain();
+    if (ctx.queryReadIsFree()) {
+      EXPECT_EQ(read, (std::vector<int>{2, 3, 4}));
+    } else {
+      EXPECT_TRUE(read.empty());  // reading would have waited for `held`, which waits for us
+      EXPECT_EQ(backlog.pending(), 3u);
+    }
+    ASSERT_EQ(vkSetEvent(ctx.device(), event), VK_SUCCESS);
+    held.wait();
+  }
+  EXPECT_TRUE(ctx.queueIdle());
+  EXPECT_TRUE(ctx.queryReadIsFree());
+  drain();
+  EXPECT_EQ(read, (std::vector<int>{2, 3, 4}));
+  EXPECT_EQ(backlog.pending(), 0u);
+  vkDestroyEvent(ctx.device(), event, nullptr);
+  EXPECT_EQ(ctx.validationErrorCount(), errors0);
 }

@@ -31,7 +31,8 @@ StructureTiles::StructureTiles(vk::Context& ctx, TileCache& cache)
       // First guesses until the timestamps say better: lavapipe ≈ 0.6 µs per PPTBF pixel on 2 cores.
       pptbfMsPerPixel_(ctx.isSoftware() ? 6e-4 : 2e-6),
       previewMsPerTile_(ctx.isSoftware() ? 3.0 : 0.05),
-      structureMsPerPixel_{} {
+      structureMsPerPixel_{},
+      timestamps_(ctx, 3) {
   for (double& c : structureMsPerPixel_) c = ctx.isSoftware() ? 6e-5 : 2e-7;
 }
 
@@ -79,10 +80,7 @@ void StructureTiles::updateSettings() {
 
 StructureTiles::InFlight StructureTiles::begin() {
   InFlight f{vk::Sequence(ctx_), nullptr};
-  if (ctx_.hasTimestamps()) {
-    if (freeTimestamps_.empty()) freeTimestamps_.push_back(std::make_unique<vk::Timestamps>(ctx_, 3));
-    f.timestamps = std::move(freeTimestamps_.back());
-    freeTimestamps_.pop_back();
+  if ((f.timestamps = timestamps_.take())) {
     f.timestamps->reset(f.seq);
     f.timestamps->write(f.seq, 0);
   }
@@ -101,24 +99,26 @@ void StructureTiles::poll() {
   while (!inFlight_.empty() && inFlight_.front().seq.poll()) {
     InFlight f = std::move(inFlight_.front());
     inFlight_.pop_front();
-    if (f.timestamps) {
-      // [0, 1]: the PPTBF bands; [1, 2]: the copies and the structure passes.
-      const double a = f.timestamps->elapsedMs(0, 1), b = f.timestamps->elapsedMs(1, 2);
-      if (f.pptbfPixels > 0 && a > 0) pptbfMsPerPixel_ = 0.7 * pptbfMsPerPixel_ + 0.3 * (a / double(f.pptbfPixels));
-      if (f.structurePixels > 0 && b > 0 && f.structureStages < 8) {
-        double& c = structureMsPerPixel_[f.structureStages];
-        const double m = b / double(f.structurePixels);
-        c = structureMeasured_[f.structureStages] ? 0.7 * c + 0.3 * m : m;
-        structureMeasured_[f.structureStages] = true;
-      }
-      if (f.previewTiles > 0) {
-        const double m = f.timestamps->elapsedMs(0, 2) / f.previewTiles;
-        if (m > 0) previewMsPerTile_ = previewMeasured_ ? 0.7 * previewMsPerTile_ + 0.3 * m : m;
-        previewMeasured_ = true;
-      }
-      freeTimestamps_.push_back(std::move(f.timestamps));
-    }
+    timestamps_.add(std::move(f.timestamps), Measured{f.pptbfPixels, f.structurePixels, f.previewTiles, f.structureStages});
     if (f.done) f.done();
+  }
+  timestamps_.drain([this](const vk::Timestamps& ts, const Measured& m) { learn(ts, m); });
+}
+
+void StructureTiles::learn(const vk::Timestamps& ts, const Measured& m) {
+  // [0, 1]: the PPTBF bands; [1, 2]: the copies and the structure passes.
+  const double a = ts.elapsedMs(0, 1), b = ts.elapsedMs(1, 2);
+  if (m.pptbfPixels > 0 && a > 0) pptbfMsPerPixel_ = 0.7 * pptbfMsPerPixel_ + 0.3 * (a / double(m.pptbfPixels));
+  if (m.structurePixels > 0 && b > 0 && m.structureStages < 8) {
+    double& c = structureMsPerPixel_[m.structureStages];
+    const double v = b / double(m.structurePixels);
+    c = structureMeasured_[m.structureStages] ? 0.7 * c + 0.3 * v : v;
+    structureMeasured_[m.structureStages] = true;
+  }
+  if (m.previewTiles > 0) {
+    const double v = ts.elapsedMs(0, 2) / m.previewTiles;
+    if (v > 0) previewMsPerTile_ = previewMeasured_ ? 0.7 * previewMsPerTile_ + 0.3 * v : v;
+    previewMeasured_ = true;
   }
 }
 

@@ -22,6 +22,7 @@
 #include "engine/pptbf/pptbf_pass.h"
 #include "engine/structure/structure_pipeline.h"
 #include "engine/vk/sequence.h"
+#include "engine/vk/timestamp_backlog.h"
 #include "engine/vk/timestamps.h"
 
 namespace spt::viewer {
@@ -110,6 +111,13 @@ class StructureTiles {
   };
   InFlight begin();
   void submit(InFlight&& f);
+  // What a finished submission's timestamps are read for (TimestampBacklog: later, when free).
+  struct Measured {
+    int64_t pptbfPixels = 0, structurePixels = 0;
+    int previewTiles = 0;
+    unsigned structureStages = kNoStages;
+  };
+  void learn(const vk::Timestamps& ts, const Measured& m);
   // What a finished submission did to one of its tiles: its field rows [0, rows) are done, and
   // (structured) its structure passes ran with the settings of the submission.
   struct TileDone {
@@ -145,7 +153,6 @@ class StructureTiles {
   std::unique_ptr<structure::StructureThreshold> threshold_;
   structure::StructureSettings settings_{};
   std::deque<InFlight> inFlight_;
-  std::vector<std::unique_ptr<vk::Timestamps>> freeTimestamps_;
   double pptbfMsPerPixel_;      // measured (exponential average)
   // A whole Preview tile (field and binary) in a recordWhole submission: coarse pixels cost ≈ 4×
   // fine ones (few per point-set key: evaluated in place) and a small tile's fixed commands as much
@@ -157,6 +164,7 @@ class StructureTiles {
   // one estimate for both made such a change take 5–6 frames.
   double structureMsPerPixel_[8];
   bool structureMeasured_[8] = {};  // the first measurement replaces the guess
+  vk::TimestampBacklog<Measured> timestamps_;
 };
 
 }  // namespace spt::viewer

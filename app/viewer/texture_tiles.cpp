@@ -18,7 +18,7 @@ namespace {
 constexpr long long kInteractivePartPixels = 16 * 1024, kPartPixels = 96 * 1024;
 }  // namespace
 
-TextureTiles::TextureTiles(vk::Context& ctx, TileCache& cache) : ctx_(ctx), cache_(cache) {}
+TextureTiles::TextureTiles(vk::Context& ctx, TileCache& cache) : ctx_(ctx), cache_(cache), timestamps_(ctx, 2) {}
 
 TextureTiles::~TextureTiles() {
   dropJob();
@@ -107,17 +107,10 @@ std::optional<std::string> TextureTiles::poll() {
   while (!inFlight_.empty() && inFlight_.front().seq.poll()) {
     InFlight f = std::move(inFlight_.front());
     inFlight_.pop_front();
-    if (f.timestamps) {
-      const double ms = f.timestamps->elapsedMs(0, 1);
-      jobDeviceMs_ += ms;
-      std::vector<double>& parts = partMs_[f.shape];
-      if (parts.size() <= size_t(f.index)) parts.resize(size_t(f.index) + 1, -1.0);
-      double& est = parts[size_t(f.index)];
-      est = est < 0 ? ms : 0.6 * est + 0.4 * ms;
-      freeTimestamps_.push_back(std::move(f.timestamps));
-    }
+    timestamps_.add(std::move(f.timestamps), Measured{f.shape, f.index, f.tiles, f.last});
     if (f.done) f.done();
   }
+  timestamps_.drain([this](const vk::Timestamps& ts, const Measured& m) { learn(ts, m); });
   if (!build_.valid() && rebuildPending_) startBuild();
   if (!build_.valid() || build_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return std::nullopt;
   try {
@@ -141,12 +134,24 @@ std::optional<std::string> TextureTiles::poll() {
   }
 }
 
+void TextureTiles::learn(const vk::Timestamps& ts, const Measured& m) {
+  const double ms = ts.elapsedMs(0, 1);
+  std::vector<double>& parts = partMs_[m.shape];
+  if (parts.size() <= size_t(m.index)) parts.resize(size_t(m.index) + 1, -1.0);
+  double& est = parts[size_t(m.index)];
+  est = est < 0 ? ms : 0.6 * est + 0.4 * ms;
+  if (m.index == 0) jobDeviceMs_ = 0, jobPartsRead_ = 0;
+  jobDeviceMs_ += ms;
+  ++jobPartsRead_;
+  if (m.last && jobPartsRead_ == m.index + 1) {
+    auto [it, fresh] = jobMs_.try_emplace(m.tiles, jobDeviceMs_);
+    if (!fresh) it->second = 0.6 * it->second + 0.4 * jobDeviceMs_;
+  }
+}
+
 TextureTiles::Part& TextureTiles::newPart() {
-  Part p{std::make_unique<vk::Sequence>(ctx_), nullptr};
-  if (ctx_.hasTimestamps()) {
-    if (freeTimestamps_.empty()) freeTimestamps_.push_back(std::make_unique<vk::Timestamps>(ctx_, 2));
-    p.timestamps = std::move(freeTimestamps_.back());
-    freeTimestamps_.pop_back();
+  Part p{std::make_unique<vk::Sequence>(ctx_), timestamps_.take()};
+  if (p.timestamps) {
     p.timestamps->reset(*p.seq);
     p.timestamps->write(*p.seq, 0);
   }
@@ -228,14 +233,12 @@ double TextureTiles::continueJob(double budgetMs) {
   while (!parts_.empty()) {
     const double est = partEstimate(jobPartsSubmitted_);
     if (used > 0 && used + est > budgetMs) break;
-    InFlight f{std::move(*parts_.front().seq), std::move(parts_.front().timestamps), {}, jobShape_, jobPartsSubmitted_++};
+    InFlight f{std::move(*parts_.front().seq), std::move(parts_.front().timestamps), {}, jobShape_, jobPartsSubmitted_++, n};
     parts_.pop_front();
     const bool last = parts_.empty();
-    f.done = [this, keys = jobKeys_, serials = jobSerials_, last, n] {
+    f.last = last;
+    f.done = [this, keys = jobKeys_, serials = jobSerials_, last] {
       if (!last) return;
-      auto [it, fresh] = jobMs_.try_emplace(n, jobDeviceMs_);
-      if (!fresh) it->second = 0.6 * it->second + 0.4 * jobDeviceMs_;
-      jobDeviceMs_ = 0;
       for (size_t i = 0; i < keys.size(); ++i) {
         Tile* tl = cache_.find(keys[i]);
         if (!tl || tl->serial != serials[i]) continue;
@@ -253,10 +256,8 @@ double TextureTiles::continueJob(double budgetMs) {
 
 void TextureTiles::dropJob() {
   if (parts_.empty()) return;
-  for (Part& p : parts_)
-    if (p.timestamps) freeTimestamps_.push_back(std::move(p.timestamps));
+  for (Part& p : parts_) timestamps_.giveBack(std::move(p.timestamps));
   parts_.clear();  // unsubmitted: discarded (the engine's tracked state ignores them)
-  jobDeviceMs_ = 0;
   for (size_t i = 0; i < jobKeys_.size(); ++i)
     if (Tile* tl = cache_.find(jobKeys_[i]); tl && tl->serial == jobSerials_[i]) {
       --tl->pendingSequences;

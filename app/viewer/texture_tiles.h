@@ -24,6 +24,7 @@
 #include "app/viewer/tile_cache.h"
 #include "engine/synthesis/session.h"
 #include "engine/vk/sequence.h"
+#include "engine/vk/timestamp_backlog.h"
 #include "engine/vk/timestamps.h"
 
 namespace spt::viewer {
@@ -93,6 +94,8 @@ class TextureTiles {
     std::unique_ptr<vk::Timestamps> timestamps;
     std::function<void()> done;
     int shape = 0, index = 0;  // the job's shape (jobShape_) and this part's index in it
+    int tiles = 0;
+    bool last = false;
   };
   void applySettings();
   void startBuild();
@@ -118,11 +121,18 @@ class TextureTiles {
   Part& newPart();
   void endPart(Part& p);
   std::deque<Part> parts_;
-  double jobDeviceMs_ = 0;  // of the finished parts of the job in flight
+  // The device ms of a finished part, read when free (TimestampBacklog) for the estimates.
+  struct Measured {
+    int shape = 0, index = 0, tiles = 0;
+    bool last = false;
+  };
+  void learn(const vk::Timestamps& ts, const Measured& m);
+  double jobDeviceMs_ = 0;  // of the parts read so far of the job being read
+  int jobPartsRead_ = 0;    // how many (in order from part 0; a part dropped unread spoils the sum)
   std::vector<TileKey> jobKeys_;
   std::vector<uint64_t> jobSerials_;
   int jobParts_ = 1;
-  std::vector<std::unique_ptr<vk::Timestamps>> freeTimestamps_;
+  vk::TimestampBacklog<Measured> timestamps_;
   // Device ms of a job by its tile count (measured, a running mean; 150 ms a tile until then).
   std::map<int, double> jobMs_;
   double jobMs(int tiles) const;

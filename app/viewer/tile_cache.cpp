@@ -7,7 +7,10 @@ namespace spt::viewer {
 
 int tileSize(TileKind kind) {
   switch (kind) {
-    case TileKind::Core: return 128;     // small: little waste at the view's edges (no padding to amortize)
+    // 256, not 128: a PPTBF window pays ≈ 6 ms of its own on lavapipe (the point cache of the
+    // cells around it, the passes' dispatches): `spt bench pptbf` of stones, 128² 12.0 ms against
+    // 256² 28.9 ms (0.73 against 0.44 µs a pixel); the first 1280×720 view 1015–1160 → 850–990 ms.
+    case TileKind::Core: return 256;
     case TileKind::Padded: return 256;   // large: the padding costs (256 + 2·38)² / 256² = 1.68× the core
     case TileKind::Texture: return 256;  // one synthesis per tile (in parts): small windows pay the levels' padding
     // Small: a preview is wanted at once after an edit, and tiles of 128² (1024² screen pixels)

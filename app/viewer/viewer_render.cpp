@@ -139,11 +139,12 @@ void ViewerApp::schedule(ViewPlan& plan) {
   }
   // Once the first view is complete and nobody waits: the general shader's code, built once.
   if (viewComplete_ && !interacting_) warmer_->warmGeneral(doc_.params);
-  // Speculative work last and small: a change the user makes next must not queue behind it, and
-  // while the user drags over a view that is already there, the frame waits behind all of it (one
-  // queue on a CPU device): then only a little per frame.
-  if (allSubmitted) {
-    left = std::min(left, interacting_ ? 4.0 : 25.0);
+  // Speculative work last and small: a change the user makes next must not queue behind it.
+  // None while the user drags or edits: on one queue the frame waits behind all of it. A ring
+  // of 4 ms a frame made a drag over cached tiles 16–19 ms a frame (p50) against 11–12 ms without,
+  // and a drag into unseen plane no faster (p95 31 against 29 ms; the previews cover it).
+  if (allSubmitted && !interacting_) {
+    left = std::min(left, 25.0);
     std::vector<Tile*> previews;  // after the fine ring, in one submission
     for (const TileKey& k : plan.prefetch) {
       if (k.kind != TileKind::Preview) {
@@ -330,8 +331,9 @@ void ViewerApp::render(ViewPlan& plan, const std::function<void()>& afterSubmit)
   if (afterSubmit) afterSubmit();
   seq.wait();
   waitMs_ = nowMs() - tSubmit;
-  if (frameTimestamps_->supported())
-    for (int i = 0; i < 4; ++i) framePhaseMs_[i] = frameTimestamps_->elapsedMs(i, i + 1);
+  // The phases only when reading them does not wait for the work submitted after the draw.
+  const bool phases = frameTimestamps_->supported() && ctx_->queryReadIsFree();
+  for (int i = 0; i < 4; ++i) framePhaseMs_[i] = phases ? frameTimestamps_->elapsedMs(i, i + 1) : NAN;
   if (shot || windowShot) {
     const std::vector<uint8_t> rgb = compositor_->readbackRgb();
     for (const std::string& path : shot ? screenshotPaths_ : windowShotPaths_) {

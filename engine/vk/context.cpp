@@ -254,7 +254,25 @@ void Context::pickDevice() {
                              " matches SPT_DEVICE='" + options_.device + "' (found: " + seen + ")");
   if (properties_.limits.timestampComputeAndGraphics == VK_FALSE) timestampBits_ = 0;
   vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
+  VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
+  VkPhysicalDeviceProperties2 p2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+  p2.pNext = &driver;
+  vkGetPhysicalDeviceProperties2(physical_, &p2);
+  queryReadWaitsIdle_ = driver.driverID == VK_DRIVER_ID_MESA_LLVMPIPE;
 }
+
+bool Context::queueIdle() const {
+  std::lock_guard<std::mutex> lock(sequencesMutex_);
+  for (auto& [serial, s] : live_) {
+    if (!s.fence || s.finished) continue;  // still recording, or seen finished
+    const VkResult r = vkGetFenceStatus(device_, s.fence);
+    if (r == VK_NOT_READY) return false;
+    check(r, "vkGetFenceStatus");
+  }
+  return true;
+}
+
+bool Context::queryReadIsFree() const { return !queryReadWaitsIdle_ || queueIdle(); }
 
 void Context::createDevice() {
   const float priority = 1.0f;

@@ -67,6 +67,13 @@ class Context {
   bool isSoftware() const { return properties_.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU; }
   bool hasTimestamps() const { return timestampBits_ != 0; }
   double timestampPeriodNs() const { return properties_.limits.timestampPeriod; }
+  // Whether query results (timestamps) can be read now without the host waiting for other work.
+  // Mesa's lavapipe waits for the whole queue to be idle in every vkGetQueryPoolResults; there a
+  // read of a finished submission's timestamps blocked the host behind everything queued after
+  // it (a viewer frame behind the 100 ms of tile work it had just submitted). Elsewhere: always.
+  bool queryReadIsFree() const;
+  // No submitted sequence is still running on the device (polls the fences).
+  bool queueIdle() const;
 
   uint32_t findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags want,
                           VkMemoryPropertyFlags avoid = 0) const;
@@ -147,6 +154,7 @@ class Context {
   VkQueue queue_ = VK_NULL_HANDLE;
   uint32_t queueFamily_ = 0;
   uint32_t timestampBits_ = 0;
+  bool queryReadWaitsIdle_ = false;  // the driver's vkGetQueryPoolResults waits for the queue
   mutable std::mutex sequencesMutex_;
   std::vector<SequenceSlot> freeSlots_, allSlots_;
   uint64_t lastSerial_ = 0;
