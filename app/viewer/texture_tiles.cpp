@@ -164,15 +164,25 @@ void TextureTiles::endPart(Part& p) {
 }
 
 double TextureTiles::partEstimate(int index) const {
-  if (auto it = partMs_.find(jobShape_); it != partMs_.end() && size_t(index) < it->second.size() && it->second[size_t(index)] >= 0)
-    return it->second[size_t(index)];
+  if (auto it = partMs_.find(jobShape_); it != partMs_.end()) {
+    const std::vector<double>& parts = it->second;
+    if (size_t(index) < parts.size() && parts[size_t(index)] >= 0) return parts[size_t(index)];
+    // A part of a known shape not timed yet: the costliest one timed so far. The job's average
+    // (below) had let the first drag into unseen plane submit 4 parts of 5–11 ms a frame on a
+    // 5 ms guess: 10 frames of 45–106 ms before every part of the shape had been timed once.
+    double most = -1;
+    for (double ms : parts) most = std::max(most, ms);
+    if (most > 0) return most;
+  }
   return jobMs(int(jobKeys_.size())) / std::max(jobParts_, 1);
 }
 
 double TextureTiles::jobMs(int tiles) const {
   if (auto it = jobMs_.find(tiles); it != jobMs_.end()) return it->second;
-  if (auto it = jobMs_.find(1); it != jobMs_.end()) return it->second * tiles;
-  return 150.0 * tiles;
+  // Per tile, the costliest of the jobs timed (a small job pays more margin per tile).
+  double perTile = -1;
+  for (const auto& [n, ms] : jobMs_) perTile = std::max(perTile, ms / n);
+  return perTile > 0 ? perTile * tiles : 150.0 * tiles;
 }
 
 bool TextureTiles::startJob(const std::vector<Tile*>& tiles, uint64_t frame, bool interactive) {

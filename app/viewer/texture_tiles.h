@@ -133,7 +133,8 @@ class TextureTiles {
   std::vector<uint64_t> jobSerials_;
   int jobParts_ = 1;
   vk::TimestampBacklog<Measured> timestamps_;
-  // Device ms of a job by its tile count (measured, a running mean; 150 ms a tile until then).
+  // Device ms of a job by its tile count (measured, a running mean; until then the costliest
+  // per tile of the jobs timed, or 150 ms a tile).
   std::map<int, double> jobMs_;
   double jobMs(int tiles) const;
   // Device ms of each part of a job, by the job's shape (tile count and cut: 2·tiles +
