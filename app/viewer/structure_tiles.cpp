@@ -1,6 +1,7 @@
 #include "app/viewer/structure_tiles.h"
 
 #include <algorithm>
+#include <tuple>
 #include <cmath>
 #include <cstring>
 
@@ -23,9 +24,11 @@ pptbf::Window tileWindow(const TileKey& key, int pad) {
 
 StructureTiles::StructureTiles(vk::Context& ctx, TileCache& cache)
     : ctx_(ctx), cache_(cache),
-      // The statistics window is the largest window (400²); a padded tile is 256 + 2·38 = 332.
-      pass_(std::make_unique<pptbf::PptbfPass>(ctx, std::max(kStatsSize, tileSize(TileKind::Padded) + 2 * cache.padding()),
-                                               std::max(kStatsSize, tileSize(TileKind::Padded) + 2 * cache.padding()))),
+      // The statistics window is the tallest window (400²; a padded tile is 256 + 2·38 = 332), a
+      // run of Core tiles the widest.
+      pass_(std::make_unique<pptbf::PptbfPass>(
+          ctx, std::max({kStatsSize, tileSize(TileKind::Padded) + 2 * cache.padding(), kMaxRun * tileSize(TileKind::Core)}),
+          std::max(kStatsSize, tileSize(TileKind::Padded) + 2 * cache.padding()))),
       statsReadback_(ctx, size_t(kStatsSize) * kStatsSize * sizeof(float), vk::MemoryUse::Readback),
       previewReadback_(ctx, size_t(kPreviewStatsSize) * kPreviewStatsSize * sizeof(float), vk::MemoryUse::Readback),
       // First guesses until the timestamps say better: lavapipe ≈ 0.6 µs per PPTBF pixel on 2 cores.
@@ -284,37 +287,137 @@ void StructureTiles::recordField(InFlight& f, Tile& tile, const pptbf::Window& w
   if (slot.structure) slot.structure->invalidate();
 }
 
-double StructureTiles::recordWhole(const std::vector<Tile*>& tiles, uint64_t frame, double budgetMs) {
-  std::optional<InFlight> f;
-  double cost = 0;
+void StructureTiles::recordFieldRun(InFlight& f, const std::vector<Tile*>& run, int r0, int r1, bool timed) {
+  // One PPTBF window over the run (the plane's pixels do not depend on the window), each tile's
+  // columns copied into its slot.
+  const int t = tileSize(run.front()->key.kind), n = int(run.size());
+  pptbf::Window w = tileWindow(run.front()->key, 0);
+  w.width = n * t;
+  pass_->record(f.seq, w, r0, r1);
+  if (timed && f.timestamps) f.timestamps->write(f.seq, 1);
+  const size_t row = size_t(t) * sizeof(float);
+  for (int i = 0; i < n; ++i) {
+    copyRegions_.clear();
+    for (int r = r0; r < r1; ++r) copyRegions_.push_back({(size_t(r) * w.width + size_t(i) * t) * sizeof(float), r * row, row});
+    vk::recordCopyRegions(f.seq, pass_->field(), run[size_t(i)]->slot->field, copyRegions_);
+  }
+  vk::transferBarrier(f.seq);
+  for (Tile* tile : run) {
+    tile->rows = t;
+    tile->rowsSubmitted = r1;
+    tile->structured = false;
+    if (tile->slot->structure) tile->slot->structure->invalidate();
+  }
+}
+
+bool StructureTiles::runnable(const Tile& tile) const {
+  return tile.key.kind == TileKind::Core && tile.key.generation == generation_ && tile.slot && tile.slot->pad == 0 &&
+         !tile.slot->label.valid() && (tile.rows == 0 || tile.rowsSubmitted < tile.rows);
+}
+
+bool StructureTiles::continuesRun(const Tile& last, const Tile& next) const {
+  return runnable(next) && next.key.kind == last.key.kind && next.key.level == last.key.level &&
+         next.key.ty == last.key.ty && next.key.tx == last.key.tx + 1 && next.rowsSubmitted == last.rowsSubmitted;
+}
+
+double StructureTiles::advanceRun(const std::vector<Tile*>& run, double budgetMs, uint64_t frame) {
+  if (run.size() == 1) return advanceTile(*run.front(), budgetMs, frame);
+  const int t = tileSize(TileKind::Core), width = int(run.size()) * t;
+  const int r0 = run.front()->rowsSubmitted;
+  int rows = int(budgetMs / (pptbfMsPerPixel_ * width));
+  rows = std::clamp(rows / kMinRows * kMinRows, kMinRows, t - r0);
+  const int r1 = r0 + rows;
+  InFlight f = begin();
+  recordFieldRun(f, run, r0, r1, true);
+  f.pptbfPixels = int64_t(rows) * width;
+  double cost = double(f.pptbfPixels) * pptbfMsPerPixel_;
   std::vector<TileDone> done;
+  const bool structured = r1 == t && threshold_;
+  for (Tile* tile : run) {
+    if (structured) {
+      cost += structureCost(*tile);
+      recordStructure(f, *tile);
+      f.structurePixels += int64_t(tile->slot->pitch) * tile->slot->pitch;
+    }
+    ++tile->pendingSequences;
+    tile->lastUsedFrame = std::max(tile->lastUsedFrame, frame);
+    done.push_back({tile->key, tile->serial, r1, bool(structured)});
+  }
+  f.done = completion(std::move(done), settings_);
+  submit(std::move(f));
+  return cost;
+}
+
+double StructureTiles::recordWhole(const std::vector<Tile*>& tiles, uint64_t frame, double budgetMs) {
+  // The tiles the budget takes, in order (the one that crosses it too).
+  std::vector<Tile*> todo;
+  double cost = 0;
   for (Tile* tp : tiles) {
     if (cost >= budgetMs) break;
     Tile& tile = *tp;
     if (tile.key.generation != generation_ || tile.rowsSubmitted > 0 || !needsWork(tile)) continue;
     if (!tile.slot && !cache_.assignSlot(tile, frame)) continue;
-    if (!f) f.emplace(begin());
-    else vk::beforeTransferWrite(f->seq);  // the previous tile's reads of the pass's buffers
-    const pptbf::Window w = tileWindow(tile.key, tile.slot->pad);
-    tile.rows = w.height;
-    recordField(*f, tile, w, 0, w.height, false);
     const bool preview = tile.key.kind == TileKind::Preview;
+    const pptbf::Window w = tileWindow(tile.key, tile.slot->pad);
     cost += preview ? previewMsPerTile_ : double(w.width) * w.height * pptbfMsPerPixel_;
-    f->previewTiles += preview ? 1 : 0;
-    const bool structured = threshold_ != nullptr;
-    if (structured) {
-      if (!preview) cost += structureCost(tile);
-      recordStructure(*f, tile);
-    }
-    ++tile.pendingSequences;
-    tile.lastUsedFrame = std::max(tile.lastUsedFrame, frame);
-    done.push_back({tile.key, tile.serial, tile.rows, structured});
+    if (threshold_ && !preview) cost += structureCost(tile);
+    todo.push_back(tp);
   }
-  if (!f) return 0;
-  if (f->timestamps) f->timestamps->write(f->seq, 1);
-  f->structureStages = kMixedStages;
-  f->done = completion(std::move(done), settings_);
-  submit(std::move(*f));
+  if (todo.empty()) return 0;
+  // Runs of horizontally adjacent Core-like tiles of one level share one PPTBF window: a window
+  // pays ≈ 3–5 ms of its own on lavapipe whatever its size (`spt bench pptbf --batch 24 --size 32`:
+  // 70 ms for 24 windows of 32²), and the 24 previews of a 1280×720 view came one window each.
+  std::vector<std::vector<Tile*>> runs;
+  {
+    std::vector<Tile*> runnable;
+    for (Tile* tp : todo) {
+      if (isCoreLike(tp->key.kind) && tp->slot->pad == 0 && !tp->slot->label.valid()) runnable.push_back(tp);
+      else runs.push_back({tp});
+    }
+    std::sort(runnable.begin(), runnable.end(), [](const Tile* a, const Tile* b) {
+      return std::tie(a->key.kind, a->key.level, a->key.ty, a->key.tx) < std::tie(b->key.kind, b->key.level, b->key.ty, b->key.tx);
+    });
+    for (Tile* tp : runnable) {
+      const int t = tileSize(tp->key.kind);
+      if (!runs.empty() && runs.back().size() < size_t(pass_->maxWidth() / t)) {
+        const Tile& last = *runs.back().back();
+        if (isCoreLike(last.key.kind) && last.slot->pad == 0 && !last.slot->label.valid() && last.key.kind == tp->key.kind &&
+            last.key.level == tp->key.level && last.key.ty == tp->key.ty && last.key.tx + 1 == tp->key.tx) {
+          runs.back().push_back(tp);
+          continue;
+        }
+      }
+      runs.push_back({tp});
+    }
+  }
+  InFlight f = begin();
+  std::vector<TileDone> done;
+  bool first = true;
+  for (const std::vector<Tile*>& run : runs) {
+    if (!first) vk::beforeTransferWrite(f.seq);  // the previous window's reads of the pass's buffers
+    first = false;
+    if (run.size() > 1) {
+      recordFieldRun(f, run, 0, tileSize(run.front()->key.kind), false);
+    } else {
+      Tile& tile = *run.front();
+      const pptbf::Window w = tileWindow(tile.key, tile.slot->pad);
+      tile.rows = w.height;
+      recordField(f, tile, w, 0, w.height, false);
+    }
+    for (Tile* tp : run) {
+      Tile& tile = *tp;
+      f.previewTiles += tile.key.kind == TileKind::Preview ? 1 : 0;
+      const bool structured = threshold_ != nullptr;
+      if (structured) recordStructure(f, tile);
+      ++tile.pendingSequences;
+      tile.lastUsedFrame = std::max(tile.lastUsedFrame, frame);
+      done.push_back({tile.key, tile.serial, tile.rows, structured});
+    }
+  }
+  if (f.timestamps) f.timestamps->write(f.seq, 1);
+  f.structureStages = kMixedStages;
+  f.done = completion(std::move(done), settings_);
+  submit(std::move(f));
   return cost;
 }
 

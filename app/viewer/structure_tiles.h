@@ -70,6 +70,14 @@ class StructureTiles {
   // Records and submits up to `budgetMs` of `tile`'s work (its PPTBF bands, then its structure;
   // or only its structure when the settings changed). The tile must be of the current generation.
   double advanceTile(Tile& tile, double budgetMs, uint64_t frame);
+  // advanceTile for a run of horizontally adjacent Core tiles of one level whose fields have the
+  // same rows submitted: one PPTBF window over the run's band of rows (at most kMaxRun tiles).
+  double advanceRun(const std::vector<Tile*>& run, double budgetMs, uint64_t frame);
+  // Whether `tile` can be in such a run (a Core tile of this generation whose field is not all
+  // submitted), and `next` right of it in the same one.
+  bool runnable(const Tile& tile) const;
+  bool continuesRun(const Tile& last, const Tile& next) const;
+  static constexpr int kMaxRun = 6;  // a 1280-pixel view spans at most 6 tiles of 256
   // Records the whole of every tile that needs its field (field and binary) in ONE submission, as
   // previews want: on lavapipe a small tile's own submission, barriers and copies cost about as
   // much as its pixels. Their times update no per-pixel estimate (coarse tiles cost more per
@@ -131,6 +139,10 @@ class StructureTiles {
   // Records rows [r0, r1) of the tile's PPTBF window `w` into its slot (timed: timestamp 1 after
   // the PPTBF, before the copies).
   void recordField(InFlight& f, Tile& tile, const pptbf::Window& w, int r0, int r1, bool timed);
+  // Records the whole fields of a run of horizontally adjacent unpadded Core-like tiles of one
+  // level (one PPTBF window, width ≤ the pass's) into their slots: rows [r0, r1) (timed: timestamp
+  // 1 after the PPTBF).
+  void recordFieldRun(InFlight& f, const std::vector<Tile*>& run, int r0, int r1, bool timed);
   // Records the tile's structure passes; notes their stages in `f`.
   void recordStructure(InFlight& f, Tile& tile);
   // The stages recordStructure would record for the tile now.
@@ -165,6 +177,7 @@ class StructureTiles {
   double structureMsPerPixel_[8];
   bool structureMeasured_[8] = {};  // the first measurement replaces the guess
   vk::TimestampBacklog<Measured> timestamps_;
+  std::vector<VkBufferCopy> copyRegions_;
 };
 
 }  // namespace spt::viewer

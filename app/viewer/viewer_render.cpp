@@ -76,8 +76,12 @@ void ViewerApp::schedule(ViewPlan& plan) {
       Tile& t = cache_->get(key);
       t.lastUsedFrame = frame_;
       // A synthesis is recorded in parts and submitted over frames, at least one part per frame.
-      while (left > 0 && (texture_->busy() || texture_->startJob(textureJob(t, pool), frame_, interacting_))) {
-        left -= std::max(texture_->continueJob(left), 0.5);
+      // While the user drags or edits, at most 10 ms of it a frame: with the whole 18 ms the drag's
+      // frames into unseen texture plane were 42–49 ms at p95 against 31–34 ms (2–3 tiles filled
+      // in during the 3 s drag against 3–4; the previews cover the rest).
+      const double floor = interacting_ ? budget - std::min(budget, 10.0) : 0.0;
+      while (left > floor && (texture_->busy() || texture_->startJob(textureJob(t, pool), frame_, interacting_))) {
+        left -= std::max(texture_->continueJob(left - floor), 0.5);
         if (!texture_->busy()) break;
       }
       return;
@@ -87,6 +91,34 @@ void ViewerApp::schedule(ViewPlan& plan) {
     if (key.kind == TileKind::Preview && t.rowsSubmitted == 0) {
       if (left > 0) left -= structure_->recordWhole({&t}, frame_, left);
       return;
+    }
+    // Core tiles whose fields are still to come go in runs of horizontally adjacent wanted tiles:
+    // one PPTBF window a band (a window pays ≈ 5 ms of its own on lavapipe).
+    if (key.kind == TileKind::Core && (t.slot || cache_->assignSlot(t, frame_)) && structure_->runnable(t)) {
+      auto wanted = [&](int64_t dx) -> Tile* {
+        TileKey k = key;
+        k.tx += dx;
+        if (std::find(pool.begin(), pool.end(), k) == pool.end()) return nullptr;
+        Tile& n = cache_->get(k);
+        n.lastUsedFrame = frame_;
+        return n.slot || cache_->assignSlot(n, frame_) ? &n : nullptr;
+      };
+      std::vector<Tile*> run{&t};
+      for (int64_t dx = -1; int(run.size()) < StructureTiles::kMaxRun; --dx) {
+        Tile* n = wanted(dx);
+        if (!n || !structure_->runnable(*n) || !structure_->continuesRun(*n, *run.front())) break;
+        run.insert(run.begin(), n);
+      }
+      for (int64_t dx = 1; int(run.size()) < StructureTiles::kMaxRun; ++dx) {
+        Tile* n = wanted(dx);
+        if (!n || !structure_->continuesRun(*run.back(), *n)) break;
+        run.push_back(n);
+      }
+      while (left > 0.5 && structure_->runnable(*run.front())) {
+        const double c = structure_->advanceRun(run, left, frame_);
+        if (c <= 0) break;
+        left -= c;
+      }
     }
     while (left > 0.5 && structure_->needsWork(t)) {
       const double c = structure_->advanceTile(t, left, frame_);
