@@ -349,6 +349,28 @@ TEST_F(ViewerTest, ThresholdMovesTheCoverageAsSptRenderDoes) {
   }
 }
 
+// A view over the whole statistics window (origin 0, 400²) takes the exact threshold from its own
+// level-0 tiles' fields (StructureTiles::statsCover) instead of rendering the window: the binary
+// is still spt render's, before and after a threshold change.
+TEST_F(ViewerTest, AViewOverTheStatisticsWindowThresholdsAsSptRender) {
+  const fs::path d = dir();
+  view("wait-idle 90000\nscreenshot " + (d / "v.png").string() + "\nset threshold 0.4\nwait-idle 90000\nscreenshot " +
+           (d / "v4.png").string() + "\nquit\n",
+       {"--size", "416x416", "--preset", "cells/stones_seg_scrop"});
+  for (const char* t : {"", "0.4"}) {
+    const std::string out = (d / (std::string("r") + t + ".png")).string();
+    std::vector<std::string> args{"render", "--preset", "cells/stones_seg_scrop", "--size", "416x416", "--binary", out};
+    if (*t) args.insert(args.end(), {"--threshold", t});
+    const CliResult r = runSpt(args);
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const Rgb shot = readRgb(d / (*t ? "v4.png" : "v.png"));
+    EXPECT_EQ(diffToRender(shot, readRgb(out)), 0u) << t;
+    const double w = whiteFraction(shot);
+    EXPECT_GT(w, 0.1);
+    EXPECT_LT(w, 0.95);
+  }
+}
+
 // An edit's first frame shows its previews (view_planner.h): the new parameters at 1/8 of the
 // resolution over the whole view, drawn in that frame (the fine tiles come after its draw). Each
 // screen pixel shows the nearest pixel of the 8× coarser lattice; the preview's threshold is the

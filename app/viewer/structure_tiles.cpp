@@ -125,7 +125,43 @@ void StructureTiles::learn(const vk::Timestamps& ts, const Measured& m) {
   }
 }
 
-double StructureTiles::advanceStats(double budgetMs, bool previewOnly) {
+std::vector<TileKey> StructureTiles::statsCover() const {
+  const pptbf::Window w = structure::referenceStatisticsWindow();
+  const int t = tileSize(TileKind::Core);
+  std::vector<TileKey> keys;
+  if (w.scale != 1.0 || w.ox != 0.0 || w.oy != 0.0 || w.width != kStatsSize || w.height != kStatsSize) return keys;
+  for (int ty = 0; ty * t < w.height; ++ty)
+    for (int tx = 0; tx * t < w.width; ++tx) keys.push_back(TileKey{TileKind::Core, 0, tx, ty, generation_});
+  return keys;
+}
+
+bool StructureTiles::copyStatsFromCover(InFlight& f) {
+  // The reference window's pixels are the cover tiles' field pixels (the PPTBF of a position does
+  // not depend on the window it is computed in): the view's first tiles give the exact threshold
+  // without the 160 k PPTBF pixels of the window (≈ 9 % of a first 1280×720 view).
+  const std::vector<TileKey> keys = statsCover();
+  if (keys.empty()) return false;
+  std::vector<const Tile*> cover;
+  for (const TileKey& k : keys) {
+    const Tile* t = cache_.find(k);
+    if (!t || !t->slot || t->slot->pad != 0 || t->rows == 0 || t->rowsSubmitted < t->rows) return false;
+    cover.push_back(t);
+  }
+  const int t = tileSize(TileKind::Core), nx = (kStatsSize + t - 1) / t;
+  for (size_t i = 0; i < cover.size(); ++i) {
+    const int tx = int(i) % nx, ty = int(i) / nx;
+    const int w = std::min(t, kStatsSize - tx * t), h = std::min(t, kStatsSize - ty * t);
+    copyRegions_.clear();
+    for (int r = 0; r < h; ++r)
+      copyRegions_.push_back({size_t(r) * t * sizeof(float), (size_t(ty * t + r) * kStatsSize + size_t(tx) * t) * sizeof(float),
+                              size_t(w) * sizeof(float)});
+    vk::recordCopyRegions(f.seq, cover[i]->slot->field, statsReadback_, copyRegions_);
+  }
+  vk::transferBarrier(f.seq);
+  return true;
+}
+
+double StructureTiles::advanceStats(double budgetMs, bool previewOnly, bool coverComing) {
   if (exact_) return 0;
   double cost = 0;
   const uint64_t gen = generation_;
@@ -149,7 +185,30 @@ double StructureTiles::advanceStats(double budgetMs, bool previewOnly) {
     cost += f.pptbfPixels * pptbfMsPerPixel_;
     submit(std::move(f));
   }
-  if (previewOnly || statsRowsSubmitted_ >= kStatsSize || cost >= budgetMs) return cost;
+  if (previewOnly || statsRowsSubmitted_ >= kStatsSize) return cost;
+  auto exactFromReadback = [this, gen] {
+    const auto* v = static_cast<const float*>(statsReadback_.mapped());
+    threshold_ = std::make_unique<structure::StructureThreshold>(std::vector<float>(v, v + kStatsSize * kStatsSize),
+                                                                 fraction_);
+    exact_ = true;
+    updateSettings();
+  };
+  if (statsRowsSubmitted_ == 0) {
+    InFlight f = begin();
+    if (copyStatsFromCover(f)) {
+      if (f.timestamps) f.timestamps->write(f.seq, 1);
+      f.done = [this, gen, exactFromReadback] {
+        if (gen != generation_) return;
+        statsRowsDone_ = kStatsSize;
+        exactFromReadback();
+      };
+      statsRowsSubmitted_ = kStatsSize;
+      submit(std::move(f));
+      return cost;
+    }
+    if (coverComing) return cost;  // f is discarded unsubmitted
+  }
+  if (cost >= budgetMs) return cost;
   const pptbf::Window w = structure::referenceStatisticsWindow();
   const int rows = std::clamp(int((budgetMs - cost) / (pptbfMsPerPixel_ * w.width)), kMinRows, kStatsSize - statsRowsSubmitted_);
   const int r0 = statsRowsSubmitted_, r1 = r0 + rows;
@@ -160,15 +219,11 @@ double StructureTiles::advanceStats(double budgetMs, bool previewOnly) {
   vk::recordCopy(f.seq, pass_->field(), statsReadback_, (r1 - r0) * row, r0 * row, r0 * row);
   vk::transferBarrier(f.seq);
   f.pptbfPixels = int64_t(rows) * w.width;
-  f.done = [this, gen, r1] {
+  f.done = [this, gen, r1, exactFromReadback] {
     if (gen != generation_) return;
     statsRowsDone_ = r1;
     if (statsRowsDone_ < kStatsSize) return;
-    const auto* v = static_cast<const float*>(statsReadback_.mapped());
-    threshold_ = std::make_unique<structure::StructureThreshold>(std::vector<float>(v, v + kStatsSize * kStatsSize),
-                                                                 fraction_);
-    exact_ = true;
-    updateSettings();
+    exactFromReadback();
   };
   statsRowsSubmitted_ = r1;
   submit(std::move(f));

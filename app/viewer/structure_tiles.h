@@ -63,7 +63,12 @@ class StructureTiles {
   void poll();
   // Records and submits up to `budgetMs` of the statistics windows (the preview one first, in one
   // small submission; then the exact one unless `previewOnly`); returns the estimated ms.
-  double advanceStats(double budgetMs, bool previewOnly = false);
+  // `coverComing`: the tiles of statsCover() are wanted by the view and will come; the exact
+  // window is then copied from their fields once they are submitted instead of rendered.
+  double advanceStats(double budgetMs, bool previewOnly = false, bool coverComing = false);
+  // The level-0 Core tiles whose fields hold the reference statistics window (400² at scale 1
+  // from the origin), of the current generation.
+  std::vector<TileKey> statsCover() const;
   // Waits until the preview threshold submitted by advanceStats exists (its 50² window and what
   // was queued before it), so that tiles recorded next get their binary in the same submission.
   void waitPreviewThreshold();
@@ -143,6 +148,9 @@ class StructureTiles {
   // level (one PPTBF window, width ≤ the pass's) into their slots: rows [r0, r1) (timed: timestamp
   // 1 after the PPTBF).
   void recordFieldRun(InFlight& f, const std::vector<Tile*>& run, int r0, int r1, bool timed);
+  // Records the copies of the statistics window out of the statsCover() tiles' fields into the
+  // readback, when all their fields are submitted; false (nothing recorded) otherwise.
+  bool copyStatsFromCover(InFlight& f);
   // Records the tile's structure passes; notes their stages in `f`.
   void recordStructure(InFlight& f, Tile& tile);
   // The stages recordStructure would record for the tile now.

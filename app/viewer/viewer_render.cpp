@@ -160,7 +160,12 @@ void ViewerApp::schedule(ViewPlan& plan) {
     if (left > 0) left -= structure_->recordWhole(previews, frame_, left);
     for (Tile* t : previews) work(t->key, {});  // the binary of those whose field came earlier
   }
-  if (!structure_->statsExact() && left > 0) left -= structure_->advanceStats(left);
+  if (!structure_->statsExact() && left > 0) {
+    bool coverComing = true;
+    for (const TileKey& k : structure_->statsCover())
+      coverComing = coverComing && std::find(plan.fineWanted.begin(), plan.fineWanted.end(), k) != plan.fineWanted.end();
+    left -= structure_->advanceStats(left, false, coverComing && !structure_->statsCover().empty());
+  }
   for (const TileKey& k : plan.fineWanted) work(k, plan.fineWanted);
   bool allSubmitted = true;
   for (const TileKey& k : plan.fineWanted)
