@@ -14,6 +14,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <unistd.h>
 
 #include "app/spt/bench_common.h"
@@ -223,15 +224,19 @@ void runBenchView(const BenchViewArgs& a, const Globals& g) {
     const double v = m[t.name];
     std::printf("%-24s %10.1f %8.0f %s\n", t.name, v, t.limit, v <= t.limit ? "met" : "MISSED");
   }
-  char load[64] = "?";
-  if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
-    if (!std::fgets(load, sizeof load, f)) std::snprintf(load, sizeof load, "?");
-    std::fclose(f);
+  std::string load = "?";
+  if (std::ifstream f{"/proc/loadavg"}) {  // the 1, 5 and 15 minute averages only
+    double l1 = 0, l5 = 0, l15 = 0;
+    if (f >> l1 >> l5 >> l15) {
+      char b[64];
+      std::snprintf(b, sizeof b, "%.2f %.2f %.2f", l1, l5, l15);
+      load = b;
+    }
   }
-  std::printf("(%s, %dx%d, load average %s)", a.preset.c_str(), size.width, size.height, load);
+  std::printf("(%s, %dx%d, load average %s)\n", a.preset.c_str(), size.width, size.height, load.c_str());
   m["size"] = a.size;
   m["preset"] = a.preset;
-  m["load_average"] = std::string(load);
+  m["load_average"] = load;
   if (!a.json.empty()) writeJsonReport(a.json, m);
 }
 
