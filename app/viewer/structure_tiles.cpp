@@ -135,18 +135,20 @@ std::vector<TileKey> StructureTiles::statsCover() const {
   return keys;
 }
 
-bool StructureTiles::copyStatsFromCover(InFlight& f) {
+std::vector<const Tile*> StructureTiles::submittedCover() const {
+  std::vector<const Tile*> cover;
+  for (const TileKey& k : statsCover()) {
+    const Tile* t = cache_.find(k);
+    if (!t || !t->slot || t->slot->pad != 0 || t->rows == 0 || t->rowsSubmitted < t->rows) return {};
+    cover.push_back(t);
+  }
+  return cover;
+}
+
+void StructureTiles::copyStatsFromCover(InFlight& f, const std::vector<const Tile*>& cover) {
   // The reference window's pixels are the cover tiles' field pixels (the PPTBF of a position does
   // not depend on the window it is computed in): the view's first tiles give the exact threshold
   // without the 160 k PPTBF pixels of the window (≈ 9 % of a first 1280×720 view).
-  const std::vector<TileKey> keys = statsCover();
-  if (keys.empty()) return false;
-  std::vector<const Tile*> cover;
-  for (const TileKey& k : keys) {
-    const Tile* t = cache_.find(k);
-    if (!t || !t->slot || t->slot->pad != 0 || t->rows == 0 || t->rowsSubmitted < t->rows) return false;
-    cover.push_back(t);
-  }
   const int t = tileSize(TileKind::Core), nx = (kStatsSize + t - 1) / t;
   for (size_t i = 0; i < cover.size(); ++i) {
     const int tx = int(i) % nx, ty = int(i) / nx;
@@ -158,7 +160,6 @@ bool StructureTiles::copyStatsFromCover(InFlight& f) {
     vk::recordCopyRegions(f.seq, cover[i]->slot->field, statsReadback_, copyRegions_);
   }
   vk::transferBarrier(f.seq);
-  return true;
 }
 
 double StructureTiles::advanceStats(double budgetMs, bool previewOnly, bool coverComing) {
@@ -194,8 +195,9 @@ double StructureTiles::advanceStats(double budgetMs, bool previewOnly, bool cove
     updateSettings();
   };
   if (statsRowsSubmitted_ == 0) {
-    InFlight f = begin();
-    if (copyStatsFromCover(f)) {
+    if (const std::vector<const Tile*> cover = submittedCover(); !cover.empty()) {
+      InFlight f = begin();
+      copyStatsFromCover(f, cover);
       if (f.timestamps) f.timestamps->write(f.seq, 1);
       f.done = [this, gen, exactFromReadback] {
         if (gen != generation_) return;
@@ -206,7 +208,7 @@ double StructureTiles::advanceStats(double budgetMs, bool previewOnly, bool cove
       submit(std::move(f));
       return cost;
     }
-    if (coverComing) return cost;  // f is discarded unsubmitted
+    if (coverComing) return cost;
   }
   if (cost >= budgetMs) return cost;
   const pptbf::Window w = structure::referenceStatisticsWindow();

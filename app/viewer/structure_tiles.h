@@ -148,9 +148,10 @@ class StructureTiles {
   // level (one PPTBF window, width ≤ the pass's) into their slots: rows [r0, r1) (timed: timestamp
   // 1 after the PPTBF).
   void recordFieldRun(InFlight& f, const std::vector<Tile*>& run, int r0, int r1, bool timed);
-  // Records the copies of the statistics window out of the statsCover() tiles' fields into the
-  // readback, when all their fields are submitted; false (nothing recorded) otherwise.
-  bool copyStatsFromCover(InFlight& f);
+  // The statsCover() tiles when all their fields are submitted (else none), and the copies of the
+  // statistics window out of their fields into the readback.
+  std::vector<const Tile*> submittedCover() const;
+  void copyStatsFromCover(InFlight& f, const std::vector<const Tile*>& cover);
   // Records the tile's structure passes; notes their stages in `f`.
   void recordStructure(InFlight& f, Tile& tile);
   // The stages recordStructure would record for the tile now.
