@@ -241,10 +241,13 @@ void Compositor::draw(VkCommandBuffer cmd, const ViewCamera& cam, const TileDraw
 void Compositor::flushResamples(VkCommandBuffer cmd) {
   if (batch_.empty()) return;
   // Each display once in the atlas, after what this frame's earlier batch put there.
-  std::vector<std::pair<const vk::Buffer*, size_t>> placed;  // display, word offset
+  std::vector<std::pair<const vk::Buffer*, size_t>>& placed = placed_;  // display, word offset
   size_t atlasEnd = atlasUsed_;
-  std::vector<size_t> offsetOf(batch_.size());
-  std::vector<bool> copies(batch_.size(), false);  // the first draw of its display copies it
+  std::vector<size_t>& offsetOf = offsetOf_;
+  std::vector<bool>& copies = firstUse_;  // the first draw of its display copies it
+  placed.clear();
+  offsetOf.assign(batch_.size(), 0);
+  copies.assign(batch_.size(), false);
   for (size_t k = 0; k < batch_.size(); ++k) {
     const BatchDraw& b = batch_[k];
     auto it = std::find_if(placed.begin(), placed.end(), [&](const auto& p) { return p.first == b.display; });

@@ -130,6 +130,10 @@ class Compositor {
   uint64_t batchSetView_ = 0;  // viewGeneration_ of batchSet_
   size_t atlasUsed_ = 0, drawsUsed_ = 0, groupsUsed_ = 0;  // this frame's, in words / draws / groups
   std::vector<uint32_t> drawWords_, groupWords_;
+  // flushResamples' working lists (kept: no allocation per frame once grown).
+  std::vector<std::pair<const vk::Buffer*, size_t>> placed_;
+  std::vector<size_t> offsetOf_;
+  std::vector<bool> firstUse_;
   vk::Context& ctx_;
   // One conversion pipeline per mode (specialization constant 0); the sets, made from the first,
   // fit them all (identically defined set layouts).

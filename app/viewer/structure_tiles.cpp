@@ -367,14 +367,23 @@ void StructureTiles::recordFieldRun(InFlight& f, const std::vector<Tile*>& run, 
   }
 }
 
+namespace {
+// A tile whose field can be cut from a wider window (recordFieldRun): Core-like, unpadded, no labels.
+bool fieldAlone(const Tile& t) { return t.slot && isCoreLike(t.key.kind) && t.slot->pad == 0 && !t.slot->label.valid(); }
+// `next` is right of `last` on the same row of the same level and kind.
+bool rightOf(const Tile& last, const Tile& next) {
+  return next.key.kind == last.key.kind && next.key.level == last.key.level && next.key.ty == last.key.ty &&
+         next.key.tx == last.key.tx + 1;
+}
+}  // namespace
+
 bool StructureTiles::runnable(const Tile& tile) const {
-  return tile.key.kind == TileKind::Core && tile.key.generation == generation_ && tile.slot && tile.slot->pad == 0 &&
-         !tile.slot->label.valid() && (tile.rows == 0 || tile.rowsSubmitted < tile.rows);
+  return tile.key.kind == TileKind::Core && tile.key.generation == generation_ && fieldAlone(tile) &&
+         (tile.rows == 0 || tile.rowsSubmitted < tile.rows);
 }
 
 bool StructureTiles::continuesRun(const Tile& last, const Tile& next) const {
-  return runnable(next) && next.key.kind == last.key.kind && next.key.level == last.key.level &&
-         next.key.ty == last.key.ty && next.key.tx == last.key.tx + 1 && next.rowsSubmitted == last.rowsSubmitted;
+  return runnable(next) && rightOf(last, next) && next.rowsSubmitted == last.rowsSubmitted;
 }
 
 double StructureTiles::advanceRun(const std::vector<Tile*>& run, double budgetMs, uint64_t frame) {
@@ -426,25 +435,20 @@ double StructureTiles::recordWhole(const std::vector<Tile*>& tiles, uint64_t fra
   // 70 ms for 24 windows of 32²), and the 24 previews of a 1280×720 view came one window each.
   std::vector<std::vector<Tile*>> runs;
   {
-    std::vector<Tile*> runnable;
+    std::vector<Tile*> joinable;
     for (Tile* tp : todo) {
-      if (isCoreLike(tp->key.kind) && tp->slot->pad == 0 && !tp->slot->label.valid()) runnable.push_back(tp);
+      if (fieldAlone(*tp)) joinable.push_back(tp);
       else runs.push_back({tp});
     }
-    std::sort(runnable.begin(), runnable.end(), [](const Tile* a, const Tile* b) {
+    std::sort(joinable.begin(), joinable.end(), [](const Tile* a, const Tile* b) {
       return std::tie(a->key.kind, a->key.level, a->key.ty, a->key.tx) < std::tie(b->key.kind, b->key.level, b->key.ty, b->key.tx);
     });
-    for (Tile* tp : runnable) {
-      const int t = tileSize(tp->key.kind);
-      if (!runs.empty() && runs.back().size() < size_t(pass_->maxWidth() / t)) {
-        const Tile& last = *runs.back().back();
-        if (isCoreLike(last.key.kind) && last.slot->pad == 0 && !last.slot->label.valid() && last.key.kind == tp->key.kind &&
-            last.key.level == tp->key.level && last.key.ty == tp->key.ty && last.key.tx + 1 == tp->key.tx) {
-          runs.back().push_back(tp);
-          continue;
-        }
-      }
-      runs.push_back({tp});
+    for (Tile* tp : joinable) {
+      const size_t most = size_t(pass_->maxWidth() / tileSize(tp->key.kind));
+      if (!runs.empty() && runs.back().size() < most && fieldAlone(*runs.back().back()) && rightOf(*runs.back().back(), *tp))
+        runs.back().push_back(tp);
+      else
+        runs.push_back({tp});
     }
   }
   InFlight f = begin();

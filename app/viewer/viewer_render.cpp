@@ -161,10 +161,11 @@ void ViewerApp::schedule(ViewPlan& plan) {
     for (Tile* t : previews) work(t->key, {});  // the binary of those whose field came earlier
   }
   if (!structure_->statsExact() && left > 0) {
-    bool coverComing = true;
-    for (const TileKey& k : structure_->statsCover())
+    const std::vector<TileKey> cover = structure_->statsCover();
+    bool coverComing = !cover.empty();
+    for (const TileKey& k : cover)
       coverComing = coverComing && std::find(plan.fineWanted.begin(), plan.fineWanted.end(), k) != plan.fineWanted.end();
-    left -= structure_->advanceStats(left, false, coverComing && !structure_->statsCover().empty());
+    left -= structure_->advanceStats(left, false, coverComing);
   }
   for (const TileKey& k : plan.fineWanted) work(k, plan.fineWanted);
   bool allSubmitted = true;
