@@ -1,7 +1,7 @@
 #version 460
 // The PPTBF of the pair (A, B) at a per-pixel t, assembled (engine/pptbf/transition_pass.h):
 // where t is exactly 0 (1) a pixel is A's (B's) plain PPTBF, rendered by that side's PptbfPass
-// for the rows that have such pixels; elsewhere it is the blend stage's (shaders/pptbf_side.comp).
+// over the 64×64 tiles that have such pixels; elsewhere it is the blend stage's (shaders/pptbf_side.comp).
 // One invocation per pixel of [first, first + count).
 #extension GL_GOOGLE_include_directive : require
 

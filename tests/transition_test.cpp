@@ -181,6 +181,56 @@ TEST(Transition, SideCachesVariantsAndBandsChangeNoPixel) {
   test::expectNoValidationErrors();
 }
 
+// A map whose 64×64 tiles are all A, all B, all band or a mix: the plain sides are rendered only
+// over the tiles holding their t (PptbfPass::record's filter), and the output equals, bit for
+// bit, the interpolation evaluated at every pixel (which is A at t = 0 and B at t = 1, above) and
+// the plain renders where t is 0 or 1.
+TEST(Transition, PlainSidesOnlyWhereTheirTIsChangeNoPixel) {
+  vk::Context& ctx = test::gpu();
+  for (const Pair& pr : kPairs) {
+    const Params a = preset(pr.a), b = preset(pr.b);
+    const Window w{-300.0, 500.0, 1.0, 320, 200};
+    const std::vector<float> t = transitionField(parseTransition("radial:-250,560,40,90"), w);
+    // The map leaves tiles with no pixel of A, tiles with no pixel of B, and tiles of both.
+    int noA = 0, noB = 0, both = 0;
+    for (int ty = 0; ty < w.height; ty += 64)
+      for (int tx = 0; tx < w.width; tx += 64) {
+        bool hasA = false, hasB = false;
+        for (int y = ty; y < std::min(ty + 64, w.height); ++y)
+          for (int x = tx; x < std::min(tx + 64, w.width); ++x) {
+            const float v = t[size_t(y) * w.width + x];
+            hasA = hasA || v == 0.0f;
+            hasB = hasB || v == 1.0f;
+          }
+        noA += !hasA;
+        noB += !hasB;
+        both += hasA && hasB;
+      }
+    ASSERT_GT(noA, 0);
+    ASSERT_GT(noB, 0);
+    ASSERT_GT(both, 0);
+    TransitionPass pass(ctx, w.width, w.height);
+    pass.setParams(a, b);
+    const GpuOut g = renderGpu(pass, w, t);
+    pass.setBlendEverywhere(true);
+    const GpuOut all = renderGpu(pass, w, t);
+    EXPECT_EQ(countDifferent(g.value, all.value), 0u) << pr.a << " → " << pr.b;
+    EXPECT_EQ(countDifferent(g.label, all.label), 0u) << pr.a << " → " << pr.b;
+    std::vector<float> la, lb;
+    const std::vector<float> fa = plainGpu(a, w, &la), fb = plainGpu(b, w, &lb);
+    size_t ends = 0, off = 0;
+    for (size_t i = 0; i < t.size(); ++i) {
+      if (t[i] != 0.0f && t[i] != 1.0f) continue;
+      ++ends;
+      const bool isA = t[i] == 0.0f;
+      off += !(g.value[i] == (isA ? fa[i] : fb[i])) || !(g.label[i] == (isA ? la[i] : lb[i]));
+    }
+    EXPECT_GT(ends, t.size() / 2);
+    EXPECT_EQ(off, 0u) << pr.a << " → " << pr.b;
+  }
+  test::expectNoValidationErrors();
+}
+
 namespace {
 
 // |f(t + δ) − f(t)| per pixel for a uniform t, and the field's range at t.

@@ -38,6 +38,9 @@ constexpr int kBorderEntryBytes = 8 * sizeof(float);
 constexpr int64_t kMinPixelsPerKey = 4;
 constexpr int64_t kMinPixelsPerBorderKey = 32;
 constexpr size_t kMissHeaderBytes = size_t(kMissHeaderWords) * 4;
+// The tiles of a filtered record (a `needed` predicate): one the filter rejects is skipped (on
+// lavapipe a masked pixel costs its time), so they are small.
+constexpr int kFilteredTile = 64;
 
 constexpr VkDescriptorType kUB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
 constexpr VkDescriptorType kTB = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
@@ -330,7 +333,7 @@ struct PptbfPass::Impl {
   };
   Choice choosePipelines(bool useCache);
   void recordTiles(VkCommandBuffer cmd, Pipeline& main, const PlaneBlocks& blocks, const Window& window, int rowBegin,
-                   int rowEnd, bool useCache, int chunk);
+                   int rowEnd, bool useCache, int chunk, const std::function<bool(int, int, int, int)>& needed);
   void recordFixups(VkCommandBuffer cmd, Pipeline& fix, const PlaneBlocks& blocks, const Window& window, int rowBegin,
                     int rowEnd, int chunk);
   int tilePixels() const {
@@ -459,10 +462,13 @@ PptbfPass::Impl::Choice PptbfPass::Impl::choosePipelines(bool useCache) {
 
 // Tiles: full-width bands when the window is narrow, else square-ish blocks.
 void PptbfPass::Impl::recordTiles(VkCommandBuffer cmd, Pipeline& main, const PlaneBlocks& pb, const Window& window,
-                                  int rowBegin, int rowEnd, bool useCache, int chunk) {
+                                  int rowBegin, int rowEnd, bool useCache, int chunk,
+                                  const std::function<bool(int, int, int, int)>& needed) {
   int tileW = std::min(window.width, 256);
   int tileH = std::max(8, (tilePixels() / tileW) / 8 * 8);
-  if (forcedTileW > 0 && forcedTileH > 0) {
+  if (needed) {
+    tileW = tileH = kFilteredTile;
+  } else if (forcedTileW > 0 && forcedTileH > 0) {
     tileW = forcedTileW;
     tileH = forcedTileH;
   }
@@ -470,6 +476,7 @@ void PptbfPass::Impl::recordTiles(VkCommandBuffer cmd, Pipeline& main, const Pla
     const int h = std::min(tileH, rowEnd - y);
     for (int x = 0; x < window.width; x += tileW) {
       const int w = std::min(tileW, window.width - x);
+      if (needed && !needed(x, y, w, h)) continue;
       Push push = makePush(pb, window, x, y, w, h);
       push.useCache = useCache ? 1 : 0;
       push.borderPoints = useCache ? borderPoints : 0;
@@ -518,6 +525,11 @@ void PptbfPass::setParams(const Params& params, NegativeKeys keys) {
 int PptbfPass::tilePixels() const { return impl_->tilePixels(); }
 
 void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, int rowEnd) {
+  record(cmd, window, rowBegin, rowEnd, {});
+}
+
+void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, int rowEnd,
+                       const std::function<bool(int, int, int, int)>& needed) {
   Impl& m = *impl_;
   if (!m.haveParams) throw std::logic_error("PptbfPass::record before setParams");
   if (m.side >= 0) throw std::logic_error("PptbfPass::record on a transition side (recordTransitionStage)");
@@ -535,7 +547,7 @@ void PptbfPass::record(VkCommandBuffer cmd, const Window& window, int rowBegin, 
   // Fix-up chunks: a tile's pixels each (a multiple of 64), more for windows beyond 256 tiles.
   const int64_t bandPixels = int64_t(window.width) * (rowEnd - rowBegin);
   const int chunk = int(std::max<int64_t>(m.tilePixels(), (bandPixels + kFixupChunks - 1) / kFixupChunks) + 63) / 64 * 64;
-  m.recordTiles(cmd, *pipes.main, blocks, window, rowBegin, rowEnd, useCache, chunk);
+  m.recordTiles(cmd, *pipes.main, blocks, window, rowBegin, rowEnd, useCache, chunk, needed);
   if (pipes.fixup) m.recordFixups(cmd, *pipes.fixup, blocks, window, rowBegin, rowEnd, chunk);
   vk::computeBarrier(cmd);
 }
@@ -593,10 +605,9 @@ void PptbfPass::recordTransitionStage(VkCommandBuffer cmd, const Window& window,
   if (fix) vk::recordUpdate(cmd, m.misses, m.missHeaderReset.data(), kMissHeaderBytes);
   const int64_t bandPixels = int64_t(window.width) * (rowEnd - rowBegin);
   const int chunk = int(std::max<int64_t>(m.tilePixels(), (bandPixels + kFixupChunks - 1) / kFixupChunks) + 63) / 64 * 64;
-  constexpr int kSideTile = 64;  // tiles outside the band are skipped (on lavapipe a masked pixel costs its time)
-  for (int y = rowBegin; y < rowEnd; y += kSideTile)
-    for (int x = 0; x < window.width; x += kSideTile) {
-      const int w = std::min(kSideTile, window.width - x), h = std::min(kSideTile, rowEnd - y);
+  for (int y = rowBegin; y < rowEnd; y += kFilteredTile)
+    for (int x = 0; x < window.width; x += kFilteredTile) {
+      const int w = std::min(kFilteredTile, window.width - x), h = std::min(kFilteredTile, rowEnd - y);
       if (needed && !needed(x, y, w, h)) continue;
       Push push = makePush(blocks, window, x, y, w, h);
       push.useCache = useCache ? 1 : 0;

@@ -36,6 +36,11 @@ class PptbfPass {
   // index i + j·window.width, j = 0 the bottom row. Only rows [rowBegin, rowEnd) are computed
   // (rowEnd < 0: to the top), so a caller can split a large window over several submissions.
   void record(VkCommandBuffer cmd, const Window& window, int rowBegin = 0, int rowEnd = -1);
+  // The same over the 64×64 tiles of rows [rowBegin, rowEnd) that `needed(x, y, w, h)` accepts
+  // (TransitionPass: a side's plain PPTBF only where some pixel has its t); the other tiles'
+  // pixels are left as they were.
+  void record(VkCommandBuffer cmd, const Window& window, int rowBegin, int rowEnd,
+              const std::function<bool(int, int, int, int)>& needed);
 
   const vk::Buffer& field() const;  // f32: the PPTBF value vv
   const vk::Buffer& label() const;  // f32: ℓ in [0, 1], the random value of the nearest cell

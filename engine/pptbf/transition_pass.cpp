@@ -154,20 +154,31 @@ void TransitionPass::record(VkCommandBuffer cmd, const Window& window, std::span
   vk::recordUpdate(cmd, m.pairUniforms, u, sizeof u);
   vk::recordUpdate(cmd, m.t, t.data() + size_t(rowBegin) * W, size_t(rowEnd - rowBegin) * W * sizeof(float),
                    size_t(rowBegin) * W * sizeof(float));
-  // Rows with pixels at t = 0 (1): A's (B's) plain PPTBF by PptbfPass, copied beside the outputs.
+  // The 64×64 tiles with pixels at t = 0 (1): A's (B's) plain PPTBF there by PptbfPass, copied
+  // beside the outputs (compose reads a plain side only where t is exactly its value).
+  const int tilesPerRow = (window.width + kTile - 1) / kTile;
+  std::vector<uint8_t> plainTiles(size_t(tilesPerRow) * size_t((rowEnd - rowBegin + kTile - 1) / kTile), 0);
   bool plainSide[2] = {false, false};
   if (!m.blendEverywhere)
-    for (size_t k = size_t(rowBegin) * W; k < size_t(rowEnd) * W && !(plainSide[0] && plainSide[1]); ++k) {
-      if (t[k] == 0.0f) plainSide[0] = true;
-      if (t[k] == 1.0f) plainSide[1] = true;
-    }
+    for (int y = rowBegin; y < rowEnd; ++y)
+      for (size_t x = 0; x < W; ++x) {
+        const float v = t[size_t(y) * W + x];
+        const uint8_t bit = v == 0.0f ? 1 : v == 1.0f ? 2 : 0;
+        plainTiles[size_t((y - rowBegin) / kTile) * size_t(tilesPerRow) + x / kTile] |= bit;
+        if (bit) plainSide[bit - 1] = true;
+      }
   const size_t n = W * size_t(window.height), rowBytes = size_t(rowEnd - rowBegin) * W * sizeof(float),
                rowOffset = size_t(rowBegin) * W * sizeof(float);
   for (int s = 0; s < 2; ++s) {
     if (!plainSide[s]) continue;
     if (!m.plain[s]) m.plain[s] = std::make_unique<PptbfPass>(m.ctx, m.maxW, m.maxH);
     m.plain[s]->setParams(*ps[s], m.keys);
-    m.plain[s]->record(cmd, window, rowBegin, rowEnd);
+    m.plain[s]->record(cmd, window, rowBegin, rowEnd, [&, s](int x, int y, int w, int h) {
+      for (int ty = (y - rowBegin) / kTile; ty <= (y + h - 1 - rowBegin) / kTile; ++ty)
+        for (int tx = x / kTile; tx <= (x + w - 1) / kTile; ++tx)
+          if (plainTiles[size_t(ty) * size_t(tilesPerRow) + size_t(tx)] >> s & 1) return true;
+      return false;
+    });
     vk::beforeTransferWrite(cmd);
     vk::recordCopy(cmd, m.plain[s]->field(), m.plainField, rowBytes, rowOffset, size_t(s) * n * sizeof(float) + rowOffset);
     vk::recordCopy(cmd, m.plain[s]->label(), m.plainLabel, rowBytes, rowOffset, size_t(s) * n * sizeof(float) + rowOffset);
@@ -195,7 +206,6 @@ void TransitionPass::record(VkCommandBuffer cmd, const Window& window, std::span
         any = any || tiles.back();
       }
     if (!any) continue;
-    const int tilesPerRow = (window.width + kTile - 1) / kTile;
     const auto needed = [&](int x, int y, int, int) {
       return tiles[size_t((y - r0) / kTile) * size_t(tilesPerRow) + size_t(x / kTile)] != 0;
     };

@@ -3,7 +3,7 @@
 // (shaders/pptbf_transition.comp; the rules: docs/transitions.md). Created once for a maximum
 // window size; owns the t buffer, the output buffers, the side stages' geometry buffer, two
 // PptbfPasses for the plain renders (where t is exactly 0 (1) a pixel is A's (B's) plain PPTBF,
-// rendered for the rows with such pixels) and two in transition side mode: over the 64×64 tiles
+// rendered over the 64×64 tiles with such pixels) and two in transition side mode: over the 64×64 tiles
 // with a pixel strictly inside (0, 1), A's geometry, B's value and A's value blended with B's,
 // each stage with its side's point-set cache and specialized variants (PptbfPass
 // recordTransitionStage; shaders/pptbf_side.comp); a compose pass assembles the output. Like PptbfPass, the parameters, window and t travel inside the command
