@@ -149,10 +149,8 @@ struct PptbfPass::Impl {
   Pipeline sideCells[2], sideBorders[2];  // pptbf_side_cells/borders.comp (a band of one t), per side
   bool sideCacheUsed = false;  // the last stage's recordPointCache result (reuseCache)
   Pipeline& sidePipeline(const Variant& v, int stage) {
-    Pipeline& p = sidePipes[uint64_t(v.key()) << 8 | uint64_t(stage)];
-    if (!p.pipe)
-      p.pipe = std::make_unique<vk::ComputePipeline>(ctx, "pptbf_side", sideBindings(), uint32_t(sizeof(Push)),
-                                                     sideSpecConstants(v, stage));
+    Pipeline& p = sidePipes[sideKey(v, stage)];
+    if (!p.pipe) p.pipe = makeSide(v, stage);
     if (p.generation != generation) {
       const SideBuffers& sb = sideBuffers;
       p.set = p.pipe->makeSet(vk::named(
@@ -184,6 +182,21 @@ struct PptbfPass::Impl {
     v.inPlace = !cacheOnly;
     v.borderCache = sideBorderCache(cacheOnly, stage);
     return v;
+  }
+  // The variant a stage runs: specialized unless that variant was never compiled here and the
+  // general one was (as choosePipelines); `fallback` is set when the general one stands in.
+  Variant sideChoice(bool cacheOnly, int stage, bool* fallback = nullptr) const {
+    const Variant v = variants == Variants::General ? generalSideVariant(cacheOnly, stage) : sideVariant(cacheOnly, stage);
+    const Variant g = generalSideVariant(cacheOnly, stage);
+    const bool cold = variants == Variants::Specialized && !sidePipes.count(sideKey(v, stage)) &&
+                      !ctx.programIsWarm(sideProgramKey(v, stage)) && ctx.programIsWarm(sideProgramKey(g, stage));
+    if (fallback) *fallback = cold;
+    return cold ? g : v;
+  }
+  static uint64_t sideKey(const Variant& v, int stage) { return uint64_t(v.key()) << 8 | uint64_t(stage); }
+  std::unique_ptr<vk::ComputePipeline> makeSide(const Variant& v, int stage) const {
+    return std::make_unique<vk::ComputePipeline>(ctx, "pptbf_side", sideBindings(), uint32_t(sizeof(Push)),
+                                                 sideSpecConstants(v, stage));
   }
   // The pre-passes of a side whose band has one t: the pair's uniforms and the sides bound.
   Pipeline& sidePrepass(Pipeline& p, const char* shader, bool borders) {
@@ -573,6 +586,28 @@ void PptbfPass::setTransitionSide(int side, const Params& a, const Params& b, co
   m.sideCacheUsed = false;
 }
 
+void PptbfPass::prefetchTransitionStages(std::span<const int> stages) {
+  Impl& m = *impl_;
+  if (m.side < 0) throw std::logic_error("PptbfPass::prefetchTransitionStages before setTransitionSide");
+  std::vector<std::pair<uint64_t, std::unique_ptr<vk::ComputePipeline>>> made;
+  std::vector<std::pair<Variant, int>> wanted;
+  for (int stage : stages) {
+    const Variant v = m.sideChoice(false, stage);
+    if (!m.sidePipes.count(Impl::sideKey(v, stage))) wanted.emplace_back(v, stage);
+  }
+  made.resize(wanted.size());
+  std::vector<std::future<void>> rest;
+  for (size_t i = 0; i < wanted.size(); ++i) {
+    auto job = [&m, &made, &wanted, i] {
+      made[i] = {Impl::sideKey(wanted[i].first, wanted[i].second), m.makeSide(wanted[i].first, wanted[i].second)};
+    };
+    if (i + 1 < wanted.size()) rest.push_back(std::async(std::launch::async, job));
+    else job();
+  }
+  for (auto& f : rest) f.get();
+  for (auto& [key, pipe] : made) m.sidePipes[key].pipe = std::move(pipe);
+}
+
 void PptbfPass::recordTransitionStage(VkCommandBuffer cmd, const Window& window, int stage, int rowBegin, int rowEnd,
                                       const std::function<bool(int, int, int, int)>& needed, bool reuseCache) {
   Impl& m = *impl_;
@@ -589,15 +624,11 @@ void PptbfPass::recordTransitionStage(VkCommandBuffer cmd, const Window& window,
   const PlaneBlocks blocks = m.recordWindow(cmd, window);
   const bool useCache = reuseCache ? m.sideCacheUsed : m.recordPointCache(cmd, blocks, window, rowBegin, rowEnd);
   m.sideCacheUsed = useCache;
-  // Specialized unless that variant was never compiled here and the general one was (as choosePipelines).
   auto pick = [&](bool cacheOnly) -> Impl::Pipeline& {
-    const Variant v =
-        m.variants == Variants::General ? m.generalSideVariant(cacheOnly, stage) : m.sideVariant(cacheOnly, stage);
-    const Variant g = m.generalSideVariant(cacheOnly, stage);
-    const bool cold = m.variants == Variants::Specialized && !m.sidePipes.count(uint64_t(v.key()) << 8 | uint64_t(stage)) &&
-                      !m.ctx.programIsWarm(sideProgramKey(v, stage)) && m.ctx.programIsWarm(sideProgramKey(g, stage));
+    bool cold = false;
+    const Variant v = m.sideChoice(cacheOnly, stage, &cold);
     m.usedFallback = m.usedFallback || cold;
-    return m.sidePipeline(cold ? g : v, stage);
+    return m.sidePipeline(v, stage);
   };
   m.usedFallback = false;
   Impl::Pipeline& main = pick(useCache);

@@ -12,6 +12,7 @@
 // field out (or consume it) before the next one's commands overwrite it.
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <memory>
 
 #include "engine/pptbf/params.h"
@@ -93,6 +94,10 @@ class PptbfPass {
   // cells' borders are cached at it (pptbf_side_cells/borders.comp), else marched in place.
   void setTransitionSide(int side, const Params& a, const Params& b, const SideBuffers& buffers,
                          NegativeKeys keys = NegativeKeys::Periodic, float uniformT = -1.0f);
+  // Creates the in-place variants of these stages (every stage runs one: as its main pass, or as
+  // the fix-up of its cache-only main pass), the slowest to create, concurrently; thread-safe
+  // against another PptbfPass doing the same (TransitionPass runs both sides' at once).
+  void prefetchTransitionStages(std::span<const int> stages);
   // Records stage `stage` (gpu::kSideStage*; geometry and blend on side A, value on side B) over
   // the 64×64 tiles of rows [rowBegin, rowEnd) that `needed(x, y, w, h)` accepts. `reuseCache`:
   // this pass's previous stage filled the point-set cache for the same window and rows (the

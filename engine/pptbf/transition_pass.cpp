@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 #include <stdexcept>
 #include <vector>
 
@@ -227,6 +228,12 @@ void TransitionPass::record(VkCommandBuffer cmd, const Window& window, std::span
     vk::recordUpdate(cmd, m.sides, sides, sizeof sides);
     const PptbfPass::SideBuffers buffers{&m.pairUniforms, &m.sides, &m.t, &m.geometry};
     for (int s = 0; s < 2; ++s) m.side[s]->setTransitionSide(s, m.a, m.b, buffers, m.keys, sides[0].uniformT);
+    {  // Both sides' slowest pipelines at once (on lavapipe each takes 0.2 s of one core to create).
+      static constexpr int kStagesA[] = {kSideStageGeometry, kSideStageBlend}, kStagesB[] = {kSideStageValue};
+      auto b = std::async(std::launch::async, [&] { m.side[1]->prefetchTransitionStages(kStagesB); });
+      m.side[0]->prefetchTransitionStages(kStagesA);
+      b.get();
+    }
     m.side[0]->recordTransitionStage(cmd, window, kSideStageGeometry, r0, r1, needed, false);
     m.side[1]->recordTransitionStage(cmd, window, kSideStageValue, r0, r1, needed, false);
     m.side[0]->recordTransitionStage(cmd, window, kSideStageBlend, r0, r1, needed, true);
