@@ -83,6 +83,8 @@ struct Rng {
 // probability 0.3 and the threshold with 0.25; σ · `stepScale`.
 Candidate propose(const Candidate& c, double stepScale, const Rng& rng) {
   Candidate out = c;
+  out.fullSizeObjective.reset();  // another candidate: not yet scored at the exemplar's size
+  out.windowsObjective.reset();
   const std::vector<MoveRule> moves = movesFor(c.params);
   const double p = std::min(1.0, 2.0 / double(moves.size()));
   const size_t forced = size_t(rng.u(kMoveStream) * double(moves.size())) % moves.size();
@@ -242,28 +244,50 @@ std::vector<uint8_t> ownThresholdBinary(const std::vector<float>& field, float f
   return out;
 }
 
-// Step 6 (estimate.h): the best kFullSizeFinalists distinct finalists, the best database match and
-// the references rendered at the exemplar's resolution over its whole extent — the final render's
-// window (origin 0, 0) and quantized scale —, thresholded over that window at the exemplar's
-// coverage (finalStructure calibrates to it), majority-downsampled by g as the exemplar is, and
-// scored as the exemplar's working image is described. A candidate's distance becomes the mean of
-// that and its kFinalWindows-window mean; the lowest finalist wins. The general shader: the
-// finalists' specialized variants would each JIT-compile for seconds on a CPU device.
-void scoreAtFullSize(vk::Context& ctx, const Evaluator& ev, const PackedImage& exemplar, int g, float coverage,
-                     const EstimateOptions& o, Clock::time_point t0, EstimateResult& res) {
-  pptbf::FieldRenderer renderer(ctx);
-  renderer.useGeneralShader(true);
-  double lastMs = 0;
-  auto fullSize = [&](Candidate& c) {
+// A candidate at the exemplar's size: rendered on the device at the exemplar's resolution over its
+// whole extent — the final render's window (origin 0, 0) and quantized scale —, thresholded over
+// that window at the exemplar's coverage (finalStructure calibrates to it), majority-downsampled by
+// g as the exemplar is, and scored as the exemplar's working image is described. The general
+// shader: the candidates' specialized variants would each JIT-compile for seconds on a CPU device.
+class FullSizeScorer {
+ public:
+  FullSizeScorer(vk::Context& ctx, const Evaluator& ev, const PackedImage& exemplar, int g, float coverage)
+      : renderer_(ctx), ev_(ev), exemplar_(exemplar), g_(g), coverage_(coverage) {
+    renderer_.useGeneralShader(true);
+  }
+  // J at the exemplar's size (kept in the candidate: it depends only on its parameters and scale).
+  double operator()(Candidate& c) {
+    if (c.fullSizeObjective) return *c.fullSizeObjective;
     const auto ts = Clock::now();
-    const pptbf::Window w{0.0, 0.0, quantizeEstimateScale(c.scale), exemplar.width, exemplar.height};
-    const std::vector<uint8_t> px = ownThresholdBinary(renderer.render(c.params, w, false).value, coverage);
-    c.fullSizeObjective = ev.objectiveOfWorkingImage(downsampleBinary(packBinary(px, exemplar.width, exemplar.height), g));
+    const pptbf::Window w{0.0, 0.0, quantizeEstimateScale(c.scale), exemplar_.width, exemplar_.height};
+    const std::vector<uint8_t> px = ownThresholdBinary(renderer_.render(c.params, w, false).value, coverage_);
+    c.fullSizeObjective = ev_.objectiveOfWorkingImage(downsampleBinary(packBinary(px, exemplar_.width, exemplar_.height), g_));
+    lastMs_ = msSince(ts);
+    return *c.fullSizeObjective;
+  }
+  double lastMs() const { return lastMs_; }
+
+ private:
+  pptbf::FieldRenderer renderer_;
+  const Evaluator& ev_;
+  const PackedImage& exemplar_;
+  int g_;
+  float coverage_;
+  double lastMs_ = 0;
+};
+
+// Step 6 (estimate.h): the best kFullSizeFinalists distinct finalists, the best database match and
+// the references at the exemplar's size (FullSizeScorer). A candidate's distance becomes the mean of
+// that and its kFinalWindows-window mean; the lowest finalist wins.
+void scoreAtFullSize(FullSizeScorer& full, const EstimateOptions& o, Clock::time_point t0, EstimateResult& res) {
+  auto fullSize = [&](Candidate& c) {
+    full(c);
     c.windowsObjective = c.objective;
     c.objective = 0.5 * (*c.windowsObjective + *c.fullSizeObjective);
-    lastMs = msSince(ts);
   };
-  auto outOfTime = [&] { return o.timeBudget > 0 && (msSince(o.budgetStart.value_or(t0)) + 1.5 * lastMs) / 1000.0 > o.timeBudget; };
+  auto outOfTime = [&] {
+    return o.timeBudget > 0 && (msSince(o.budgetStart.value_or(t0)) + 1.5 * full.lastMs()) / 1000.0 > o.timeBudget;
+  };
   std::vector<Candidate> fs = res.finalists;
   std::stable_sort(fs.begin(), fs.end(), [](auto& a, auto& b) { return a.objective < b.objective; });
   std::vector<Candidate> scored;
@@ -283,8 +307,8 @@ void scoreAtFullSize(vk::Context& ctx, const Evaluator& ev, const PackedImage& e
   res.fullSizeScored = int(scored.size());
   if (scored.empty()) return;
   res.best = *std::min_element(scored.begin(), scored.end(), [](auto& a, auto& b) { return a.objective < b.objective; });
-  // The best match on the same footing: it wins if it is still the closest (the final render
-  // calibrates its threshold like any candidate's). The references, for the report.
+  // The best match on the same footing (its full-size J is step 3's): it wins if it is still the
+  // closest (the final render calibrates its threshold like any candidate's). The references, for the report.
   fullSize(res.bestMatch);
   if (res.bestMatch.objective < res.best.objective) res.best = res.bestMatch;
   if (res.referenceNatural) fullSize(*res.referenceNatural), fullSize(*res.referenceBestScale);
@@ -394,6 +418,17 @@ EstimateResult estimate(vk::Context& ctx, const Database& db, const StructureInd
   }
   ev.evaluate(asIs);
   ev.evaluate(pool);
+  // The query's candidates at the exemplar's size: each record as it is, rendered over the
+  // exemplar's whole extent at its resolution; the best database match is the record with the
+  // lowest mean of that J and its working window's.
+  FullSizeScorer full(ctx, ev, exemplar, g, float(res.exemplarCoverage));
+  {
+    const auto ts = Clock::now();
+    res.matchFullSize.clear();
+    res.matchWorking.clear();
+    for (Candidate& c : asIs) res.matchFullSize.push_back(full(c)), res.matchWorking.push_back(c.objective);
+    res.timings.matchesFullSizeMs = msSince(ts);
+  }
   // The integer switches the refinement keeps: for the best kSweepRecords records, every other
   // tiling (the scale corrected by the sampler's cell factors, so features keep their size) and
   // every other window shape the mixture allows.
@@ -429,7 +464,9 @@ EstimateResult estimate(vk::Context& ctx, const Database& db, const StructureInd
     pool.insert(pool.end(), sweep.begin(), sweep.end());
     lineage.insert(lineage.end(), sweepLineage.begin(), sweepLineage.end());
   }
-  res.bestMatch = *std::min_element(asIs.begin(), asIs.end(), [](auto& a, auto& b) { return a.objective < b.objective; });
+  res.bestMatch = *std::min_element(asIs.begin(), asIs.end(), [](auto& a, auto& b) {
+    return a.objective + *a.fullSizeObjective < b.objective + *b.fullSizeObjective;
+  });
   std::vector<size_t> order(pool.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return pool[a].objective < pool[b].objective; });
@@ -545,7 +582,7 @@ EstimateResult estimate(vk::Context& ctx, const Database& db, const StructureInd
 
   // 6. The finalists at the exemplar's size.
   const auto t3 = Clock::now();
-  scoreAtFullSize(ctx, ev, exemplar, g, float(res.exemplarCoverage), o, t0, res);
+  scoreAtFullSize(full, o, t0, res);
   res.timings.fullSizeMs = msSince(t3);
   res.evaluations = ev.evaluations();
   res.timings.totalMs = msSince(t0);

@@ -6,7 +6,9 @@
 //      index gives the top K records (each at a downsampling factor f: scale 1/f world units per
 //      exemplar pixel).
 //   2. Working resolution g: the matches' median cell size about kWorkingFeature pixels.
-//   3. Monte Carlo: each record at the exemplar's coverage at three scales, and perturbed.
+//   3. Monte Carlo: each record at the exemplar's coverage at three scales, and perturbed; each
+//      record as it is also rendered at the exemplar's size (FullSizeScorer), which picks the
+//      best database match.
 //   4. Metropolis refinement: `chains` chains from the best distinct starting points; each step
 //      proposes `proposals` moves per chain (one device batch for all) in the next of
 //      kFinalWindows windows of the plane; a chain moves to its best proposal with the Metropolis
@@ -82,6 +84,7 @@ struct Candidate {
 
 struct EstimateTimings {
   double queryMs = 0, monteCarloMs = 0, refineMs = 0, fullSizeMs = 0, totalMs = 0;
+  double matchesFullSizeMs = 0;  // step 3's records at the exemplar's size (inside monteCarloMs)
 };
 
 struct EstimateResult {
@@ -92,7 +95,11 @@ struct EstimateResult {
   double featurePixels = 0;      // the matches' median cell size, exemplar pixels
   int workingWidth = 0, workingHeight = 0;
   std::vector<Match> matches;    // top K of the database
-  Candidate bestMatch;           // the best database match as it is (its level's threshold, scale 1/f), J at g
+  // Each match as it is (step 3): J at the exemplar's size, and J in the working window.
+  std::vector<double> matchFullSize, matchWorking;
+  // The best database match as it is (its level's threshold, scale 1/f): the lowest mean of its J
+  // at the exemplar's size and in the working window.
+  Candidate bestMatch;
   Candidate best;                // refined
   // EstimateOptions::reference at its natural scale (400 / exemplar width) and at the best scale.
   std::optional<Candidate> referenceNatural, referenceBestScale;

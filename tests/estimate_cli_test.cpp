@@ -79,6 +79,36 @@ TEST(EstimateCli, WritesTheFourOutputs) {
   EXPECT_NEAR(j["final_coverage"].get<double>(), j["structure"]["coverage"].get<double>(), 0.01);
 }
 
+// The query's candidates (each match as it is) are rendered at the exemplar's size and scored
+// there; the best database match is the one with the lowest mean of that J and its working
+// window's, and step 6 scores it with the same full-size J. With 16 matches of cells the working
+// window alone would pick another record, so the test tells the two rules apart.
+TEST(EstimateCli, TheQuerysCandidatesAreScoredAtTheExemplarsSize) {
+  const fs::path o = tempDir() / "cells16";
+  const auto r = runSpt({"-q", "estimate", "--structure", kCells, "--k", "16", "--iterations", "1", "--time-budget", "0",
+                         "--seed", "7", "--out", o.string()});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const nlohmann::json j = readJson(o / "estimate.json");
+  const auto& m = j["matches"];
+  ASSERT_EQ(m.size(), 16u);
+  size_t best = 0, bestWorking = 0;
+  auto mean = [&](size_t i) { return m[i]["full_size_distance"].get<double>() + m[i]["working_distance"].get<double>(); };
+  for (size_t i = 0; i < m.size(); ++i) {
+    ASSERT_TRUE(m[i]["full_size_distance"].is_number()) << i;
+    EXPECT_TRUE(std::isfinite(m[i]["full_size_distance"].get<double>())) << i;
+    EXPECT_GT(m[i]["full_size_distance"].get<double>(), 0.0) << i;
+    if (mean(i) < mean(best)) best = i;
+    if (m[i]["working_distance"].get<double>() < m[bestWorking]["working_distance"].get<double>()) bestWorking = i;
+  }
+  ASSERT_NE(m[best]["params"], m[bestWorking]["params"]) << "this input no longer tells the two rules apart";
+  const auto& bm = j["best_match"];
+  EXPECT_EQ(bm["params"], m[best]["params"]);
+  EXPECT_EQ(bm["distance_parts"]["full_size"].get<double>(), m[best]["full_size_distance"].get<double>());
+  EXPECT_NEAR(bm["distance"].get<double>(),
+              0.5 * (bm["distance_parts"]["full_size"].get<double>() + bm["distance_parts"]["windows"].get<double>()), 1e-12);
+  EXPECT_GT(j["timings_ms"]["matches_full_size"].get<double>(), 0.0);
+}
+
 TEST(EstimateCli, StructurePngIsWhatSptRenderGivesForTheEstimate) {
   const fs::path& o = cellsRun();
   const nlohmann::json j = readJson(o / "estimate.json");

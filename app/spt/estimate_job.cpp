@@ -63,7 +63,8 @@ class BestProgress {
 nlohmann::json candidateJson(const estimator::Candidate& c) {
   nlohmann::json j = {{"params", c.params.toText()}, {"scale", c.scale}, {"threshold", c.params.threshold},
                       {"distance", c.objective}, {"working_coverage", c.coverage}};
-  if (c.fullSizeObjective) j["distance_parts"] = {{"full_size", *c.fullSizeObjective}, {"windows", *c.windowsObjective}};
+  if (c.fullSizeObjective && c.windowsObjective)
+    j["distance_parts"] = {{"full_size", *c.fullSizeObjective}, {"windows", *c.windowsObjective}};
   return j;
 }
 
@@ -213,9 +214,13 @@ EstimateOutcome runEstimateJob(vk::Context& ctx, const estimator::PackedImage& s
 
   const estimator::EstimateResult& r = e.result;
   nlohmann::json matches = nlohmann::json::array();
-  for (const estimator::Match& m : r.matches)
+  for (size_t i = 0; i < r.matches.size(); ++i) {
+    const estimator::Match& m = r.matches[i];
     matches.push_back({{"record", m.record}, {"sample", m.sample}, {"level", m.levelFraction}, {"descriptor_distance", m.distance},
+                       {"full_size_distance", i < r.matchFullSize.size() ? nlohmann::json(r.matchFullSize[i]) : nlohmann::json()},
+                       {"working_distance", i < r.matchWorking.size() ? nlohmann::json(r.matchWorking[i]) : nlohmann::json()},
                        {"downsampling", m.factor}, {"scale", m.scale}, {"params", m.params.toText()}});
+  }
   nlohmann::json best = candidateJson(bm);
   best.update(checkMatch);
   e.json = {
@@ -251,6 +256,7 @@ EstimateOutcome runEstimateJob(vk::Context& ctx, const estimator::PackedImage& s
                       {"stopped_by", r.stoppedByTime ? "time budget" : "iterations"}, {"history", r.history},
                       {"full_size_finalists", r.fullSizeScored}}},
       {"timings_ms", {{"database_and_index", loadMs}, {"query", r.timings.queryMs}, {"monte_carlo", r.timings.monteCarloMs},
+                      {"matches_full_size", r.timings.matchesFullSizeMs},
                       {"refinement", r.timings.refineMs}, {"full_size", r.timings.fullSizeMs}, {"final_render", finalMs}, {"statistics", statsMs},
                       {"total", msSince(t0)}}},
       {"device", ctx.driverDescription()}};
