@@ -12,8 +12,8 @@
 // field out (or consume it) before the next one's commands overwrite it.
 #include <cstdint>
 #include <functional>
-#include <span>
 #include <memory>
+#include <span>
 
 #include "engine/pptbf/params.h"
 #include "engine/pptbf/plane.h"
