@@ -155,18 +155,21 @@ void TransitionPass::record(VkCommandBuffer cmd, const Window& window, std::span
   vk::recordUpdate(cmd, m.pairUniforms, u, sizeof u);
   vk::recordUpdate(cmd, m.t, t.data() + size_t(rowBegin) * W, size_t(rowEnd - rowBegin) * W * sizeof(float),
                    size_t(rowBegin) * W * sizeof(float));
-  // The 64×64 tiles with pixels at t = 0 (1): A's (B's) plain PPTBF there by PptbfPass, copied
-  // beside the outputs (compose reads a plain side only where t is exactly its value).
+  // One pass over t classifies the 64×64 tiles from rowBegin: bit 0 a pixel at t = 0 (A's plain
+  // PPTBF is rendered there), bit 1 at t = 1 (B's), bit 2 strictly inside (0, 1) (the band's side
+  // stages). Compose reads a plain side only where t is exactly its value.
   const int tilesPerRow = (window.width + kTile - 1) / kTile;
-  std::vector<uint8_t> plainTiles(size_t(tilesPerRow) * size_t((rowEnd - rowBegin + kTile - 1) / kTile), 0);
+  const auto tileOf = [&](int x, int y) { return size_t((y - rowBegin) / kTile) * size_t(tilesPerRow) + size_t(x / kTile); };
+  std::vector<uint8_t> tileKinds(size_t(tilesPerRow) * size_t((rowEnd - rowBegin + kTile - 1) / kTile),
+                                 m.blendEverywhere ? 4 : 0);
   bool plainSide[2] = {false, false};
   if (!m.blendEverywhere)
     for (int y = rowBegin; y < rowEnd; ++y)
-      for (size_t x = 0; x < W; ++x) {
-        const float v = t[size_t(y) * W + x];
-        const uint8_t bit = v == 0.0f ? 1 : v == 1.0f ? 2 : 0;
-        plainTiles[size_t((y - rowBegin) / kTile) * size_t(tilesPerRow) + x / kTile] |= bit;
-        if (bit) plainSide[bit - 1] = true;
+      for (int x = 0; x < window.width; ++x) {
+        const float v = t[size_t(y) * W + size_t(x)];
+        const uint8_t bit = v == 0.0f ? 1 : v == 1.0f ? 2 : 4;
+        tileKinds[tileOf(x, y)] |= bit;
+        if (bit < 4) plainSide[bit - 1] = true;
       }
   const size_t n = W * size_t(window.height), rowBytes = size_t(rowEnd - rowBegin) * W * sizeof(float),
                rowOffset = size_t(rowBegin) * W * sizeof(float);
@@ -175,9 +178,9 @@ void TransitionPass::record(VkCommandBuffer cmd, const Window& window, std::span
     if (!m.plain[s]) m.plain[s] = std::make_unique<PptbfPass>(m.ctx, m.maxW, m.maxH);
     m.plain[s]->setParams(*ps[s], m.keys);
     m.plain[s]->record(cmd, window, rowBegin, rowEnd, [&, s](int x, int y, int w, int h) {
-      for (int ty = (y - rowBegin) / kTile; ty <= (y + h - 1 - rowBegin) / kTile; ++ty)
+      for (int ty = (y - rowBegin) / kTile; ty <= (y + h - 1 - rowBegin) / kTile; ++ty)  // every tile it overlaps
         for (int tx = x / kTile; tx <= (x + w - 1) / kTile; ++tx)
-          if (plainTiles[size_t(ty) * size_t(tilesPerRow) + size_t(tx)] >> s & 1) return true;
+          if (tileKinds[size_t(ty) * size_t(tilesPerRow) + size_t(tx)] >> s & 1) return true;
       return false;
     });
     vk::beforeTransferWrite(cmd);
@@ -186,30 +189,16 @@ void TransitionPass::record(VkCommandBuffer cmd, const Window& window, std::span
   }
   if (plainSide[0] || plainSide[1]) vk::transferBarrier(cmd);
 
-  // The band: the tiles with a pixel strictly inside (0, 1), through the three side stages.
+  // The band: the tiles with a pixel strictly inside (0, 1), through the three side stages (a
+  // band's rows start at a multiple of kTile from rowBegin, so its tiles are tileKinds' tiles).
   const int rows = m.bandRows(window.width);
-  const auto inBand = [&](int x, int y, int w, int h) {
-    if (m.blendEverywhere) return true;
-    for (int yy = y; yy < y + h; ++yy)
-      for (int xx = x; xx < x + w; ++xx) {
-        const float v = t[size_t(yy) * W + size_t(xx)];
-        if (v != 0.0f && v != 1.0f) return true;
-      }
-    return false;
-  };
+  const auto inBand = [&](int x, int y, int, int) { return (tileKinds[tileOf(x, y)] & 4) != 0; };
   for (int r0 = rowBegin; r0 < rowEnd; r0 += rows) {
     const int r1 = std::min(rowEnd, r0 + rows);
-    std::vector<char> tiles;  // per 64×64 tile of the band, row-major from (0, r0)
     bool any = false;
-    for (int y = r0; y < r1; y += kTile)
-      for (int x = 0; x < window.width; x += kTile) {
-        tiles.push_back(inBand(x, y, std::min(kTile, window.width - x), std::min(kTile, r1 - y)) ? 1 : 0);
-        any = any || tiles.back();
-      }
+    for (int y = r0; y < r1 && !any; y += kTile)
+      for (int x = 0; x < window.width && !any; x += kTile) any = inBand(x, y, 0, 0);
     if (!any) continue;
-    const auto needed = [&](int x, int y, int, int) {
-      return tiles[size_t((y - r0) / kTile) * size_t(tilesPerRow) + size_t(x / kTile)] != 0;
-    };
     const size_t bandPixels = W * size_t(r1 - r0);
     m.growGeometry(bandPixels * size_t(kSideGeomWords) * 4);
     sides[0].bandRow0 = r0;
@@ -234,9 +223,9 @@ void TransitionPass::record(VkCommandBuffer cmd, const Window& window, std::span
       m.side[0]->prefetchTransitionStages(kStagesA);
       b.get();
     }
-    m.side[0]->recordTransitionStage(cmd, window, kSideStageGeometry, r0, r1, needed, false);
-    m.side[1]->recordTransitionStage(cmd, window, kSideStageValue, r0, r1, needed, false);
-    m.side[0]->recordTransitionStage(cmd, window, kSideStageBlend, r0, r1, needed, true);
+    m.side[0]->recordTransitionStage(cmd, window, kSideStageGeometry, r0, r1, inBand, false);
+    m.side[1]->recordTransitionStage(cmd, window, kSideStageValue, r0, r1, inBand, false);
+    m.side[0]->recordTransitionStage(cmd, window, kSideStageBlend, r0, r1, inBand, true);
   }
 
   const uint32_t first = uint32_t(size_t(rowBegin) * W), count = uint32_t(size_t(rowEnd - rowBegin) * W);
