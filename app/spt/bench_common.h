@@ -1,6 +1,7 @@
 #pragma once
 // Shared by the bench subcommands: medians, a JSON report written atomically, size lists.
 #include <nlohmann/json.hpp>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
@@ -16,6 +17,15 @@ inline double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// CPU time of this process (all its threads), ms. On lavapipe the device's work is this
+// process's CPU work, and unlike wall or device time it does not count the time a shared machine
+// gave to other guests.
+inline double processCpuMs() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return 1e3 * double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-3 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 inline double nowMs() {

@@ -1,7 +1,6 @@
 // spt db bench: where a database build's device time goes — each sample rendered alone
 // (PPTBF device time, timestamp queries), averaged per category (mixture, tiling, window shape,
 // cellular window, kernel count), and the projection of the whole build.
-#include <sys/resource.h>
 
 #include <cinttypes>
 #include <algorithm>
@@ -12,6 +11,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "app/spt/bench_common.h"
 #include "app/spt/cmd_db.h"
 #include "engine/io/atomic_file.h"
 #include "engine/pptbf/field_renderer.h"
@@ -50,14 +50,9 @@ void runQueryBench(const std::string& dbPath, const std::string& structure, uint
   vk::Buffer readback(ctx, size_t(pass.outWordsPerImage()) * 4, vk::MemoryUse::Readback);
   std::vector<double> descMs;
   std::vector<uint8_t> q;
-  auto cpuSeconds = [] {
-    rusage u{};
-    getrusage(RUSAGE_SELF, &u);
-    return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-  };
   double cpu0 = 0;
   for (int r = 0; r < 11; ++r) {
-    if (r == 1) cpu0 = cpuSeconds();
+    if (r == 1) cpu0 = (processCpuMs() / 1e3);
     const auto t0 = std::chrono::steady_clock::now();
     ctx.submit([&](vk::Sequence& seq) {
       pass.recordUpload(seq, layout, std::span(&s, 1));
@@ -68,7 +63,7 @@ void runQueryBench(const std::string& dbPath, const std::string& structure, uint
     q = estimator::DescriptorPass::decode(d, static_cast<const uint32_t*>(readback.mapped())).bytes;
     if (r > 0) descMs.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
-  const double cpuMs = (cpuSeconds() - cpu0) * 100.0;  // per run
+  const double cpuMs = ((processCpuMs() / 1e3) - cpu0) * 100.0;  // per run
   std::printf("device: %s\nquery descriptor of %s (%dx%d, %d tiles): median %.2f ms (upload, describe, readback; 10 runs), "
               "process CPU %.2f ms per run\n",
               ctx.driverDescription().c_str(), structure.c_str(), s.width, s.height, tiles, median(descMs), cpuMs);
@@ -166,16 +161,11 @@ void addDbBenchCommand(CLI::App& db, Globals& g) {
     std::map<std::string, std::map<std::string, std::pair<double, int>>> groups;
     double total = 0;
     RateProgress bar("db bench", "samples", g.quiet);
-    auto cpuSeconds = [] {
-      rusage u{};
-      getrusage(RUSAGE_SELF, &u);
-      return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-    };
     double cpu0 = 0, cpu1 = 0;
     for (uint64_t pass = 0; pass < uint64_t(a->passes); ++pass) {
     total = 0;
     groups.clear();
-    cpu0 = cpuSeconds();
+    cpu0 = (processCpuMs() / 1e3);
     for (uint64_t i = 0; i < a->count; ++i) {
       estimator::Sample s = estimator::sampleAt(a->seed, a->first + i);
       s.window.width = s.window.height = a->size;
@@ -201,7 +191,7 @@ void addDbBenchCommand(CLI::App& db, Globals& g) {
       add("turbulence", p.turbulenceAmplitude() != 0.0f ? "yes" : "no");
       bar.update(pass * a->count + i + 1, a->count * uint64_t(a->passes));
     }
-    cpu1 = cpuSeconds();
+    cpu1 = (processCpuMs() / 1e3);
     }
     bar.finish();
     const double n = double(a->count - 1);
