@@ -52,7 +52,7 @@ void runQueryBench(const std::string& dbPath, const std::string& structure, uint
   std::vector<uint8_t> q;
   double cpu0 = 0;
   for (int r = 0; r < 11; ++r) {
-    if (r == 1) cpu0 = (processCpuMs() / 1e3);
+    if (r == 1) cpu0 = processCpuMs();
     const auto t0 = std::chrono::steady_clock::now();
     ctx.submit([&](vk::Sequence& seq) {
       pass.recordUpload(seq, layout, std::span(&s, 1));
@@ -63,7 +63,7 @@ void runQueryBench(const std::string& dbPath, const std::string& structure, uint
     q = estimator::DescriptorPass::decode(d, static_cast<const uint32_t*>(readback.mapped())).bytes;
     if (r > 0) descMs.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
-  const double cpuMs = ((processCpuMs() / 1e3) - cpu0) * 100.0;  // per run
+  const double cpuMs = (processCpuMs() - cpu0) / 10.0;  // per run (10 timed runs)
   std::printf("device: %s\nquery descriptor of %s (%dx%d, %d tiles): median %.2f ms (upload, describe, readback; 10 runs), "
               "process CPU %.2f ms per run\n",
               ctx.driverDescription().c_str(), structure.c_str(), s.width, s.height, tiles, median(descMs), cpuMs);
@@ -165,7 +165,7 @@ void addDbBenchCommand(CLI::App& db, Globals& g) {
     for (uint64_t pass = 0; pass < uint64_t(a->passes); ++pass) {
     total = 0;
     groups.clear();
-    cpu0 = (processCpuMs() / 1e3);
+    cpu0 = processCpuMs();
     for (uint64_t i = 0; i < a->count; ++i) {
       estimator::Sample s = estimator::sampleAt(a->seed, a->first + i);
       s.window.width = s.window.height = a->size;
@@ -191,11 +191,11 @@ void addDbBenchCommand(CLI::App& db, Globals& g) {
       add("turbulence", p.turbulenceAmplitude() != 0.0f ? "yes" : "no");
       bar.update(pass * a->count + i + 1, a->count * uint64_t(a->passes));
     }
-    cpu1 = (processCpuMs() / 1e3);
+    cpu1 = processCpuMs();
     }
     bar.finish();
     const double n = double(a->count - 1);
-    const double cpuMs = (cpu1 - cpu0) * 1000.0 / double(a->count);
+    const double cpuMs = (cpu1 - cpu0) / double(a->count);
     std::printf("device: %s, %d x %d, %" PRIu64 " samples\nmean PPTBF device time %.2f ms per sample: 150k samples = %.1f min of PPTBF\n"
                 "process CPU time %.2f ms per sample (the load-independent cost on lavapipe: /2 cores = %.1f min for 150k)\n",
                 ctx.driverDescription().c_str(), a->size, a->size, a->count - 1, total / n, total / n * 150000 / 60000,
