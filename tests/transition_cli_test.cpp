@@ -1,9 +1,11 @@
 // Transitions through the command line (docs/transitions.md): spt render --to at t = 0 / 1 writes
 // the plain renders' bytes; spt morph writes its frames, sheet and json; spt structure render and
 // spt synth take the same options; a synth recipe with a transition and a second material replays
-// to the same bytes; bad transition input gives one line, exit 2 and writes nothing.
+// to the same bytes; bad transition input gives one line, exit 2 and writes nothing; spt bench
+// transition reports device and CPU times and their ratios.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -193,4 +195,36 @@ TEST(TransitionCli, BadTransitionsAreOneLineAndWriteNothing) {
   EXPECT_FALSE(fs::exists(out));
   EXPECT_FALSE(fs::exists(d / "m"));
   EXPECT_FALSE(fs::exists(d / "s"));
+}
+
+// `spt bench transition` on one small case: both clocks (device and CPU) for every case, and the
+// ratios as the docs define them (against the dearer side's plain evaluation, and against A + B),
+// recomputed here from the times it reports.
+TEST(TransitionCli, BenchTransitionReportsDeviceAndCpuRatios) {
+  const fs::path json = tempDir() / "bench.json";
+  const std::string pair = std::string(kA) + ":" + kB;
+  const auto r = runSpt({"bench", "transition", "--pairs", pair, "--sizes", "32", "--repeat", "1", "--json", json.string()});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find(" dev "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" cpu "), std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(bytes(json));
+  EXPECT_EQ(j.at("benchmark").get<std::string>(), "transition");
+  ASSERT_EQ(j.at("records").size(), 1u);
+  const nlohmann::json& rec = j["records"][0];
+  EXPECT_EQ(rec.at("pair").get<std::string>(), pair);
+  EXPECT_EQ(rec.at("size").get<int>(), 32);
+  for (const std::string x : {"", "_cpu"}) {
+    const double a = rec.at("plain_a" + x + "_ms").get<double>(), b = rec.at("plain_b" + x + "_ms").get<double>();
+    EXPECT_GT(a, 0.0) << x;
+    EXPECT_GT(b, 0.0) << x;
+    for (const std::string c : {"half", "linear", "narrow"}) {
+      const double ms = rec.at("transition_" + c + x + "_ms").get<double>();
+      EXPECT_GT(ms, 0.0) << c << x;
+      EXPECT_DOUBLE_EQ(rec.at("ratio_" + c + "_to_one" + x).get<double>(), ms / std::max(a, b)) << c << x;
+    }
+    EXPECT_DOUBLE_EQ(rec.at("ratio_half_to_sum" + x).get<double>(),
+                     rec["transition_half" + x + "_ms"].get<double>() / (a + b)) << x;
+  }
+  expectInputError({"bench", "transition", "--pairs", kA, "--sizes", "32"}, "--pairs");
+  expectInputError({"bench", "transition", "--pairs", pair, "--sizes", "8"}, "--sizes");
 }
